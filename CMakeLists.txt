@@ -1,0 +1,93 @@
+cmake_minimum_required(VERSION 3.22)
+project(sharc VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Intention-aware shared admittance control for physical human-robot co-manipulation")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SHARC_BUILD_TOOLS "Build the I/O, learning and simulation libraries and the sharc CLI" ON)
+option(SHARC_BUILD_TESTS "Build the test suite" ON)
+option(SHARC_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+option(SHARC_BUILD_EXAMPLES "Build the examples" ON)
+option(SHARC_BUILD_ROS "Build the ROS 1 nodes when roscpp is found" ON)
+option(SHARC_WERROR "Treat warnings as errors" OFF)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# Warnings for sharc's own targets only.
+add_library(sharc_warnings INTERFACE)
+target_compile_options(sharc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                       -Wno-sign-conversion -Wno-restrict $<$<BOOL:${SHARC_WERROR}>:-Werror>)
+
+# ---- the real-time core: Eigen only --------------------------------------------------------------
+add_library(sharc_core
+  src/core/admittance.cpp
+  src/core/controller.cpp
+  src/core/features.cpp
+  src/core/intention.cpp
+  src/core/mlp.cpp
+  src/core/motion.cpp
+  src/core/path.cpp
+  src/core/safety.cpp
+  src/core/targets.cpp
+  src/core/wrench.cpp)
+add_library(sharc::core ALIAS sharc_core)
+set_target_properties(sharc_core PROPERTIES EXPORT_NAME core OUTPUT_NAME sharc_core
+                      POSITION_INDEPENDENT_CODE ON)
+target_compile_features(sharc_core PUBLIC cxx_std_20)
+target_include_directories(sharc_core PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(sharc_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:sharc_warnings>)
+
+install(TARGETS sharc_core EXPORT sharcTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/sharc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT sharcTargets NAMESPACE sharc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sharc)
+configure_package_config_file(cmake/sharcConfig.cmake.in ${PROJECT_BINARY_DIR}/sharcConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sharc)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/sharcConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/sharcConfig.cmake ${PROJECT_BINARY_DIR}/sharcConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sharc)
+
+# ---- everything above the core ---------------------------------------------------------------------
+if(SHARC_BUILD_TOOLS)
+  find_package(yaml-cpp REQUIRED)
+  find_package(nlohmann_json 3.10 REQUIRED)
+  find_package(CLI11 REQUIRED)
+
+  add_library(sharc_io
+    src/io/config_yaml.cpp
+    src/io/csv.cpp
+    src/io/model_json.cpp
+    src/io/atomic_file.cpp
+    src/io/replay.cpp)
+  add_library(sharc::io ALIAS sharc_io)
+  target_include_directories(sharc_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(sharc_io PUBLIC sharc_core yaml-cpp nlohmann_json::nlohmann_json
+                        PRIVATE sharc_warnings)
+
+  add_executable(sharc apps/sharc_main.cpp apps/common.cpp apps/cmd_replay.cpp)
+  target_compile_definitions(sharc PRIVATE SHARC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(sharc PRIVATE sharc_io CLI11::CLI11 sharc_warnings)
+endif()
+
+if(SHARC_BUILD_EXAMPLES)
+  add_executable(example_01_free_motion examples/01_free_motion.cpp)
+  target_link_libraries(example_01_free_motion PRIVATE sharc_core sharc_warnings)
+endif()
+
+if(SHARC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

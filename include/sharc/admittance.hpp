@@ -1,0 +1,53 @@
+#pragma once
+//! Admittance (Eq. 2, discretised as Eq. 6): the compliant pose X_c follows the desired motion X_d
+//! and yields to the operator force through a virtual mass-damper(-spring).
+
+#include "sharc/types.hpp"
+
+namespace sharc {
+
+struct AdmittanceConfig {
+  //! Translational virtual mass M per base axis [kg] (authors' code: 10).
+  Vec3 mass{10.0, 10.0, 10.0};
+  //! Translational virtual damping D per base axis [N s/m] (authors' code: 255).
+  Vec3 damping{255.0, 255.0, 255.0};
+  //! Translational virtual stiffness K per base axis [N/m]; 0 for free co-manipulation (Sec. 3).
+  Vec3 stiffness{0.0, 0.0, 0.0};
+  //! Rotational admittance per tool axis, driven by the measured torque; a disabled axis holds.
+  std::array<bool, 3> rotation_enabled{false, false, false};
+  Vec3 rotational_inertia{1.0, 1.0, 1.0};   //!< [kg m^2]
+  Vec3 rotational_damping{50.0, 50.0, 50.0}; //!< [N m s/rad]
+
+  void validate(double period) const;
+};
+
+//! Desired motion fed to the admittance at one cycle (output of the motion generator, Eq. 3-5).
+struct DesiredMotion {
+  Vec3 position{Vec3::Zero()};      //!< X_d [m]
+  Vec3 velocity{Vec3::Zero()};      //!< X_d' [m/s]
+  Vec3 acceleration{Vec3::Zero()};  //!< X_d'' [m/s^2]
+};
+
+//! Compliant state X_c, X_c', X_c'' (translation) and the orientation with its angular velocity.
+struct CompliantState {
+  Vec3 position{Vec3::Zero()};
+  Vec3 velocity{Vec3::Zero()};
+  Vec3 acceleration{Vec3::Zero()};
+  Quat orientation{Quat::Identity()};
+  Vec3 angular_velocity{Vec3::Zero()};  //!< base frame [rad/s]
+};
+
+//! Eq. 6 (with the optional stiffness of Eq. 2): X_c'' = X_d'' + (F - D (X_c' - X_d') - K (X_c - X_d)) / M.
+//! Pure: returns the acceleration the law asks for; the caller limits and integrates it.
+[[nodiscard]] Vec3 admittance_acceleration(const AdmittanceConfig& config, const CompliantState& state,
+                                           const DesiredMotion& desired, const Vec3& force_base) noexcept;
+
+//! Rotational admittance J w' + D_o w = tau per enabled tool axis; returns the angular acceleration in
+//! the base frame. Disabled axes get the acceleration that brings their velocity to zero this cycle.
+[[nodiscard]] Vec3 rotational_acceleration(const AdmittanceConfig& config, const CompliantState& state,
+                                           const Vec3& torque_base, double dt) noexcept;
+
+//! Integrates the orientation by the base-frame angular velocity over dt (exponential map).
+[[nodiscard]] Quat integrate_orientation(const Quat& q, const Vec3& omega_base, double dt) noexcept;
+
+}  // namespace sharc

@@ -1,0 +1,148 @@
+#pragma once
+//! The shared admittance controller (Fig. 2, Algorithm 1): one object that owns the whole pipeline
+//!   wrench preprocessing -> intention estimation -> target prediction -> shared control (mode, X_t,
+//!   Eq. 7) -> motion generator (Eq. 3-5) -> admittance (Eq. 6) -> safety envelope
+//! and every buffer it needs. Construct once (validates, may throw ConfigError); then call
+//! `update()` every cycle: noexcept, allocation-free, returns a Status.
+
+#include "sharc/admittance.hpp"
+#include "sharc/blend.hpp"
+#include "sharc/intention.hpp"
+#include "sharc/motion.hpp"
+#include "sharc/safety.hpp"
+#include "sharc/status.hpp"
+#include "sharc/targets.hpp"
+#include "sharc/wrench.hpp"
+
+#include <optional>
+#include <span>
+
+namespace sharc {
+
+struct SharedConfig {
+  bool enabled = true;             //!< false: H-L control disabled, pure admittance (the paper's P mode)
+  double transition_time = 0.2;    //!< gamma of Eq. 7 [s]; 0 disables the smoothing term
+  bool restart_on_opposite = true; //!< Sec. 6: a persistent Opposite drops a predicted target
+
+  void validate() const;
+};
+
+struct ControllerConfig {
+  double period = 0.001;  //!< nominal control period tau [s] (1 kHz)
+  WrenchConfig wrench;
+  AdmittanceConfig admittance;
+  MotionConfig motion;
+  IntentionConfig intention;
+  TargetConfig targets;
+  SharedConfig shared;
+  SafetyConfig safety;
+
+  //! Validates every section; throws ConfigError naming the first bad field.
+  void validate() const;
+};
+
+//! Inputs of one cycle.
+struct Input {
+  double dt = 0.001;           //!< time since the previous update [s]
+  Pose pose_measured{};        //!< measured end-effector pose, base frame
+  Wrench wrench_sensor{};      //!< raw F/T reading in the sensor frame [N, N m]
+  double sample_age = 0.0;     //!< age of that wrench reading [s]
+};
+
+//! Event counters since construction (or reset).
+struct Counters {
+  std::uint64_t cycles = 0;
+  std::uint64_t invalid_inputs = 0;
+  std::uint64_t stale_events = 0;      //!< transitions into StaleSensor
+  std::uint64_t protective_stops = 0;  //!< transitions into ProtectiveStop
+  std::uint64_t saturated_cycles = 0;  //!< cycles where a safety limit shaped the motion
+  std::uint64_t nonfinite_recoveries = 0;
+  std::uint64_t targets_selected = 0;
+  std::uint64_t targets_reached = 0;
+  std::uint64_t decision_restarts = 0;
+};
+
+//! Outputs of one cycle.
+struct Output {
+  Pose pose_command{};            //!< X_c with its orientation: the command to the robot
+  Twist twist_command{};          //!< X_c' and the angular velocity
+  Vec3 acceleration_command{Vec3::Zero()};  //!< X_c'' [m/s^2]
+  Vec3 force_base{Vec3::Zero()};  //!< preprocessed operator force F_t [N]
+  Vec3 x_target{Vec3::Zero()};    //!< X_t of the motion generator [m]
+  Features features{};            //!< of the executed path, or of the leading candidate while deciding
+  Posteriors posteriors{};        //!< filtered class posteriors belonging to `features`
+  std::size_t num_classes = 0;
+  Behaviour behaviour = Behaviour::None;
+  Mode mode = Mode::Idle;
+  int selected_target = -1;       //!< index into the candidates, -1: none
+  int reached_target = -1;        //!< index of the candidate reached this cycle, else -1
+  int features_target = -1;       //!< candidate whose path `features` refer to, -1: none
+  bool saturated = false;         //!< a safety limit shaped this cycle's motion
+  std::span<const CandidateState> candidates{};
+  Counters counters{};
+  Status status = Status::Ok;
+};
+
+class Controller {
+ public:
+  //! `model` may be empty: the controller then runs without intention estimation (behaviour None;
+  //! targets only by select_target()).
+  explicit Controller(const ControllerConfig& config, std::optional<MlpModel> model = std::nullopt);
+
+  //! One control cycle. The first valid input initialises X_c at the measured pose.
+  Status update(const Input& input, Output& output) noexcept;
+
+  //! Restarts at `pose`: clears motion, selection, latches, counters; begins taring if configured.
+  void reset(const Pose& pose) noexcept;
+  //! Replaces the candidate targets (at most targets.max_candidates); false if refused.
+  bool set_candidates(std::span<const Vec3> positions) noexcept;
+  //! Selects a target explicitly (index into the candidates); false if out of range.
+  bool select_target(int index) noexcept;
+  //! Drops the current target and starts a new decision.
+  void clear_target() noexcept;
+  //! Switches the H-L control on (shared) or off (passive, pure admittance) at run time.
+  void set_shared_enabled(bool enabled) noexcept;
+  //! Re-estimates the force-sensor bias over the next wrench.tare_samples samples (holding meanwhile).
+  void request_tare() noexcept;
+
+  [[nodiscard]] const ControllerConfig& config() const noexcept { return config_; }
+  [[nodiscard]] const IntentionEstimator& intention() const noexcept { return intention_; }
+  [[nodiscard]] bool shared_enabled() const noexcept { return shared_enabled_; }
+  [[nodiscard]] std::span<const CandidateState> candidates() const noexcept { return targets_.candidates(); }
+
+ private:
+  enum class Latch : std::uint8_t { None, AwaitingRelease, Stale, ProtectiveStop };
+
+  void initialise(const Pose& pose) noexcept;
+  Status check_input(const Input& input, double& dt) noexcept;
+  Mode choose_mode(Behaviour executed) const noexcept;
+  void fill_output(Output& output, Status status) noexcept;
+
+  ControllerConfig config_;
+  WrenchPreprocessor wrench_;
+  IntentionEstimator intention_;
+  TargetPredictor targets_;
+  MotionGenerator motion_;
+  SwitchBlender blender_;
+
+  bool initialised_ = false;
+  bool shared_enabled_ = true;
+  bool passive_after_restart_ = false;
+  Latch latch_ = Latch::AwaitingRelease;
+  double release_elapsed_ = 0.0;
+  double opposite_elapsed_ = 0.0;
+
+  CompliantState state_{};
+  DesiredMotion desired_command_{};  //!< blended X_d motion fed to the admittance
+  Segment executed_path_{};
+  ClassificationState executed_{};
+  Wrench operator_wrench_base_{};
+  Vec3 x_target_{Vec3::Zero()};
+  Mode mode_ = Mode::Idle;
+  Behaviour behaviour_ = Behaviour::None;
+  int reached_target_ = -1;
+  bool saturated_ = false;
+  Counters counters_{};
+};
+
+}  // namespace sharc

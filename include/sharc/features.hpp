@@ -1,0 +1,32 @@
+#pragma once
+//! The classifier's input (Sec. 4): ||F_t||, ||X_c - C_p|| and angle(d_c, d_d).
+
+#include "sharc/path.hpp"
+#include "sharc/types.hpp"
+
+#include <numbers>
+
+namespace sharc {
+
+//! Number of features the classifier reads, in this order.
+inline constexpr std::size_t kNumFeatures = 3;
+
+//! Angle reported when a direction is undefined: the operator force is zero (inside the deadband) or
+//! the planned path has no length. pi/2 is the one value that says neither "with" (0) nor "against"
+//! (pi) the plan; with a zero force the classifier is then left to the force feature.
+inline constexpr double kUndefinedAngle = std::numbers::pi / 2.0;
+
+struct Features {
+  double force_norm = 0.0;        //!< ||F_t|| [N]
+  double distance = 0.0;          //!< ||X_c - C_p|| [m]
+  double angle = kUndefinedAngle; //!< angle between the operator force and the planned direction [rad]
+};
+
+//! Computes the features of operator force `force_base` at compliant position `x_c` against the
+//! planned segment. d_d is the segment's direction (start -> end) and d_c the direction of the
+//! operator force, the motion the operator induces through the admittance;
+//! angle = atan2(|d_d x d_c|, d_d . d_c) in [0, pi].
+[[nodiscard]] Features compute_features(const Vec3& force_base, const Vec3& x_c,
+                                        const Segment& path) noexcept;
+
+}  // namespace sharc

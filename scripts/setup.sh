@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Installs sharc's build and run dependencies from Debian 12's archive. Idempotent: packages already
+# present are skipped by apt. Run as root (or with sudo).
+set -euo pipefail
+
+# Required: the core, the CLI, learning, the simulator, plots, tests and benchmarks.
+core_pkgs=(
+  build-essential cmake pkg-config
+  libeigen3-dev            # core linear algebra (fixed-size, allocation-free)
+  libyaml-cpp-dev          # the one configuration format
+  nlohmann-json3-dev       # model files, summary.json
+  libcli11-dev             # the sharc command line
+  libmujoco-dev            # the simulated iiwa
+  gnuplot-nox              # PNG figures of the case study
+  libgtest-dev libgmock-dev
+  libbenchmark-dev
+)
+# Optional: OpenCV's ANN_MLP as a benchmark reference, ROS 1 for the adapters, libFuzzer.
+extra_pkgs=(
+  libopencv-ml-dev
+  ros-core-dev libroscpp-dev catkin libgeometry-msgs-dev libvisualization-msgs-dev
+  libstd-srvs-dev librosbag-dev python3-roslaunch rosout python3-rosnode python3-rostopic
+  clang libfuzzer-14-dev libclang-rt-14-dev
+)
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+
+missing=()
+for p in "${core_pkgs[@]}" ${SHARC_SKIP_EXTRAS:+} $( [ -z "${SHARC_SKIP_EXTRAS:-}" ] && echo "${extra_pkgs[@]}" ); do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup.sh: all packages present"
+  exit 0
+fi
+echo "setup.sh: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

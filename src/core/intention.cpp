@@ -1,0 +1,79 @@
+#include "sharc/intention.hpp"
+
+#include "sharc/config_error.hpp"
+
+#include <cmath>
+
+namespace sharc {
+
+void IntentionConfig::validate() const {
+  if (!(std::isfinite(posterior_time_constant) && posterior_time_constant >= 0.0))
+    throw ConfigError("intention.posterior_time_constant", "must be >= 0 [s] (0 disables the filter)");
+  for (std::size_t i = 0; i < class_behaviours.size(); ++i) {
+    if (class_behaviours[i].first.empty())
+      throw ConfigError("intention.behaviours", "a class name is empty");
+    for (std::size_t j = 0; j < i; ++j)
+      if (class_behaviours[j].first == class_behaviours[i].first)
+        throw ConfigError("intention.behaviours." + class_behaviours[i].first, "is mapped twice");
+  }
+}
+
+IntentionEstimator::IntentionEstimator(const IntentionConfig& config, std::optional<MlpModel> model)
+    : config_(config) {
+  config_.validate();
+  if (!model) return;
+  classifier_.emplace(std::move(*model));
+  const auto& m = classifier_->model();
+  if (m.num_inputs() != kNumFeatures)
+    throw ConfigError("model.layers[0].weights", "the model reads " + std::to_string(m.num_inputs()) +
+                                                     " inputs; the controller provides " +
+                                                     std::to_string(kNumFeatures) +
+                                                     " (force_norm, angle, distance)");
+  for (std::size_t k = 0; k < m.class_names.size(); ++k) {
+    bool found = false;
+    for (const auto& [name, behaviour] : config_.class_behaviours) {
+      if (name == m.class_names[k]) {
+        behaviour_of_class_[k] = behaviour;
+        found = true;
+      }
+    }
+    if (!found)
+      throw ConfigError("intention.behaviours", "the model's class '" + m.class_names[k] +
+                                                    "' has no behaviour; add it to intention.behaviours");
+  }
+}
+
+std::size_t IntentionEstimator::num_classes() const noexcept {
+  return classifier_ ? classifier_->num_classes() : 0;
+}
+
+int IntentionEstimator::class_of(Behaviour b) const noexcept {
+  for (std::size_t k = 0; k < num_classes(); ++k)
+    if (behaviour_of_class_[k] == b) return static_cast<int>(k);
+  return -1;
+}
+
+void IntentionEstimator::classify(double dt, const Features& features, ClassificationState& state) noexcept {
+  state.features = features;
+  if (!classifier_) {
+    state.behaviour = Behaviour::None;
+    return;
+  }
+  // Input order of every sharc model: force_norm, angle, distance (the dataset's column order).
+  const double input[kNumFeatures] = {features.force_norm, features.angle, features.distance};
+  Posteriors raw{};
+  classifier_->classify(input, raw.data());
+  const std::size_t n = classifier_->num_classes();
+  const double k = (!state.primed || config_.posterior_time_constant <= 0.0)
+                       ? 1.0
+                       : dt / (config_.posterior_time_constant + dt);
+  std::size_t best = 0;
+  for (std::size_t c = 0; c < n; ++c) {
+    state.posteriors[c] += k * (raw[c] - state.posteriors[c]);
+    if (state.posteriors[c] > state.posteriors[best]) best = c;
+  }
+  state.primed = true;
+  state.behaviour = behaviour_of_class_[best];
+}
+
+}  // namespace sharc

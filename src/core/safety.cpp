@@ -1,0 +1,66 @@
+#include "sharc/safety.hpp"
+
+#include "sharc/config_error.hpp"
+#include "sharc/filters.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sharc {
+
+namespace {
+void require_positive(double v, const char* field, const char* unit) {
+  if (!(std::isfinite(v) && v > 0.0)) throw ConfigError(field, std::string("must be > 0 ") + unit);
+}
+}  // namespace
+
+void SafetyConfig::validate(double period) const {
+  require_positive(max_velocity, "safety.max_velocity", "[m/s]");
+  require_positive(max_acceleration, "safety.max_acceleration", "[m/s^2]");
+  require_positive(max_angular_velocity, "safety.max_angular_velocity", "[rad/s]");
+  require_positive(max_angular_acceleration, "safety.max_angular_acceleration", "[rad/s^2]");
+  require_positive(force_limit, "safety.force_limit", "[N]");
+  require_positive(stale_timeout, "safety.stale_timeout", "[s]");
+  require_positive(release_force, "safety.release_force", "[N]");
+  if (!(std::isfinite(release_time) && release_time >= 0.0))
+    throw ConfigError("safety.release_time", "must be >= 0 [s]");
+  if (!(std::isfinite(max_dt) && max_dt >= period))
+    throw ConfigError("safety.max_dt", "must be >= the controller period [s]");
+  if (release_force >= force_limit)
+    throw ConfigError("safety.release_force", "must be below safety.force_limit");
+  for (int i = 0; i < 3; ++i) {
+    if (!(std::isfinite(workspace_min[i]) && std::isfinite(workspace_max[i]) &&
+          workspace_min[i] < workspace_max[i]))
+      throw ConfigError("safety.workspace_min[" + std::to_string(i) + "]",
+                        "must be finite and below safety.workspace_max");
+  }
+}
+
+LimitedStep limit_translation(const SafetyConfig& config, const Vec3& position, const Vec3& velocity,
+                              const Vec3& acceleration_requested, double dt) noexcept {
+  // Per-axis braking budget a/sqrt(3): three axes braking at once stay within |a| <= a_max.
+  const double a_axis = config.max_acceleration / std::sqrt(3.0);
+  Vec3 lo, hi;
+  for (int i = 0; i < 3; ++i) {
+    hi[i] = braking_speed(config.workspace_max[i] - position[i], a_axis, dt);
+    lo[i] = -braking_speed(position[i] - config.workspace_min[i], a_axis, dt);
+  }
+  const double dv_max = config.max_acceleration * dt;
+  // (1) The braking the workspace demands is mandatory; it costs at most dv_max by construction.
+  const Vec3 v_box = velocity.cwiseMax(lo).cwiseMin(hi);
+  const double budget = std::max(0.0, dv_max - (v_box - velocity).norm());
+  // (2) Move from there toward the requested velocity (clipped to the box) with what remains.
+  const Vec3 v_request = velocity + acceleration_requested * dt;
+  const Vec3 v_target = v_request.cwiseMax(lo).cwiseMin(hi);
+  Vec3 v_next = v_box + clamp_norm(v_target - v_box, budget);
+  // (3) Speed limit: scaling toward zero stays in the box (it contains 0) and within (2)'s ball.
+  v_next = clamp_norm(v_next, config.max_velocity);
+
+  LimitedStep step;
+  step.velocity = v_next;
+  step.acceleration = (v_next - velocity) / dt;
+  step.saturated = (v_next - v_request).squaredNorm() > 1e-24;
+  return step;
+}
+
+}  // namespace sharc

@@ -1,0 +1,103 @@
+#include "sharc/targets.hpp"
+
+#include "sharc/config_error.hpp"
+
+#include <cmath>
+
+namespace sharc {
+
+void TargetConfig::validate() const {
+  if (max_candidates < 1 || max_candidates > 1024)
+    throw ConfigError("targets.max_candidates", "must be in [1, 1024]");
+  if (candidates.size() > max_candidates)
+    throw ConfigError("targets.candidates", "has " + std::to_string(candidates.size()) +
+                                                " entries, more than targets.max_candidates = " +
+                                                std::to_string(max_candidates));
+  for (std::size_t i = 0; i < candidates.size(); ++i)
+    if (!candidates[i].allFinite())
+      throw ConfigError("targets.candidates[" + std::to_string(i) + "]", "must be finite [m]");
+  if (!(std::isfinite(decision_time) && decision_time >= 0.0))
+    throw ConfigError("targets.decision_time", "must be >= 0 [s]");
+  if (!(std::isfinite(reach_tolerance) && reach_tolerance > 0.0))
+    throw ConfigError("targets.reach_tolerance", "must be > 0 [m]");
+  if (!(std::isfinite(min_path_length) && min_path_length >= 0.0))
+    throw ConfigError("targets.min_path_length", "must be >= 0 [m]");
+}
+
+TargetPredictor::TargetPredictor(const TargetConfig& config) : config_(config) {
+  config_.validate();
+  candidates_.reserve(config_.max_candidates);
+  for (const auto& p : config_.candidates) candidates_.push_back(CandidateState{p});
+}
+
+bool TargetPredictor::set_candidates(std::span<const Vec3> positions, const Vec3& x_c) noexcept {
+  if (positions.size() > config_.max_candidates) return false;
+  for (const auto& p : positions)
+    if (!p.allFinite()) return false;
+  candidates_.resize(positions.size());  // within the reserved capacity: no allocation
+  for (std::size_t i = 0; i < positions.size(); ++i) candidates_[i] = CandidateState{positions[i]};
+  restart(x_c);
+  return true;
+}
+
+void TargetPredictor::restart(const Vec3& x_c) noexcept {
+  decision_start_ = x_c;
+  selected_ = -1;
+  unique_candidate_ = -1;
+  unique_time_ = 0.0;
+  for (auto& c : candidates_) {
+    c.selected = false;
+    c.classification.primed = false;  // a new decision forgets the old posteriors
+  }
+}
+
+bool TargetPredictor::select(int index) noexcept {
+  if (index < 0 || static_cast<std::size_t>(index) >= candidates_.size()) return false;
+  for (auto& c : candidates_) c.selected = false;
+  selected_ = index;
+  candidates_[static_cast<std::size_t>(index)].selected = true;
+  unique_candidate_ = -1;
+  unique_time_ = 0.0;
+  return true;
+}
+
+int TargetPredictor::update(double dt, const Vec3& x_c, const Vec3& force_base,
+                            IntentionEstimator& intention, bool allow_selection) noexcept {
+  const bool deciding = selected_ < 0;
+  // Fig. 4(a): while the operator does not push, there is nothing to infer; the virtual trajectories
+  // start wherever the robot is when the operator begins.
+  if (deciding && force_base.squaredNorm() == 0.0) decision_start_ = x_c;
+
+  int coinciding_count = 0;
+  int coinciding_index = -1;
+  for (std::size_t i = 0; i < candidates_.size(); ++i) {
+    auto& c = candidates_[i];
+    c.virtual_path = Segment{decision_start_, c.position};
+    c.selectable = c.virtual_path.length() >= config_.min_path_length;
+    intention.classify(dt, compute_features(force_base, x_c, c.virtual_path), c.classification);
+    if (c.selectable && c.classification.behaviour == Behaviour::Coinciding) {
+      ++coinciding_count;
+      coinciding_index = static_cast<int>(i);
+    }
+  }
+  if (!deciding || !config_.predict || !allow_selection) {
+    unique_candidate_ = -1;
+    unique_time_ = 0.0;
+    return -1;
+  }
+  if (coinciding_count != 1) {
+    unique_candidate_ = -1;
+    unique_time_ = 0.0;
+    return -1;
+  }
+  if (coinciding_index != unique_candidate_) {
+    unique_candidate_ = coinciding_index;
+    unique_time_ = 0.0;
+  }
+  unique_time_ += dt;
+  if (unique_time_ + 1e-12 < config_.decision_time) return -1;
+  select(coinciding_index);
+  return coinciding_index;
+}
+
+}  // namespace sharc

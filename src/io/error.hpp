@@ -1,0 +1,32 @@
+#pragma once
+//! Errors in files and command-line input, with the place they were found.
+
+#include <stdexcept>
+#include <string>
+
+namespace sharc::io {
+
+//! A problem in an input file. `what()` reads "file:line:column: message" (line/column omitted when
+//! unknown, 1-based otherwise). Adapters print it and exit with code 2.
+class InputError : public std::runtime_error {
+ public:
+  InputError(const std::string& file, long line, long column, const std::string& message)
+      : std::runtime_error(format(file, line, column, message)),
+        file_(file), line_(line), column_(column) {}
+  [[nodiscard]] const std::string& file() const noexcept { return file_; }
+  [[nodiscard]] long line() const noexcept { return line_; }
+  [[nodiscard]] long column() const noexcept { return column_; }
+
+ private:
+  static std::string format(const std::string& file, long line, long column, const std::string& m) {
+    std::string s = file;
+    if (line > 0) s += ":" + std::to_string(line);
+    if (line > 0 && column > 0) s += ":" + std::to_string(column);
+    return s + ": " + m;
+  }
+  std::string file_;
+  long line_;
+  long column_;
+};
+
+}  // namespace sharc::io

@@ -1,0 +1,155 @@
+#include "io/model_json.hpp"
+
+#include "io/atomic_file.hpp"
+#include "io/error.hpp"
+#include "sharc/config_error.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace sharc::io {
+
+using nlohmann::json;
+
+namespace {
+
+struct Reader {
+  const std::string& file;
+  [[noreturn]] void fail(const std::string& path, const std::string& message) const {
+    throw InputError(file, 0, 0, path + ": " + message);
+  }
+  const json& member(const json& obj, const std::string& path, const char* key) const {
+    if (!obj.contains(key)) fail(path.empty() ? key : path + "." + key, "missing");
+    return obj.at(key);
+  }
+  double number(const json& j, const std::string& path) const {
+    if (!j.is_number()) fail(path, "expected a number");
+    const double v = j.get<double>();
+    if (!std::isfinite(v)) fail(path, "not finite");
+    return v;
+  }
+  Eigen::VectorXd vector(const json& j, const std::string& path, std::size_t max_size) const {
+    if (!j.is_array()) fail(path, "expected an array of numbers");
+    if (j.size() > max_size) fail(path, "has " + std::to_string(j.size()) + " entries, at most " + std::to_string(max_size) + " allowed");
+    Eigen::VectorXd v(static_cast<Eigen::Index>(j.size()));
+    for (std::size_t i = 0; i < j.size(); ++i) v[static_cast<Eigen::Index>(i)] = number(j[i], path + "[" + std::to_string(i) + "]");
+    return v;
+  }
+  std::vector<std::string> strings(const json& j, const std::string& path) const {
+    if (!j.is_array()) fail(path, "expected an array of strings");
+    if (j.size() > 64) fail(path, "too many entries");
+    std::vector<std::string> out;
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      if (!j[i].is_string()) fail(path + "[" + std::to_string(i) + "]", "expected a string");
+      out.push_back(j[i].get<std::string>());
+    }
+    return out;
+  }
+};
+
+constexpr std::size_t kMaxWidth = 4096;
+constexpr std::size_t kMaxLayers = 64;
+
+}  // namespace
+
+ModelFile parse_model(const std::string& text, const std::string& name) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    // Turn the byte offset into line and column.
+    long line = 1, col = 1;
+    for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
+      if (text[i] == '\n') { ++line; col = 1; } else { ++col; }
+    }
+    std::string msg = e.what();
+    const auto p = msg.find("syntax error");
+    throw InputError(name, line, col, "JSON " + (p == std::string::npos ? msg : msg.substr(p)));
+  }
+  const Reader r{name};
+  if (!j.is_object()) r.fail("(root)", "expected a JSON object");
+  if (j.contains("format") && j["format"] != "sharc-mlp") r.fail("format", "expected \"sharc-mlp\"");
+  if (j.contains("version") && (!j["version"].is_number_integer() || j["version"].get<int>() != 1))
+    r.fail("version", "unsupported version (this build reads version 1)");
+
+  ModelFile out;
+  MlpModel& m = out.model;
+  m.class_names = r.strings(r.member(j, "", "class_names"), "class_names");
+  if (j.contains("feature_names")) m.feature_names = r.strings(j["feature_names"], "feature_names");
+  m.input_mean = r.vector(r.member(j, "", "input_mean"), "input_mean", kMaxWidth);
+  m.input_std = r.vector(r.member(j, "", "input_std"), "input_std", kMaxWidth);
+  const json& layers = r.member(j, "", "layers");
+  if (!layers.is_array() || layers.empty()) r.fail("layers", "expected a non-empty array");
+  if (layers.size() > kMaxLayers) r.fail("layers", "more than " + std::to_string(kMaxLayers) + " layers");
+  for (std::size_t l = 0; l < layers.size(); ++l) {
+    const std::string path = "layers[" + std::to_string(l) + "]";
+    const json& lj = layers[l];
+    if (!lj.is_object()) r.fail(path, "expected an object");
+    DenseLayer layer;
+    const json& act = r.member(lj, path, "activation");
+    if (!act.is_string() || !activation_from_string(act.get<std::string>(), layer.activation))
+      r.fail(path + ".activation", "expected one of tanh, relu, sigmoid, linear");
+    const json& w = r.member(lj, path, "weights");
+    if (!w.is_array() || w.empty() || w.size() > kMaxWidth) r.fail(path + ".weights", "expected 1 to 4096 rows");
+    const std::size_t cols = w[0].is_array() ? w[0].size() : 0;
+    if (cols == 0 || cols > kMaxWidth) r.fail(path + ".weights[0]", "expected 1 to 4096 numbers");
+    layer.weights.resize(static_cast<Eigen::Index>(w.size()), static_cast<Eigen::Index>(cols));
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      const std::string rp = path + ".weights[" + std::to_string(i) + "]";
+      const Eigen::VectorXd row = r.vector(w[i], rp, kMaxWidth);
+      if (static_cast<std::size_t>(row.size()) != cols)
+        r.fail(rp, "has " + std::to_string(row.size()) + " numbers, row 0 has " + std::to_string(cols));
+      layer.weights.row(static_cast<Eigen::Index>(i)) = row.transpose();
+    }
+    layer.bias = r.vector(r.member(lj, path, "bias"), path + ".bias", kMaxWidth);
+    m.layers.push_back(std::move(layer));
+  }
+  if (j.contains("provenance")) out.provenance = j["provenance"];
+  try {
+    m.validate();
+  } catch (const ConfigError& e) {
+    std::string field = e.field();
+    if (field.rfind("model.", 0) == 0) field = field.substr(6);
+    const std::string what = e.what();
+    r.fail(field, what.substr(what.find(": ") + 2));
+  }
+  return out;
+}
+
+ModelFile load_model(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string(), 0, 0, "cannot open for reading");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_model(ss.str(), path.string());
+}
+
+json model_to_json(const MlpModel& m, const json& provenance) {
+  auto vec = [](const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); };
+  json j;
+  j["format"] = "sharc-mlp";
+  j["version"] = 1;
+  j["feature_names"] = m.feature_names.empty() ? std::vector<std::string>{"force_norm", "angle", "distance"}
+                                               : m.feature_names;
+  j["class_names"] = m.class_names;
+  j["input_mean"] = vec(m.input_mean);
+  j["input_std"] = vec(m.input_std);
+  j["layers"] = json::array();
+  for (const auto& layer : m.layers) {
+    json lj;
+    lj["activation"] = std::string(to_string(layer.activation));
+    lj["weights"] = json::array();
+    for (Eigen::Index i = 0; i < layer.weights.rows(); ++i) lj["weights"].push_back(vec(layer.weights.row(i).transpose()));
+    lj["bias"] = vec(layer.bias);
+    j["layers"].push_back(lj);
+  }
+  if (!provenance.is_null()) j["provenance"] = provenance;
+  return j;
+}
+
+void save_model(const std::filesystem::path& path, const MlpModel& model, const json& provenance) {
+  write_file_atomically(path, model_to_json(model, provenance).dump(1) + "\n");
+}
+
+}  // namespace sharc::io

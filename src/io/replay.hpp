@@ -1,0 +1,32 @@
+#pragma once
+//! Replay: runs the controller over a recorded sensor stream and tabulates every cycle.
+
+#include "io/csv.hpp"
+#include "sharc/controller.hpp"
+
+#include <ostream>
+
+namespace sharc::io {
+
+//! Schema of a stream: t,x,y,z,fx,fy,fz; optional qx,qy,qz,qw (measured orientation) and tx,ty,tz
+//! (sensor torque), and `age` (sample age [s]).
+[[nodiscard]] CsvSchema stream_schema();
+
+//! Checks what the schema cannot: strictly increasing t, unit quaternions. Throws InputError.
+void validate_stream(const CsvTable& stream);
+
+//! Header of the per-step result table for a model with `class_names`.
+void write_step_header(std::ostream& out, const std::vector<std::string>& class_names);
+//! One row of that table.
+void write_step_row(std::ostream& out, double t, const Output& o);
+
+struct ReplaySummary {
+  std::size_t rows = 0;
+  std::size_t rows_not_ok = 0;
+  Counters counters{};
+};
+
+//! Runs `controller` over `stream` writing the per-step table to `out`.
+ReplaySummary replay(Controller& controller, const CsvTable& stream, std::ostream& out);
+
+}  // namespace sharc::io

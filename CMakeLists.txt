@@ -77,9 +77,30 @@ if(SHARC_BUILD_TOOLS)
   target_link_libraries(sharc_io PUBLIC sharc_core yaml-cpp nlohmann_json::nlohmann_json
                         PRIVATE sharc_warnings)
 
-  add_executable(sharc apps/sharc_main.cpp apps/common.cpp apps/cmd_replay.cpp)
+  # Learning: datasets, training, metrics (src/learn).
+  file(GLOB SHARC_LEARN_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/learn/*.cpp)
+  add_library(sharc_learn STATIC ${SHARC_LEARN_SOURCES} ${PROJECT_SOURCE_DIR}/src/learn/.keep.cpp)
+  target_link_libraries(sharc_learn PUBLIC sharc_io PRIVATE sharc_warnings)
+
+  # Simulation: plants, the operator model, scenarios, the case study (src/sim).
+  # Debian's mujocoConfig.cmake names include paths of packages it does not depend on (libqhull_r),
+  # so the library and header are found directly.
+  find_library(MUJOCO_LIBRARY mujoco REQUIRED)
+  find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
+  add_library(sharc_mujoco INTERFACE)
+  target_link_libraries(sharc_mujoco INTERFACE ${MUJOCO_LIBRARY})
+  target_include_directories(sharc_mujoco SYSTEM INTERFACE ${MUJOCO_INCLUDE_DIR})
+  file(GLOB SHARC_SIM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/sim/*.cpp)
+  add_library(sharc_sim STATIC ${SHARC_SIM_SOURCES} ${PROJECT_SOURCE_DIR}/src/sim/.keep.cpp)
+  target_link_libraries(sharc_sim PUBLIC sharc_io sharc_learn sharc_mujoco PRIVATE sharc_warnings)
+  target_compile_definitions(sharc_sim PUBLIC SHARC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+  # The command-line tool: every apps/cmd_*.cpp registers one sub-command.
+  file(GLOB SHARC_CMD_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/cmd_*.cpp)
+  add_executable(sharc apps/sharc_main.cpp apps/common.cpp ${SHARC_CMD_SOURCES})
+  target_include_directories(sharc PRIVATE ${PROJECT_SOURCE_DIR}/apps)
   target_compile_definitions(sharc PRIVATE SHARC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_link_libraries(sharc PRIVATE sharc_io CLI11::CLI11 sharc_warnings)
+  target_link_libraries(sharc PRIVATE sharc_sim sharc_learn sharc_io CLI11::CLI11 sharc_warnings)
 endif()
 
 if(SHARC_BUILD_EXAMPLES)

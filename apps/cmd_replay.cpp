@@ -9,6 +9,7 @@
 
 namespace sharc::cli {
 
+namespace {
 void add_replay(CLI::App& app, Run& run) {
   struct Options {
     std::string config, model, input, out;
@@ -40,5 +41,8 @@ void add_replay(CLI::App& app, Run& run) {
     };
   });
 }
+
+const Registrar registrar(10, add_replay);
+}  // namespace
 
 }  // namespace sharc::cli

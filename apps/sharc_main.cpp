@@ -4,13 +4,17 @@
 #include "io/error.hpp"
 #include "sharc/config_error.hpp"
 
+#include <algorithm>
 #include <iostream>
 
 int main(int argc, char** argv) {
   CLI::App app{"sharc - intention-aware shared admittance control (Cacace, Finzi, Lippiello 2018)"};
   app.require_subcommand(1);
   sharc::cli::Run run;
-  sharc::cli::add_replay(app, run);
+  auto commands = sharc::cli::registry();
+  std::stable_sort(commands.begin(), commands.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [order, add] : commands) add(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

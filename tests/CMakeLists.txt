@@ -12,13 +12,22 @@ add_executable(sharc_core_tests
   test_no_alloc.cpp
   test_property.cpp)
 target_link_libraries(sharc_core_tests PRIVATE sharc_core GTest::gtest_main sharc_warnings)
+target_include_directories(sharc_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 gtest_discover_tests(sharc_core_tests DISCOVERY_TIMEOUT 60)
 
 if(SHARC_BUILD_TOOLS)
-  add_executable(sharc_io_tests test_csv.cpp test_config.cpp test_model_json.cpp)
-  target_link_libraries(sharc_io_tests PRIVATE sharc_io GTest::gtest_main sharc_warnings)
-  target_compile_definitions(sharc_io_tests PRIVATE SHARC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(sharc_io_tests DISCOVERY_TIMEOUT 60)
+  # One test binary per layer; files are picked up by prefix: test_io_*, test_learn_*, test_sim_*.
+  foreach(layer io learn sim)
+    file(GLOB layer_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_${layer}_*.cpp)
+    if(layer_tests)
+      add_executable(sharc_${layer}_tests ${layer_tests})
+      target_link_libraries(sharc_${layer}_tests PRIVATE sharc_${layer} GTest::gtest_main sharc_warnings)
+      target_include_directories(sharc_${layer}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+      target_compile_definitions(sharc_${layer}_tests PRIVATE SHARC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                 SHARC_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
+      gtest_discover_tests(sharc_${layer}_tests DISCOVERY_TIMEOUT 120)
+    endif()
+  endforeach()
 
   add_test(NAME cli_replay COMMAND ${CMAKE_COMMAND} -DSHARC=$<TARGET_FILE:sharc>
            -DSRC=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_replay

@@ -11,6 +11,9 @@ add_executable(sharc_core_tests
   test_controller.cpp
   test_no_alloc.cpp
   test_property.cpp)
+# Further core tests are picked up by prefix.
+file(GLOB core_extra_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_core_*.cpp)
+target_sources(sharc_core_tests PRIVATE ${core_extra_tests})
 target_link_libraries(sharc_core_tests PRIVATE sharc_core GTest::gtest_main sharc_warnings)
 target_include_directories(sharc_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 gtest_discover_tests(sharc_core_tests DISCOVERY_TIMEOUT 60)

@@ -1,1 +1,116 @@
+// The real-time rule: update() allocates nothing. Counts every global operator new and every malloc
+// (Eigen allocates with malloc) over 100 000 updates with 8 candidate targets.
+#include "closed_loop.hpp"
+#include "rule_model.hpp"
+
 #include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <random>
+
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* __libc_calloc(std::size_t, std::size_t);
+extern "C" void* __libc_realloc(void*, std::size_t);
+extern "C" void* __libc_memalign(std::size_t, std::size_t);
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_news{0};
+std::atomic<long> g_mallocs{0};
+}  // namespace
+
+// Interpose the C allocator: every heap allocation in the process passes through these.
+extern "C" void* malloc(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(std::size_t n, std::size_t s) {
+  if (g_counting.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(n, s);
+}
+extern "C" void* realloc(void* p, std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, n);
+}
+extern "C" int posix_memalign(void** out, std::size_t align, std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
+  *out = __libc_memalign(align, n);
+  return *out ? 0 : ENOMEM;
+}
+
+void* operator new(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_news.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = __libc_malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new(std::size_t n, std::align_val_t a) {
+  if (g_counting.load(std::memory_order_relaxed)) g_news.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = __libc_memalign(static_cast<std::size_t>(a), n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n, std::align_val_t a) { return operator new(n, a); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+using namespace sharc;
+
+TEST(RealTime, CounterSeesAnAllocation) {
+  // The counter itself must work, or the next test proves nothing.
+  g_news = 0;
+  g_mallocs = 0;
+  g_counting = true;
+  auto* v = new std::vector<int>(100);
+  void* m = std::malloc(64);
+  g_counting = false;
+  delete v;
+  std::free(m);
+  EXPECT_GE(g_news.load(), 1);
+  EXPECT_GE(g_mallocs.load(), 1);
+}
+
+TEST(RealTime, UpdateNeverAllocates) {
+  ControllerConfig cfg = test::test_config();
+  cfg.wrench.lowpass_cutoff = 15.0;
+  cfg.wrench.tare_samples = 50;
+  cfg.admittance.rotation_enabled = {true, true, true};
+  std::vector<Vec3> targets;
+  for (int i = 0; i < 8; ++i)
+    targets.emplace_back(0.4 * std::cos(i * 0.785), 0.4 * std::sin(i * 0.785), 0.1 * (i % 3));
+  cfg.targets.candidates = targets;
+  Controller controller(cfg, test::rule_model());
+
+  std::mt19937 rng(42);
+  std::normal_distribution<double> n(0.0, 8.0);
+  Input in;
+  Output out;
+  Vec3 push(10.0, 0.0, 0.0);
+  std::vector<Vec3> other(targets.rbegin(), targets.rend());
+
+  g_news = 0;
+  g_mallocs = 0;
+  g_counting = true;
+  for (int i = 0; i < 100000; ++i) {
+    if (i % 2000 == 0) push = Vec3(n(rng), n(rng), 0.3 * n(rng));
+    in.wrench_sensor.force = push + Vec3(0.3 * n(rng), 0.3 * n(rng), 0.0);
+    in.wrench_sensor.torque = Vec3(0.01 * n(rng), 0.0, 0.02 * n(rng));
+    if (i % 9973 == 0) in.wrench_sensor.force.x() = std::nan("");  // fault path too
+    if (i % 25000 == 12500) controller.set_candidates(i % 50000 ? other : targets);
+    if (i % 30011 == 0) controller.select_target(i % 8);
+    if (i % 40009 == 0) controller.set_shared_enabled(i % 80018 != 0);
+    controller.update(in, out);
+    in.pose_measured = out.pose_command;
+  }
+  g_counting = false;
+  EXPECT_EQ(g_news.load(), 0) << "operator new called inside update()";
+  EXPECT_EQ(g_mallocs.load(), 0) << "malloc called inside update()";
+  EXPECT_GT(out.counters.cycles, 99999u);
+}

@@ -1,1 +1,114 @@
+// Target prediction (Sec. 6) on the four-target example of Fig. 4.
+#include "closed_loop.hpp"
+#include "rule_model.hpp"
+
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+using namespace sharc;
+
+namespace {
+// A at 0 deg, B at 20 deg, C at 90 deg, D at -90 deg, all 0.3 m from the start.
+std::vector<Vec3> fig4_targets() {
+  const double r = 0.3, b = 20.0 * std::numbers::pi / 180.0;
+  return {Vec3(r, 0, 0), Vec3(r * std::cos(b), r * std::sin(b), 0), Vec3(0, r, 0), Vec3(0, -r, 0)};
+}
+int count_coinciding(const Output& o) {
+  int n = 0;
+  for (const auto& c : o.candidates) n += c.selectable && c.classification.behaviour == Behaviour::Coinciding;
+  return n;
+}
+}  // namespace
+
+TEST(TargetPrediction, Figure4UnknownThenTwoCandidatesThenOneSelected) {
+  ControllerConfig cfg = test::test_config();
+  cfg.targets.candidates = fig4_targets();
+  Controller controller(cfg, test::rule_model());
+  test::Loop loop(controller);
+
+  // (a) The operator does not push: no target can be inferred.
+  loop.run(200, [](const Output&) { return Vec3::Zero(); });
+  EXPECT_EQ(loop.output.selected_target, -1);
+  EXPECT_EQ(loop.output.mode, Mode::Idle);
+  for (const auto& c : loop.output.candidates) EXPECT_EQ(c.classification.behaviour, Behaviour::Accompany);
+
+  // (b) then (c): the operator pushes toward A with 10 N.
+  const Vec3 a = fig4_targets()[0];
+  bool saw_two_candidates = false;
+  int selected = -1;
+  double travelled_at_selection = 0.0;
+  for (int i = 0; i < 10000 && selected < 0; ++i) {
+    loop.run(1, [&](const Output& o) { return Vec3(10.0 * (a - o.pose_command.position).normalized()); });
+    const auto& o = loop.output;
+    if (o.selected_target < 0 && count_coinciding(o) == 2 &&
+        o.candidates[0].classification.behaviour == Behaviour::Coinciding &&
+        o.candidates[1].classification.behaviour == Behaviour::Coinciding)
+      saw_two_candidates = true;
+    if (o.selected_target >= 0) {
+      selected = o.selected_target;
+      travelled_at_selection = o.pose_command.position.norm();
+    }
+  }
+  EXPECT_TRUE(saw_two_candidates) << "Fig. 4(b): A and B should both be Coinciding for a while";
+  ASSERT_EQ(selected, 0) << "Fig. 4(c): A is the one Coinciding trajectory";
+  // B's virtual path separates from A's once the distance term wins: s sin(20 deg) > ~0.033 m.
+  EXPECT_GT(travelled_at_selection, 0.08);
+  EXPECT_LT(travelled_at_selection, 0.16);
+  EXPECT_EQ(loop.output.counters.targets_selected, 1u);
+
+  // The selected trajectory is executed: the robot reaches A.
+  bool reached = false;
+  loop.run(20000, [&](const Output& o) { return Vec3(5.0 * (a - o.pose_command.position).normalized()); },
+           [&](const Output& o) { return reached = (o.reached_target == 0); });
+  EXPECT_TRUE(reached);
+  EXPECT_LT((loop.output.pose_command.position - a).norm(), cfg.targets.reach_tolerance + 1e-9);
+}
+
+TEST(TargetPrediction, OppositeDuringExecutionRestartsTheDecision) {
+  ControllerConfig cfg = test::test_config();
+  cfg.targets.candidates = fig4_targets();
+  Controller controller(cfg, test::rule_model());
+  test::Loop loop(controller);
+  const Vec3 a = fig4_targets()[0];
+  loop.run(20000, [&](const Output&) { return Vec3(10.0, 0.0, 0.0); },
+           [](const Output& o) { return o.selected_target >= 0; });
+  ASSERT_EQ(loop.output.selected_target, 0);
+  loop.run(50, [](const Output&) { return Vec3(10.0, 0.0, 0.0); });
+  // The operator now pulls back, against the planned motion.
+  bool saw_passive_while_selected = false;
+  loop.run(2000, [](const Output&) { return Vec3(-10.0, 0.0, 0.0); },
+           [&](const Output& o) {
+             saw_passive_while_selected |= (o.mode == Mode::Passive && o.selected_target == 0);
+             return o.selected_target < 0;
+           });
+  EXPECT_TRUE(saw_passive_while_selected) << "Alg. 1: Opposite -> passive before the decision restarts";
+  EXPECT_EQ(loop.output.selected_target, -1);
+  EXPECT_EQ(loop.output.mode, Mode::Passive);
+  EXPECT_EQ(loop.output.counters.decision_restarts, 1u);
+  (void)a;
+}
+
+TEST(TargetPrediction, CandidatesAtTheStartAreNotSelectable) {
+  ControllerConfig cfg = test::test_config();
+  cfg.targets.candidates = {Vec3(0.01, 0, 0), Vec3(0.3, 0, 0)};
+  Controller controller(cfg, test::rule_model());
+  test::Loop loop(controller);
+  loop.run(1, [](const Output&) { return Vec3::Zero(); });
+  EXPECT_FALSE(loop.output.candidates[0].selectable);
+  EXPECT_TRUE(loop.output.candidates[1].selectable);
+}
+
+TEST(TargetPrediction, CandidatesCanBeReplacedAtRunTimeWithinCapacity) {
+  ControllerConfig cfg = test::test_config();
+  cfg.targets.max_candidates = 4;
+  Controller controller(cfg, test::rule_model());
+  const std::vector<Vec3> four(4, Vec3(0.3, 0, 0));
+  const std::vector<Vec3> five(5, Vec3(0.3, 0, 0));
+  EXPECT_TRUE(controller.set_candidates(four));
+  EXPECT_FALSE(controller.set_candidates(five));
+  EXPECT_EQ(controller.candidates().size(), 4u);
+  const std::vector<Vec3> bad{Vec3(std::nan(""), 0, 0)};
+  EXPECT_FALSE(controller.set_candidates(bad));
+}

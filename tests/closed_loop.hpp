@@ -1,0 +1,43 @@
+#pragma once
+// A minimal closed loop for core tests: an ideal robot (measured pose = command) and a force supplied
+// per step by the test.
+#include <sharc/controller.hpp>
+
+#include <functional>
+
+namespace sharc::test {
+
+inline ControllerConfig test_config() {
+  ControllerConfig c;
+  c.wrench.tare_samples = 0;
+  c.wrench.lowpass_cutoff = 0.0;
+  c.wrench.force_deadband = 0.5;
+  c.safety.release_time = 0.0;
+  c.safety.workspace_min = Vec3(-2.0, -2.0, -2.0);
+  c.safety.workspace_max = Vec3(2.0, 2.0, 2.0);
+  return c;
+}
+
+struct Loop {
+  Controller& controller;
+  Input input{};
+  Output output{};
+
+  explicit Loop(Controller& c, const Vec3& start = Vec3::Zero()) : controller(c) {
+    input.pose_measured.position = start;
+  }
+  //! Runs `steps` cycles with the force returned by `force(output)`; stops early when `until` holds.
+  Status run(int steps, const std::function<Vec3(const Output&)>& force,
+             const std::function<bool(const Output&)>& until = nullptr) {
+    Status s = Status::Ok;
+    for (int i = 0; i < steps; ++i) {
+      input.wrench_sensor.force = force(output);
+      s = controller.update(input, output);
+      input.pose_measured = output.pose_command;
+      if (until && until(output)) break;
+    }
+    return s;
+  }
+};
+
+}  // namespace sharc::test

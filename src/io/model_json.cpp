@@ -66,6 +66,8 @@ ModelFile parse_model(const std::string& text, const std::string& name) {
     std::string msg = e.what();
     const auto p = msg.find("syntax error");
     throw InputError(name, line, col, "JSON " + (p == std::string::npos ? msg : msg.substr(p)));
+  } catch (const json::exception& e) {  // e.g. a number too large for a double
+    throw InputError(name, 0, 0, std::string("JSON: ") + e.what());
   }
   const Reader r{name};
   if (!j.is_object()) r.fail("(root)", "expected a JSON object");

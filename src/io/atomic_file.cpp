@@ -8,6 +8,11 @@
 namespace sharc::io {
 
 AtomicFile::AtomicFile(std::filesystem::path target) : target_(std::move(target)) {
+  // A missing output directory is created: `--out results/run1.csv` should just work.
+  if (target_.has_parent_path()) {
+    std::error_code ec;
+    std::filesystem::create_directories(target_.parent_path(), ec);
+  }
   temp_ = target_;
   temp_ += ".tmp." + std::to_string(::getpid());
   out_.open(temp_, std::ios::binary | std::ios::trunc);

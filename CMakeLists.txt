@@ -71,6 +71,7 @@ if(SHARC_BUILD_TOOLS)
     src/io/csv.cpp
     src/io/model_json.cpp
     src/io/atomic_file.cpp
+    src/io/gnuplot.cpp
     src/io/replay.cpp)
   add_library(sharc::io ALIAS sharc_io)
   target_include_directories(sharc_io PUBLIC ${PROJECT_SOURCE_DIR}/src)

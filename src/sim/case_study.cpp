@@ -1,0 +1,378 @@
+#include "sim/case_study.hpp"
+
+#include "io/atomic_file.hpp"
+#include "io/config_yaml.hpp"
+#include "io/error.hpp"
+#include "sharc/config_error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <sstream>
+
+namespace sharc::sim {
+
+void CaseStudyConfig::validate() const {
+  auto require = [](bool ok, const char* field, const char* what) {
+    if (!ok) throw ConfigError(field, what);
+  };
+  require(objects.size() >= 1 && objects.size() <= 8, "case_study.objects", "needs 1 to 8 positions");
+  require(places.size() >= objects.size() && places.size() <= 8, "case_study.places",
+          "needs at least as many places as objects (at most 8)");
+  require(start.allFinite(), "case_study.start", "must be finite");
+  require(goal_tolerance > 0.0 && goal_tolerance < 0.2, "case_study.goal_tolerance", "must be in (0, 0.2) [m]");
+  require(dwell_time >= 0.0 && dwell_time < 10.0, "case_study.dwell_time", "must be in [0, 10) [s]");
+  require(pause_time >= 0.0 && pause_time < 10.0, "case_study.pause_time", "must be in [0, 10) [s]");
+  require(action_timeout > 1.0 && action_timeout <= 600.0, "case_study.action_timeout", "must be in (1, 600] [s]");
+  require(users >= 1 && users <= 100, "case_study.users", "must be in [1, 100]");
+  require(trials >= 1 && trials <= 100, "case_study.trials", "must be in [1, 100]");
+  require(log_decimation >= 1, "case_study.log_decimation", "must be >= 1");
+  require(fatigue_time_constant > 0.0, "case_study.fatigue_time_constant", "must be > 0 [s]");
+}
+
+CaseStudyConfig case_study_config(const io::ConfigDocument& doc) {
+  CaseStudyConfig c;
+  const YAML::Node n = doc.root["case_study"];
+  if (n) {
+    io::check_keys(doc, n, "case_study",
+                   {"objects", "places", "start", "goal_tolerance", "dwell_time", "pause_time", "action_timeout",
+                    "users", "trials", "seed", "log_decimation", "fatigue_time_constant"});
+    auto points = [&](const char* key, std::vector<Vec3>& out) {
+      if (!n[key]) return;
+      if (!n[key].IsSequence()) io::fail_at(doc, n[key], std::string("case_study.") + key + ": expected a list of [x, y, z]");
+      out.clear();
+      for (std::size_t i = 0; i < n[key].size(); ++i)
+        out.push_back(io::get_vec3(doc, n[key][i], std::string("case_study.") + key + "[" + std::to_string(i) + "]"));
+    };
+    points("objects", c.objects);
+    points("places", c.places);
+    if (n["start"]) c.start = io::get_vec3(doc, n["start"], "case_study.start");
+    if (n["goal_tolerance"]) c.goal_tolerance = io::get_double(doc, n["goal_tolerance"], "case_study.goal_tolerance");
+    if (n["dwell_time"]) c.dwell_time = io::get_double(doc, n["dwell_time"], "case_study.dwell_time");
+    if (n["pause_time"]) c.pause_time = io::get_double(doc, n["pause_time"], "case_study.pause_time");
+    if (n["action_timeout"]) c.action_timeout = io::get_double(doc, n["action_timeout"], "case_study.action_timeout");
+    if (n["users"]) c.users = io::get_int(doc, n["users"], "case_study.users");
+    if (n["trials"]) c.trials = io::get_int(doc, n["trials"], "case_study.trials");
+    if (n["seed"]) c.seed = static_cast<unsigned>(io::get_int(doc, n["seed"], "case_study.seed"));
+    if (n["log_decimation"]) c.log_decimation = io::get_int(doc, n["log_decimation"], "case_study.log_decimation");
+    if (n["fatigue_time_constant"])
+      c.fatigue_time_constant = io::get_double(doc, n["fatigue_time_constant"], "case_study.fatigue_time_constant");
+  }
+  try {
+    c.validate();
+  } catch (const ConfigError& e) {
+    io::fail_at(doc, n ? n : doc.root, e.what());
+  }
+  return c;
+}
+
+namespace {
+
+// Running min/max/mean/std (Welford).
+struct Accumulator {
+  double min = std::numeric_limits<double>::infinity();
+  double max = -std::numeric_limits<double>::infinity();
+  double mean = 0.0, m2 = 0.0;
+  std::size_t n = 0;
+  void add(double x) {
+    ++n;
+    min = std::min(min, x);
+    max = std::max(max, x);
+    const double d = x - mean;
+    mean += d / static_cast<double>(n);
+    m2 += d * (x - mean);
+  }
+  [[nodiscard]] Stats stats() const {
+    Stats s;
+    s.count = n;
+    if (n == 0) return s;
+    s.min = min;
+    s.max = max;
+    s.mean = mean;
+    s.std = n > 1 ? std::sqrt(m2 / static_cast<double>(n - 1)) : 0.0;
+    return s;
+  }
+};
+
+struct ModeAccumulator {
+  Accumulator force, fatigue;
+  double path_sum = 0.0, time_sum = 0.0, latency_sum = 0.0;
+  int latency_n = 0;
+  ModeResult result;
+};
+
+// Mode/behaviour as small integers for the logs (gnuplot reads numbers).
+int as_int(Mode m) { return static_cast<int>(m); }
+int as_int(Behaviour b) { return static_cast<int>(b); }
+
+struct TrialSpec {
+  bool shared = true;
+  int user = 0;
+  int trial = 0;
+  unsigned seed = 1;
+};
+
+void run_trial(const CaseStudyRun& run, const TrialSpec& spec, ModeAccumulator& acc) {
+  const CaseStudyConfig& cfg = run.config;
+  const double dt = run.controller.period;
+  std::unique_ptr<Plant> plant = run.plant(spec.seed);
+  // Tool pointing down at the table (rotation of pi about base x), as for a top grasp.
+  const Pose start{cfg.start, Quat(Eigen::AngleAxisd(std::numbers::pi, Vec3::UnitX()))};
+  plant->reset(start);
+  Controller controller(run.controller, run.model);
+  controller.set_shared_enabled(spec.shared);
+  std::unique_ptr<GoalOperator> op = run.make_operator(spec.user, spec.seed);
+  op->release(0.0);
+
+  std::unique_ptr<io::AtomicFile> log;
+  std::unique_ptr<io::AtomicFile> decisions;
+  const std::string stem = std::string(spec.shared ? "shared" : "passive") + "_u" + std::to_string(spec.user) +
+                           "_t" + std::to_string(spec.trial);
+  if (!run.out_dir.empty()) {
+    log = std::make_unique<io::AtomicFile>(run.out_dir / (stem + ".csv"));
+    log->stream() << "# mode: 0 idle, 1 active, 2 guiding, 3 passive, 4 hold; behaviour: 0 none, 1 accompany, "
+                     "2 opposite, 3 coinciding, 4 coinciding_deviation\n"
+                  << "t,x,y,z,hand_force,fatigue,hand_fx,hand_fy,hand_fz,behaviour,mode,selected,goal,action,status\n";
+    decisions = std::make_unique<io::AtomicFile>(run.out_dir / (stem + "_decisions.csv"));
+    decisions->stream() << "action,candidate,x0,y0,x1,y1,behaviour,selected,goal\n";
+  }
+
+  Input in;
+  Output out;
+  double t = 0.0;
+  double fatigue = 0.0;
+  const double fatigue_gain = dt / (cfg.fatigue_time_constant + dt);
+  long step_index = 0;
+  Vec3 last_position = plant->pose().position;
+  double path = 0.0;
+  int current_goal = -1, current_action = -1;
+  const SafetyConfig& lim = run.controller.safety;
+  Vec3 v_prev = Vec3::Zero();
+
+  auto step = [&](bool measure) {
+    const Pose pose = plant->pose();
+    const Twist twist = plant->twist();
+    const Wrench hand = op->hand_wrench(t, dt, pose, twist);
+    plant->step(dt, hand);
+    in.dt = dt;
+    in.pose_measured = plant->pose();
+    in.wrench_sensor = plant->sensed_wrench();
+    in.sample_age = 0.0;
+    controller.update(in, out);
+    plant->command(out.pose_command, out.twist_command);
+    t += dt;
+    ++step_index;
+    const double f = hand.force.norm();
+    fatigue += fatigue_gain * (f - fatigue);
+    const Vec3 p = plant->pose().position;
+    // Safety bookkeeping on every commanded step.
+    const Vec3& v = out.twist_command.linear;
+    if (!(out.pose_command.position.allFinite() && v.allFinite())) ++acc.result.nonfinite_outputs;
+    if (v.norm() > lim.max_velocity * (1 + 1e-9) || (v - v_prev).norm() > lim.max_acceleration * dt * (1 + 1e-6) + 1e-12)
+      ++acc.result.limit_violations;
+    for (int k = 0; k < 3; ++k)
+      if (out.pose_command.position[k] < lim.workspace_min[k] - 1e-9 || out.pose_command.position[k] > lim.workspace_max[k] + 1e-9)
+        ++acc.result.limit_violations;
+    v_prev = v;
+    if (measure) {
+      acc.force.add(f);
+      acc.fatigue.add(fatigue);
+      path += (p - last_position).norm();
+    }
+    last_position = p;
+    if (log && step_index % cfg.log_decimation == 0) {
+      log->stream() << t << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',' << f << ',' << fatigue << ','
+                    << hand.force.x() << ',' << hand.force.y() << ',' << hand.force.z() << ','
+                    << as_int(out.behaviour) << ',' << as_int(out.mode) << ',' << out.selected_target << ','
+                    << current_goal << ',' << current_action << ',' << static_cast<int>(out.status) << '\n';
+    }
+    return hand;
+  };
+
+  // Start-up: the controller tares and checks that nobody touches the robot.
+  for (int i = 0; i < 5000 && out.status != Status::Ok; ++i) step(false);
+
+  std::mt19937 rng(spec.seed);
+  std::vector<int> objects_left(cfg.objects.size());
+  for (std::size_t i = 0; i < objects_left.size(); ++i) objects_left[i] = static_cast<int>(i);
+  std::vector<int> places_free(cfg.places.size());
+  for (std::size_t i = 0; i < places_free.size(); ++i) places_free[i] = static_cast<int>(i);
+  bool carrying = false;
+  const int actions = static_cast<int>(2 * cfg.objects.size());
+  const double task_start = t;
+  int completed = 0;
+  acc.result.tasks_attempted += actions;
+  for (int action = 0; action < actions; ++action) {
+    current_action = action;
+    std::vector<int>& pool = carrying ? places_free : objects_left;
+    const std::vector<Vec3>& where = carrying ? cfg.places : cfg.objects;
+    std::vector<Vec3> candidates;
+    for (int i : pool) candidates.push_back(where[static_cast<std::size_t>(i)]);
+    const int choice = std::uniform_int_distribution<int>(0, static_cast<int>(pool.size()) - 1)(rng);
+    current_goal = choice;
+    const Vec3 goal = candidates[static_cast<std::size_t>(choice)];
+    controller.set_candidates(candidates);
+    op->set_goal(t, goal, plant->pose());
+
+    const double action_start = t;
+    double first_push = -1.0, dwell = 0.0;
+    int first_selection = -1;
+    bool done = false;
+    bool decision_logged = false;
+    while (t - action_start < cfg.action_timeout) {
+      const Wrench hand = step(true);
+      if (first_push < 0.0 && hand.force.norm() > 1.0) first_push = t;
+      if (first_selection < 0 && out.selected_target >= 0) {
+        first_selection = out.selected_target;
+        if (first_selection == choice && first_push >= 0.0) {
+          acc.latency_sum += t - first_push;
+          ++acc.latency_n;
+        }
+      }
+      // Fig. 4: the virtual trajectories and their classes when the decision is taken (or, in
+      // passive mode, half a second into the motion).
+      const bool snapshot = spec.shared ? out.selected_target >= 0 : (first_push >= 0.0 && t - first_push > 0.5);
+      if (decisions && !decision_logged && snapshot) {
+        for (std::size_t c = 0; c < out.candidates.size(); ++c) {
+          const auto& cs = out.candidates[c];
+          decisions->stream() << action << ',' << c << ',' << cs.virtual_path.start.x() << ','
+                              << cs.virtual_path.start.y() << ',' << cs.virtual_path.end.x() << ','
+                              << cs.virtual_path.end.y() << ',' << as_int(cs.classification.behaviour) << ','
+                              << (cs.selected ? 1 : 0) << ',' << (static_cast<int>(c) == choice ? 1 : 0) << '\n';
+        }
+        decision_logged = true;
+      }
+      const Vec3 p = plant->pose().position;
+      const bool still = plant->twist().linear.norm() < 0.03;
+      dwell = ((p - goal).norm() < cfg.goal_tolerance && still) ? dwell + dt : 0.0;
+      if (dwell >= cfg.dwell_time) {
+        done = true;
+        break;
+      }
+    }
+    if (spec.shared && candidates.size() >= 2) {
+      ++acc.result.predictions;
+      if (first_selection == choice) ++acc.result.predictions_correct;
+    }
+    if (!done) break;  // the operator gave up: the remaining actions count as not completed
+    ++completed;
+    ++acc.result.tasks_completed;
+    pool.erase(pool.begin() + choice);
+    carrying = !carrying;
+    // The gripper acts; the operator lets go for a moment.
+    op->release(t);
+    for (int i = 0; i < static_cast<int>(cfg.pause_time / dt); ++i) step(true);
+  }
+  acc.path_sum += path;
+  acc.time_sum += t - task_start;
+  acc.result.safe_stops += out.counters.protective_stops + out.counters.stale_events;
+  ++acc.result.trials;
+  if (log) log->commit();
+  if (decisions) decisions->commit();
+}
+
+ModeResult finish(ModeAccumulator& acc, const char* name) {
+  ModeResult r = acc.result;
+  r.mode = name;
+  r.force = acc.force.stats();
+  r.fatigue = acc.fatigue.stats();
+  r.path_length = r.trials ? acc.path_sum / r.trials : 0.0;
+  r.completion_time = r.trials ? acc.time_sum / r.trials : 0.0;
+  r.prediction_latency = acc.latency_n ? acc.latency_sum / acc.latency_n : 0.0;
+  return r;
+}
+
+}  // namespace
+
+CaseStudyResult run_case_study(const CaseStudyRun& run) {
+  run.config.validate();
+  ModeAccumulator shared, passive;
+  const int total = run.config.users * run.config.trials * 2;
+  int done = 0;
+  for (int user = 0; user < run.config.users; ++user) {
+    for (int trial = 0; trial < run.config.trials; ++trial) {
+      // The same task order and noise for both modes: the comparison differs only in the controller.
+      const unsigned seed = run.config.seed * 7919u + static_cast<unsigned>(user) * 104729u +
+                            static_cast<unsigned>(trial) * 1299709u;
+      for (bool is_shared : {true, false}) {
+        run_trial(run, TrialSpec{is_shared, user, trial, seed}, is_shared ? shared : passive);
+        if (run.progress) run.progress(++done, total);
+      }
+    }
+  }
+  return CaseStudyResult{finish(shared, "shared"), finish(passive, "passive")};
+}
+
+namespace {
+double reduction(double s, double p) { return p != 0.0 ? 100.0 * (s - p) / p : 0.0; }
+}  // namespace
+
+std::string format_table(const CaseStudyResult& r) {
+  char buf[256];
+  std::ostringstream o;
+  o << "Table 3 (simulated): operator effort, shared (S) vs passive (P)\n";
+  o << "                     min       max      mean       std\n";
+  auto row = [&](const char* name, const Stats& s) {
+    std::snprintf(buf, sizeof buf, "%-14s %9.2f %9.2f %9.2f %9.2f\n", name, s.min, s.max, s.mean, s.std);
+    o << buf;
+  };
+  row("Fatigue (S)", r.shared.fatigue);
+  row("Fatigue (P)", r.passive.fatigue);
+  row("Force (S) [N]", r.shared.force);
+  row("Force (P) [N]", r.passive.force);
+  o << "\n                          shared   passive   change\n";
+  auto cmp = [&](const char* name, double s, double p) {
+    std::snprintf(buf, sizeof buf, "%-22s %9.2f %9.2f %7.1f %%\n", name, s, p, reduction(s, p));
+    o << buf;
+  };
+  cmp("mean force [N]", r.shared.force.mean, r.passive.force.mean);
+  cmp("max force [N]", r.shared.force.max, r.passive.force.max);
+  cmp("mean fatigue proxy [N]", r.shared.fatigue.mean, r.passive.fatigue.mean);
+  cmp("path length [m]", r.shared.path_length, r.passive.path_length);
+  cmp("completion time [s]", r.shared.completion_time, r.passive.completion_time);
+  std::snprintf(buf, sizeof buf, "%-22s %6d/%-3d %6d/%-3d\n", "tasks completed", r.shared.tasks_completed,
+                r.shared.tasks_attempted, r.passive.tasks_completed, r.passive.tasks_attempted);
+  o << buf;
+  const double acc = r.shared.predictions ? 100.0 * r.shared.predictions_correct / r.shared.predictions : 0.0;
+  std::snprintf(buf, sizeof buf, "target prediction: %.1f %% correct (%d of %d actions with >= 2 candidates), "
+                                 "mean latency %.2f s\n",
+                acc, r.shared.predictions_correct, r.shared.predictions, r.shared.prediction_latency);
+  o << buf;
+  return o.str();
+}
+
+nlohmann::json summary_json(const CaseStudyResult& r) {
+  auto mode = [](const ModeResult& m) {
+    nlohmann::json j;
+    j["force_mean"] = m.force.mean;
+    j["force_max"] = m.force.max;
+    j["force_min"] = m.force.min;
+    j["force_std"] = m.force.std;
+    j["fatigue_mean"] = m.fatigue.mean;
+    j["fatigue_max"] = m.fatigue.max;
+    j["fatigue_min"] = m.fatigue.min;
+    j["fatigue_std"] = m.fatigue.std;
+    j["path_length"] = m.path_length;
+    j["completion_time"] = m.completion_time;
+    j["tasks_completed"] = m.tasks_completed;
+    j["tasks_attempted"] = m.tasks_attempted;
+    j["trials"] = m.trials;
+    j["limit_violations"] = m.limit_violations;
+    j["nonfinite_outputs"] = m.nonfinite_outputs;
+    j["safe_stops"] = m.safe_stops;
+    return j;
+  };
+  nlohmann::json j;
+  j["shared"] = mode(r.shared);
+  j["passive"] = mode(r.passive);
+  j["shared"]["target_prediction_accuracy"] =
+      r.shared.predictions ? static_cast<double>(r.shared.predictions_correct) / r.shared.predictions : 0.0;
+  j["shared"]["target_predictions"] = r.shared.predictions;
+  j["shared"]["target_prediction_latency"] = r.shared.prediction_latency;
+  return j;
+}
+
+}  // namespace sharc::sim

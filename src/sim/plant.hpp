@@ -20,6 +20,10 @@ struct SensorModel {
   Vec3 initial_bias{Vec3::Zero()}; //!< force bias at reset [N]
   //! JointTorqueEstimate only: pose-dependent error amplitude [N] (iiwa_stack #209: 2-3 N).
   double estimate_error = 2.5;
+  //! JointTorqueEstimate only: pose-dependent torque error amplitude [N m] (reference.md 5: 0.8-0.95).
+  double estimate_torque_error = 0.9;
+  //! JointTorqueEstimate only: the white noise is this many times the F/T sensor's.
+  double estimate_noise_scale = 4.0;
   unsigned seed = 1;
 };
 

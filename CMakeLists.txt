@@ -113,3 +113,7 @@ if(SHARC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+if(SHARC_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

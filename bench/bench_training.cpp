@@ -1,0 +1,106 @@
+// Training to convergence on the same 10 000-row synthetic dataset (8 000 training rows, 2 000 held-out
+// test rows): sharc::learn::train_mlp against OpenCV's ANN_MLP (RPROP), both 3-25-4, each reporting
+// its test accuracy, so a speed-up is only worth something at equal or better accuracy.
+#include "bench_common.hpp"
+#include "bench_registry.hpp"
+#include "opencv_ann.hpp"
+
+// The trainer is built with the tool layers; until it exists, BM_Train is not registered.
+#if defined(SHARC_BENCH_HAVE_TOOLS) && __has_include("learn/trainer.hpp")
+#include "learn/trainer.hpp"
+#define SHARC_BENCH_HAVE_TRAINER 1
+#endif
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <array>
+#include <string>
+
+namespace sharc::bench {
+namespace {
+
+const Split& data() {
+  static const Split s = make_split(10000, 2018);
+  return s;
+}
+
+#ifdef SHARC_BENCH_HAVE_OPENCV
+// OpenCV's default stopping rule is 1000 iterations or a relative error change below 0.01; 0.01 stops
+// RPROP long before its accuracy settles on this data, so the tolerance is tightened to 1e-5 (the
+// iteration cap is then what ends it).
+void BM_OpenCvTrain(benchmark::State& state) {
+  const opencv::TrainSettings settings{1000, 1e-5};
+  double acc = 0.0;
+  for (auto _ : state) {
+    auto ann = opencv::train(data().train, settings);
+    state.PauseTiming();
+    acc = opencv::accuracy(ann, data().test);
+    state.ResumeTiming();
+  }
+  state.counters["test_accuracy"] = acc;
+  state.SetLabel("RPROP, max " + std::to_string(settings.max_iterations) + " iterations");
+}
+#endif
+
+#ifdef SHARC_BENCH_HAVE_TRAINER
+learn::Dataset to_learn(const Dataset& d) {
+  learn::Dataset out;
+  out.file = "synthetic";
+  out.x.resize(static_cast<Eigen::Index>(d.size()), 3);
+  for (std::size_t i = 0; i < d.size(); ++i)
+    for (int c = 0; c < 3; ++c) out.x(static_cast<Eigen::Index>(i), c) = d.row(i)[c];
+  out.y = d.y;
+  out.class_names = class_names();
+  return out;
+}
+
+double accuracy(const MlpModel& model, const Dataset& d) {
+  MlpClassifier classifier(model);
+  std::array<double, kMaxClasses> p{};
+  std::size_t correct = 0;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    classifier.classify(d.row(i), p.data());
+    correct += std::max_element(p.begin(), p.begin() + 4) - p.begin() == d.y[i];
+  }
+  return static_cast<double>(correct) / static_cast<double>(d.size());
+}
+
+void BM_Train(benchmark::State& state) {
+  const learn::Dataset train = to_learn(data().train);
+  learn::TrainOptions options;  // the trainer's defaults: what `sharc train` does
+  double acc = 0.0;
+  int epochs = 0;
+  for (auto _ : state) {
+    const auto result = learn::train_mlp(train, options);
+    state.PauseTiming();
+    acc = accuracy(result.model, data().test);
+    epochs = result.epochs_run;
+    state.ResumeTiming();
+  }
+  state.counters["test_accuracy"] = acc;
+  state.counters["epochs"] = epochs;
+  state.SetLabel("Adam, trainer defaults");
+}
+#endif
+
+}  // namespace
+
+void register_training() {
+#ifdef SHARC_BENCH_HAVE_OPENCV
+  benchmark::RegisterBenchmark("BM_OpenCvTrain", BM_OpenCvTrain)
+      ->Unit(benchmark::kMillisecond)
+      ->MeasureProcessCPUTime()  // OpenCV may train on several threads
+      ->UseRealTime()
+      ->Iterations(1);
+#endif
+#ifdef SHARC_BENCH_HAVE_TRAINER
+  benchmark::RegisterBenchmark("BM_Train", BM_Train)
+      ->Unit(benchmark::kMillisecond)
+      ->MeasureProcessCPUTime()
+      ->UseRealTime()
+      ->Iterations(1);
+#endif
+}
+
+}  // namespace sharc::bench

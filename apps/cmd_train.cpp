@@ -1,0 +1,139 @@
+//! `sharc train`: backpropagation training of the intention classifier on a labelled dataset
+//! (learn/trainer.hpp); the model is saved with its provenance.
+#include "commands.hpp"
+#include "common.hpp"
+
+#include "io/error.hpp"
+#include "io/model_json.hpp"
+#include "learn/dataset.hpp"
+#include "learn/progress.hpp"
+#include "learn/trainer.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+namespace sharc::cli {
+
+namespace {
+
+//! Parses "25" or "32,16" into hidden layer widths; InputError naming the option otherwise.
+std::vector<int> parse_hidden(const std::string& text) {
+  std::vector<int> widths;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    const long v = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0' || v < 1 || v > 4096)
+      throw io::InputError("--hidden", 0, 0, "'" + text + "': expected comma-separated widths in [1, 4096]");
+    widths.push_back(static_cast<int>(v));
+  }
+  if (widths.empty() || widths.size() > 8) throw io::InputError("--hidden", 0, 0, "expected 1 to 8 hidden layer widths");
+  return widths;
+}
+
+//! UTC date for provenance; SOURCE_DATE_EPOCH (reproducible builds) overrides the clock.
+std::string utc_date() {
+  std::time_t now = std::time(nullptr);
+  if (const char* e = std::getenv("SOURCE_DATE_EPOCH")) now = static_cast<std::time_t>(std::strtoll(e, nullptr, 10));
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+struct TrainCommand {
+  std::string data, out, hidden = "25", activation = "tanh";
+  learn::TrainOptions train;
+  bool quiet = false;
+
+  // The command line that reproduces this model (recorded in its provenance).
+  [[nodiscard]] std::string command_line() const {
+    std::ostringstream c;
+    c << "sharc train --data " << data << " --out " << out << " --hidden " << hidden << " --activation " << activation
+      << " --seed " << train.seed << " --epochs " << train.max_epochs << " --batch " << train.batch_size << " --lr "
+      << train.learning_rate << " --weight-decay " << train.weight_decay << " --val-fraction "
+      << train.validation_fraction << " --patience " << train.patience << (train.balance_classes ? " --balanced" : "");
+    return c.str();
+  }
+
+  int run() {
+    train.hidden = parse_hidden(hidden);
+    if (!activation_from_string(activation, train.activation) || train.activation == Activation::Linear)
+      throw io::InputError("--activation", 0, 0, "'" + activation + "': expected tanh, relu or sigmoid");
+    const learn::Dataset d = learn::read_dataset(data);
+    const auto counts = d.class_counts();
+    if (d.class_names.size() < 2)
+      throw io::InputError(data, 0, 0, "only one class ('" + d.class_names.front() + "'): nothing to learn");
+
+    learn::ProgressBar bar("train", static_cast<std::size_t>(train.max_epochs), !quiet);
+    const auto result = learn::train_mlp(d, train, [&](const learn::EpochReport& r) {
+      char status[96];
+      std::snprintf(status, sizeof status, "epoch %d loss %.4f val acc %.2f%%", r.epoch, r.train_loss,
+                    100.0 * r.validation_accuracy);
+      bar.update(static_cast<std::size_t>(r.epoch), status);
+    });
+    bar.finish();
+
+    nlohmann::json prov;
+    prov["data"] = data;
+    prov["data_fnv1a64"] = learn::file_fingerprint(data);
+    prov["samples"] = d.size();
+    prov["class_counts"] = nlohmann::json::object();
+    for (std::size_t k = 0; k < d.class_names.size(); ++k) prov["class_counts"][d.class_names[k]] = counts[k];
+    prov["seed"] = train.seed;
+    prov["command"] = command_line();
+    prov["trainer"] = {{"optimiser", "adam"},
+                       {"loss", "softmax cross-entropy"},
+                       {"epochs_run", result.epochs_run},
+                       {"best_epoch", result.best_epoch},
+                       {"train_rows", result.train_rows},
+                       {"validation_rows", result.validation_rows},
+                       {"train_accuracy", result.train_accuracy},
+                       {"validation_accuracy", std::isnan(result.validation_accuracy) ? nlohmann::json(nullptr)
+                                                                                      : nlohmann::json(result.validation_accuracy)}};
+    prov["date"] = utc_date();
+    prov["sharc_version"] = "0.1.0";
+    io::save_model(out, result.model, prov);
+
+    std::printf("trained %zu-", static_cast<std::size_t>(d.x.cols()));
+    for (int h : train.hidden) std::printf("%d-", h);
+    std::printf("%zu MLP on %zu rows (%zu train, %zu validation) of %s\n", d.class_names.size(), d.size(),
+                result.train_rows, result.validation_rows, data.c_str());
+    std::printf("epochs %d (best %d), train accuracy %.2f%%, validation accuracy %.2f%%\nwrote %s\n", result.epochs_run,
+                result.best_epoch, 100.0 * result.train_accuracy, 100.0 * result.validation_accuracy, out.c_str());
+    return 0;
+  }
+};
+
+void add_train(CLI::App& app, Run& run) {
+  auto opt = std::make_shared<TrainCommand>();
+  CLI::App* cmd = app.add_subcommand("train", "train the intention classifier (MLP, backpropagation) on a dataset");
+  cmd->add_option("--data", opt->data, "dataset CSV: force_norm,angle,distance,label[,user][,t]")->required();
+  cmd->add_option("--out", opt->out, "model JSON to write")->required();
+  cmd->add_option("--hidden", opt->hidden, "hidden layer widths, e.g. 25 or 32,16 (default 25: the paper's 3-25-4)");
+  cmd->add_option("--activation", opt->activation, "hidden activation: tanh, relu, sigmoid (default tanh)");
+  cmd->add_option("--seed", opt->train.seed, "seed of initialisation and shuffling (default 1)");
+  cmd->add_option("--epochs", opt->train.max_epochs, "maximum epochs (default 200)")->check(CLI::Range(1, 100000));
+  cmd->add_option("--batch", opt->train.batch_size, "mini-batch size (default 64)")->check(CLI::Range(1, 1 << 20));
+  cmd->add_option("--lr", opt->train.learning_rate, "Adam learning rate (default 0.003)")->check(CLI::Range(1e-7, 1.0));
+  cmd->add_option("--weight-decay", opt->train.weight_decay, "L2 penalty on weights (default 1e-5)")->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--val-fraction", opt->train.validation_fraction,
+                  "tail of each class held out for early stopping (default 0.15; 0: none)")->check(CLI::Range(0.0, 0.5));
+  cmd->add_option("--patience", opt->train.patience, "epochs without improvement before stopping (default 20)")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_flag("--balanced", opt->train.balance_classes, "weight classes inversely to their frequency");
+  cmd->add_flag("--quiet", opt->quiet, "no progress bar");
+  cmd->callback([&run, opt] { run = [opt] { return opt->run(); }; });
+}
+
+const Registrar registrar(30, add_train);
+}  // namespace
+
+}  // namespace sharc::cli

@@ -1,0 +1,180 @@
+#include "learn/dataset.hpp"
+
+#include "io/csv.hpp"
+#include "io/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+namespace sharc::learn {
+
+const std::vector<std::string>& known_labels() {
+  static const std::vector<std::string> labels{"accompany", "opposite", "coinciding", "coinciding_deviation",
+                                               "opposite_deviation"};
+  return labels;
+}
+
+std::vector<std::size_t> Dataset::class_counts() const {
+  std::vector<std::size_t> counts(class_names.size(), 0);
+  for (int c : y) ++counts[static_cast<std::size_t>(c)];
+  return counts;
+}
+
+namespace {
+
+// 1-based character column of field `field` (0-based) on line `line_no` of `text`: the CSV reader keeps
+// lines, not cells, so value errors found after parsing locate their cell here.
+long column_of_field(const std::string& text, const std::vector<std::size_t>& line_start, long line_no,
+                     std::size_t field) {
+  std::size_t pos = line_start[static_cast<std::size_t>(line_no - 1)];
+  for (std::size_t k = 0; k < field; ++k) {
+    const std::size_t comma = text.find(',', pos);
+    if (comma == std::string::npos) break;
+    pos = comma + 1;
+  }
+  while (pos < text.size() && (text[pos] == ' ' || text[pos] == '\t')) ++pos;
+  return static_cast<long>(pos - line_start[static_cast<std::size_t>(line_no - 1)]) + 1;
+}
+
+}  // namespace
+
+Dataset parse_dataset(const std::string& text, const std::string& name, const std::vector<std::string>* classes) {
+  io::CsvSchema schema;
+  schema.required = {"force_norm", "angle", "distance", "label"};
+  schema.optional = {"user", "t"};
+  schema.text_columns = {"label"};
+  const io::CsvTable table = io::parse_csv(text, name, schema);
+
+  std::vector<std::size_t> line_start{0};
+  for (std::size_t i = 0; i < text.size(); ++i)
+    if (text[i] == '\n') line_start.push_back(i + 1);
+  const auto fail = [&](std::size_t row, int column, const std::string& message) {
+    const long line = table.line_of_row[row];
+    throw io::InputError(name, line, column_of_field(text, line_start, line, static_cast<std::size_t>(column)),
+                         message);
+  };
+
+  const int c_force = table.column("force_norm");
+  const int c_angle = table.column("angle");
+  const int c_dist = table.column("distance");
+  const int c_label = table.column("label");
+  const int c_user = table.column("user");
+  const int c_t = table.column("t");
+  // Text cells are stored per row in header order of the text columns; "label" is the only one.
+  const std::size_t n = table.rows.size();
+
+  Dataset d;
+  d.file = name;
+  d.x.resize(static_cast<Eigen::Index>(n), 3);
+  d.y.resize(n);
+  d.line = table.line_of_row;
+  if (c_user >= 0) d.user.resize(n);
+  if (c_t >= 0) d.t.resize(n);
+
+  // Class list: given, or the labels seen, in canonical order first.
+  std::vector<std::string> seen;
+  if (classes == nullptr) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::string& label = table.text[i][0];
+      if (std::find(seen.begin(), seen.end(), label) == seen.end()) {
+        if (seen.size() == kMaxClasses)
+          fail(i, c_label, "label '" + label + "' is class number " + std::to_string(kMaxClasses + 1) +
+                               "; at most " + std::to_string(kMaxClasses) + " classes are supported");
+        seen.push_back(label);
+      }
+    }
+    for (const auto& k : known_labels())
+      if (std::find(seen.begin(), seen.end(), k) != seen.end()) d.class_names.push_back(k);
+    for (const auto& s : seen)
+      if (std::find(d.class_names.begin(), d.class_names.end(), s) == d.class_names.end()) d.class_names.push_back(s);
+  } else {
+    d.class_names = *classes;
+  }
+
+  constexpr double kAngleTolerance = 1e-6;  // written with finite precision
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& row = table.rows[i];
+    const double force = row[static_cast<std::size_t>(c_force)];
+    const double angle = row[static_cast<std::size_t>(c_angle)];
+    const double dist = row[static_cast<std::size_t>(c_dist)];
+    if (force < 0.0) fail(i, c_force, "force_norm must be >= 0 [N]");
+    if (angle < 0.0 || angle > std::numbers::pi + kAngleTolerance) fail(i, c_angle, "angle must be in [0, pi] [rad]");
+    if (dist < 0.0) fail(i, c_dist, "distance must be >= 0 [m]");
+    const auto ii = static_cast<Eigen::Index>(i);
+    d.x(ii, 0) = force;
+    d.x(ii, 1) = std::min(angle, std::numbers::pi);
+    d.x(ii, 2) = dist;
+    const std::string& label = table.text[i][0];
+    const auto it = std::find(d.class_names.begin(), d.class_names.end(), label);
+    if (it == d.class_names.end()) {
+      std::string list;
+      for (const auto& c : d.class_names) list += (list.empty() ? "" : ", ") + c;
+      fail(i, c_label, "label '" + label + "' is not a class of the model (" + list + ")");
+    }
+    d.y[i] = static_cast<int>(it - d.class_names.begin());
+    if (c_user >= 0) {
+      const double u = row[static_cast<std::size_t>(c_user)];
+      if (u < 0.0 || u != std::floor(u) || u > 1e9) fail(i, c_user, "user must be a non-negative integer id");
+      d.user[i] = static_cast<int>(u);
+    }
+    if (c_t >= 0) d.t[i] = row[static_cast<std::size_t>(c_t)];
+  }
+  return d;
+}
+
+Dataset read_dataset(const std::filesystem::path& path, const std::vector<std::string>* classes) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw io::InputError(path.string(), 0, 0, "cannot open for reading");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_dataset(ss.str(), path.string(), classes);
+}
+
+Dataset subset(const Dataset& data, const std::vector<std::size_t>& rows) {
+  Dataset d;
+  d.file = data.file;
+  d.class_names = data.class_names;
+  d.x.resize(static_cast<Eigen::Index>(rows.size()), data.x.cols());
+  d.y.reserve(rows.size());
+  d.line.reserve(rows.size());
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const std::size_t i = rows[k];
+    d.x.row(static_cast<Eigen::Index>(k)) = data.x.row(static_cast<Eigen::Index>(i));
+    d.y.push_back(data.y[i]);
+    d.line.push_back(data.line[i]);
+    if (data.has_user()) d.user.push_back(data.user[i]);
+    if (data.has_time()) d.t.push_back(data.t[i]);
+  }
+  return d;
+}
+
+void write_dataset_row(std::ostream& out, const Features& f, const std::string& label, int user, double t) {
+  // %.9g keeps the features exact to float precision; t to the microsecond.
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%.9g,%.9g,%.9g,", f.force_norm, f.angle, f.distance);
+  out << buf << label;
+  std::snprintf(buf, sizeof buf, ",%d,%.6f\n", user, t);
+  out << buf;
+}
+
+std::string file_fingerprint(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  char buf[1 << 16];
+  while (in) {
+    in.read(buf, sizeof buf);
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 0x100000001b3ULL;
+    }
+  }
+  char out[17];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+}  // namespace sharc::learn

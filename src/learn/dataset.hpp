@@ -1,0 +1,60 @@
+#pragma once
+//! Labelled intention datasets: one row per classified control cycle, the classifier's three features
+//! (Sec. 4) and the class the operator was acting out.
+//!   force_norm,angle,distance,label[,user][,t]
+//! force_norm [N] and distance [m] are >= 0, angle [rad] is in [0, pi]; `user` is a non-negative integer
+//! id, `t` [s] the time of the sample within that user's session. Rows are time series: keep file order.
+
+#include "sharc/features.hpp"
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <filesystem>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace sharc::learn {
+
+//! Class names sharc knows, in the canonical order (the paper's Table 1, then the lab recordings'
+//! extra class). A dataset's classes are listed in this order; unknown names follow in order of
+//! first appearance.
+[[nodiscard]] const std::vector<std::string>& known_labels();
+
+struct Dataset {
+  std::string file;
+  Eigen::MatrixXd x;                     //!< n x 3: force_norm [N], angle [rad], distance [m]
+  std::vector<int> y;                    //!< class index into class_names, per row
+  std::vector<std::string> class_names;
+  std::vector<int> user;                 //!< user id per row; empty when the file has no user column
+  std::vector<double> t;                 //!< time per row [s]; empty when the file has no t column
+  std::vector<long> line;                //!< 1-based source line per row (for messages)
+
+  [[nodiscard]] std::size_t size() const noexcept { return y.size(); }
+  [[nodiscard]] bool has_user() const noexcept { return !user.empty(); }
+  [[nodiscard]] bool has_time() const noexcept { return !t.empty(); }
+  //! Number of rows per class.
+  [[nodiscard]] std::vector<std::size_t> class_counts() const;
+};
+
+//! Reads and validates a dataset. Every problem is an io::InputError at file:line:column. With
+//! `classes` given (a model's class names), labels must be among them and index into that list;
+//! otherwise the class list is taken from the data (see known_labels()).
+[[nodiscard]] Dataset read_dataset(const std::filesystem::path& path,
+                                   const std::vector<std::string>* classes = nullptr);
+[[nodiscard]] Dataset parse_dataset(const std::string& text, const std::string& name,
+                                    const std::vector<std::string>* classes = nullptr);
+
+//! Rows `rows` of `data` (in that order), same class list.
+[[nodiscard]] Dataset subset(const Dataset& data, const std::vector<std::size_t>& rows);
+
+//! The header the generator writes.
+inline constexpr const char* kDatasetHeader = "force_norm,angle,distance,label,user,t";
+//! One row in that layout; `t` [s].
+void write_dataset_row(std::ostream& out, const Features& f, const std::string& label, int user, double t);
+
+//! FNV-1a 64-bit hash of a file's bytes as 16 hex digits (provenance of a model's training data).
+[[nodiscard]] std::string file_fingerprint(const std::filesystem::path& path);
+
+}  // namespace sharc::learn

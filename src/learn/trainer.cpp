@@ -1,0 +1,318 @@
+#include "learn/trainer.hpp"
+
+#include "learn/folds.hpp"
+#include "learn/metrics.hpp"
+#include "learn/rng.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+namespace sharc::learn {
+
+namespace {
+
+void activate(Activation a, Eigen::MatrixXd& m) {
+  switch (a) {
+    case Activation::Tanh: m = m.array().tanh(); break;
+    case Activation::Relu: m = m.array().max(0.0); break;
+    case Activation::Sigmoid: m = (1.0 + (-m.array()).exp()).inverse(); break;
+    case Activation::Linear: break;
+  }
+}
+
+// d(activation)/dz written with the activation's output `a` (and input `z` for ReLU).
+void multiply_derivative(Activation act, const Eigen::MatrixXd& z, const Eigen::MatrixXd& a, Eigen::MatrixXd& g) {
+  switch (act) {
+    case Activation::Tanh: g.array() *= 1.0 - a.array().square(); break;
+    case Activation::Relu: g.array() *= (z.array() > 0.0).cast<double>(); break;
+    case Activation::Sigmoid: g.array() *= a.array() * (1.0 - a.array()); break;
+    case Activation::Linear: break;
+  }
+}
+
+struct Forward {
+  std::vector<Eigen::MatrixXd> z;  // pre-activations per layer
+  std::vector<Eigen::MatrixXd> a;  // a[0] = inputs, a[l + 1] = activation of layer l (softmax for the last)
+};
+
+// Forward pass; returns the summed weighted cross-entropy (not yet averaged) and leaves the softmax
+// posteriors in f.a.back().
+double forward(const std::vector<DenseLayer>& layers, const Eigen::MatrixXd& inputs, const std::vector<int>& labels,
+               const std::vector<double>& weights, Forward& f) {
+  const std::size_t L = layers.size();
+  f.z.resize(L);
+  f.a.resize(L + 1);
+  f.a[0] = inputs;
+  for (std::size_t l = 0; l < L; ++l) {
+    f.z[l] = layers[l].weights * f.a[l];
+    f.z[l].colwise() += layers[l].bias;
+    f.a[l + 1] = f.z[l];
+    if (l + 1 < L) activate(layers[l].activation, f.a[l + 1]);
+  }
+  Eigen::MatrixXd& p = f.a[L];
+  double total = 0.0;
+  for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    // Softmax shifted by the column maximum; log-sum-exp for the loss so it never takes log(0).
+    const double m = p.col(i).maxCoeff();
+    p.col(i) = (p.col(i).array() - m).exp();
+    const double s = p.col(i).sum();
+    const auto y = static_cast<Eigen::Index>(labels[static_cast<std::size_t>(i)]);
+    const double w = weights.empty() ? 1.0 : weights[static_cast<std::size_t>(i)];
+    total += w * (std::log(s) - (f.z[L - 1](y, i) - m));
+    p.col(i) /= s;
+  }
+  return total;
+}
+
+double decay_term(const std::vector<DenseLayer>& layers, double weight_decay) {
+  if (weight_decay == 0.0) return 0.0;
+  double s = 0.0;
+  for (const auto& l : layers) s += l.weights.squaredNorm();
+  return 0.5 * weight_decay * s;
+}
+
+}  // namespace
+
+double loss(const std::vector<DenseLayer>& layers, const Eigen::MatrixXd& inputs, const std::vector<int>& labels,
+            const std::vector<double>& weights, double weight_decay) {
+  Forward f;
+  const double total = forward(layers, inputs, labels, weights, f);
+  return total / static_cast<double>(std::max<Eigen::Index>(1, inputs.cols())) + decay_term(layers, weight_decay);
+}
+
+double loss_and_gradient(const std::vector<DenseLayer>& layers, const Eigen::MatrixXd& inputs,
+                         const std::vector<int>& labels, const std::vector<double>& weights, double weight_decay,
+                         std::vector<DenseLayer>& gradient) {
+  Forward f;
+  const double n = static_cast<double>(std::max<Eigen::Index>(1, inputs.cols()));
+  const double value = forward(layers, inputs, labels, weights, f) / n + decay_term(layers, weight_decay);
+  const std::size_t L = layers.size();
+  gradient.resize(L);
+  // Softmax cross-entropy: dE/dlogits = (p - onehot(y)) w / n.
+  Eigen::MatrixXd delta = f.a[L];
+  for (Eigen::Index i = 0; i < delta.cols(); ++i) {
+    delta(static_cast<Eigen::Index>(labels[static_cast<std::size_t>(i)]), i) -= 1.0;
+    const double w = weights.empty() ? 1.0 : weights[static_cast<std::size_t>(i)];
+    delta.col(i) *= w / n;
+  }
+  for (std::size_t l = L; l-- > 0;) {
+    gradient[l].activation = layers[l].activation;
+    gradient[l].weights.noalias() = delta * f.a[l].transpose();
+    gradient[l].weights += weight_decay * layers[l].weights;
+    gradient[l].bias = delta.rowwise().sum();
+    if (l == 0) break;
+    Eigen::MatrixXd back = layers[l].weights.transpose() * delta;
+    multiply_derivative(layers[l - 1].activation, f.z[l - 1], f.a[l], back);
+    delta = std::move(back);
+  }
+  return value;
+}
+
+std::vector<DenseLayer> init_layers(int n_in, const std::vector<int>& hidden, int n_out, Activation activation,
+                                    std::uint64_t seed) {
+  Rng rng(seed);
+  std::vector<int> sizes{n_in};
+  sizes.insert(sizes.end(), hidden.begin(), hidden.end());
+  sizes.push_back(n_out);
+  std::vector<DenseLayer> layers;
+  for (std::size_t l = 0; l + 1 < sizes.size(); ++l) {
+    DenseLayer layer;
+    const int fan_in = sizes[l];
+    const int fan_out = sizes[l + 1];
+    // Glorot uniform keeps the variance of tanh units' inputs near 1 at the start.
+    const double limit = std::sqrt(6.0 / (fan_in + fan_out));
+    layer.weights.resize(fan_out, fan_in);
+    for (Eigen::Index i = 0; i < layer.weights.size(); ++i) layer.weights.data()[i] = rng.uniform(-limit, limit);
+    layer.bias = Eigen::VectorXd::Zero(fan_out);
+    layer.activation = l + 2 == sizes.size() ? Activation::Linear : activation;
+    layers.push_back(std::move(layer));
+  }
+  return layers;
+}
+
+namespace {
+
+void check(bool ok, const std::string& message) {
+  if (!ok) throw std::invalid_argument(message);
+}
+
+struct Adam {
+  std::vector<DenseLayer> m, v;
+  double beta1 = 0.9, beta2 = 0.999, eps = 1e-8;
+  long step = 0;
+
+  explicit Adam(const std::vector<DenseLayer>& layers) {
+    for (const auto& l : layers) {
+      DenseLayer z;
+      z.weights = Eigen::MatrixXd::Zero(l.weights.rows(), l.weights.cols());
+      z.bias = Eigen::VectorXd::Zero(l.bias.size());
+      m.push_back(z);
+      v.push_back(z);
+    }
+  }
+  void update(std::vector<DenseLayer>& layers, const std::vector<DenseLayer>& g, double lr) {
+    ++step;
+    const double c1 = 1.0 - std::pow(beta1, static_cast<double>(step));
+    const double c2 = 1.0 - std::pow(beta2, static_cast<double>(step));
+    for (std::size_t l = 0; l < layers.size(); ++l) {
+      m[l].weights = beta1 * m[l].weights + (1 - beta1) * g[l].weights;
+      v[l].weights = beta2 * v[l].weights + (1 - beta2) * g[l].weights.cwiseAbs2();
+      layers[l].weights.array() -= lr * (m[l].weights.array() / c1) / ((v[l].weights.array() / c2).sqrt() + eps);
+      m[l].bias = beta1 * m[l].bias + (1 - beta1) * g[l].bias;
+      v[l].bias = beta2 * v[l].bias + (1 - beta2) * g[l].bias.cwiseAbs2();
+      layers[l].bias.array() -= lr * (m[l].bias.array() / c1) / ((v[l].bias.array() / c2).sqrt() + eps);
+    }
+  }
+};
+
+double accuracy_of(const std::vector<DenseLayer>& layers, const Eigen::MatrixXd& inputs, const std::vector<int>& labels,
+                   double& loss_out) {
+  Forward f;
+  loss_out = forward(layers, inputs, labels, {}, f) / static_cast<double>(std::max<Eigen::Index>(1, inputs.cols()));
+  const Eigen::MatrixXd& p = f.a.back();
+  std::size_t correct = 0;
+  for (Eigen::Index i = 0; i < p.cols(); ++i) {
+    Eigen::Index best = 0;
+    p.col(i).maxCoeff(&best);
+    if (best == labels[static_cast<std::size_t>(i)]) ++correct;
+  }
+  return labels.empty() ? 0.0 : static_cast<double>(correct) / static_cast<double>(labels.size());
+}
+
+}  // namespace
+
+TrainResult train_mlp(const Dataset& data, const TrainOptions& o, const std::function<void(const EpochReport&)>& on_epoch) {
+  check(!o.hidden.empty() && o.hidden.size() <= 8, "hidden: 1 to 8 hidden layers");
+  for (int h : o.hidden) check(h >= 1 && h <= 4096, "hidden: layer widths must be in [1, 4096]");
+  check(o.max_epochs >= 1 && o.max_epochs <= 100000, "epochs must be in [1, 100000]");
+  check(o.batch_size >= 1 && o.batch_size <= 1 << 20, "batch size must be in [1, 2^20]");
+  check(std::isfinite(o.learning_rate) && o.learning_rate > 0.0 && o.learning_rate < 10.0, "learning rate must be in (0, 10)");
+  check(std::isfinite(o.weight_decay) && o.weight_decay >= 0.0, "weight decay must be >= 0");
+  check(o.validation_fraction >= 0.0 && o.validation_fraction <= 0.5, "validation fraction must be in [0, 0.5]");
+  check(o.patience >= 1, "patience must be >= 1");
+  const auto counts = data.class_counts();
+  const auto present = std::count_if(counts.begin(), counts.end(), [](std::size_t c) { return c > 0; });
+  check(present >= 2, "the data must have at least two classes");
+
+  const std::size_t n_classes = data.class_names.size();
+  Split split;
+  if (o.validation_fraction > 0.0) split = tail_split(data.y, n_classes, o.validation_fraction);
+  else {
+    split.train.resize(data.size());
+    std::iota(split.train.begin(), split.train.end(), std::size_t{0});
+  }
+  const bool validate = !split.test.empty();
+
+  // Standardisation from the training rows only.
+  const Eigen::Index n_in = data.x.cols();
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(n_in);
+  Eigen::VectorXd std_dev = Eigen::VectorXd::Zero(n_in);
+  for (auto i : split.train) mean += data.x.row(static_cast<Eigen::Index>(i)).transpose();
+  mean /= static_cast<double>(split.train.size());
+  for (auto i : split.train)
+    std_dev += (data.x.row(static_cast<Eigen::Index>(i)).transpose() - mean).cwiseAbs2();
+  std_dev = (std_dev / static_cast<double>(split.train.size())).cwiseSqrt();
+  for (Eigen::Index k = 0; k < n_in; ++k)
+    if (!(std_dev[k] > 1e-12)) std_dev[k] = 1.0;  // a constant input carries no information
+
+  const auto standardised = [&](const std::vector<std::size_t>& rows, std::vector<int>& labels) {
+    Eigen::MatrixXd m(n_in, static_cast<Eigen::Index>(rows.size()));
+    labels.resize(rows.size());
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      m.col(static_cast<Eigen::Index>(k)) =
+          (data.x.row(static_cast<Eigen::Index>(rows[k])).transpose() - mean).cwiseQuotient(std_dev);
+      labels[k] = data.y[rows[k]];
+    }
+    return m;
+  };
+  std::vector<int> y_train, y_val;
+  const Eigen::MatrixXd x_train = standardised(split.train, y_train);
+  const Eigen::MatrixXd x_val = standardised(split.test, y_val);
+
+  std::vector<double> class_weight(n_classes, 1.0);
+  if (o.balance_classes) {
+    std::vector<std::size_t> train_counts(n_classes, 0);
+    for (int y : y_train) ++train_counts[static_cast<std::size_t>(y)];
+    const auto present_train = std::count_if(train_counts.begin(), train_counts.end(), [](auto c) { return c > 0; });
+    for (std::size_t c = 0; c < n_classes; ++c)
+      if (train_counts[c] > 0)
+        class_weight[c] = static_cast<double>(y_train.size()) /
+                          (static_cast<double>(present_train) * static_cast<double>(train_counts[c]));
+  }
+
+  Rng rng(derive_seed(o.seed, 1));
+  std::vector<DenseLayer> layers =
+      init_layers(static_cast<int>(n_in), o.hidden, static_cast<int>(n_classes), o.activation, derive_seed(o.seed, 0));
+  Adam adam(layers);
+  std::vector<DenseLayer> best = layers;
+  std::vector<DenseLayer> grad;
+  TrainResult result;
+  result.train_rows = split.train.size();
+  result.validation_rows = split.test.size();
+  double best_loss = std::numeric_limits<double>::infinity();
+  int since_best = 0;
+
+  std::vector<std::size_t> order(split.train.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  const auto batch = static_cast<std::size_t>(o.batch_size);
+  Eigen::MatrixXd xb;
+  std::vector<int> yb;
+  std::vector<double> wb;
+  for (int epoch = 1; epoch <= o.max_epochs; ++epoch) {
+    shuffle(order.begin(), order.end(), rng);
+    double train_loss = 0.0;
+    for (std::size_t start = 0; start < order.size(); start += batch) {
+      const std::size_t end = std::min(order.size(), start + batch);
+      xb.resize(n_in, static_cast<Eigen::Index>(end - start));
+      yb.resize(end - start);
+      wb.resize(o.balance_classes ? end - start : 0);
+      for (std::size_t k = start; k < end; ++k) {
+        xb.col(static_cast<Eigen::Index>(k - start)) = x_train.col(static_cast<Eigen::Index>(order[k]));
+        yb[k - start] = y_train[order[k]];
+        if (o.balance_classes) wb[k - start] = class_weight[static_cast<std::size_t>(yb[k - start])];
+      }
+      train_loss += loss_and_gradient(layers, xb, yb, wb, o.weight_decay, grad) * static_cast<double>(end - start);
+      adam.update(layers, grad, o.learning_rate);
+    }
+    EpochReport report;
+    report.epoch = epoch;
+    report.train_loss = train_loss / static_cast<double>(std::max<std::size_t>(1, order.size()));
+    report.validation_loss = std::numeric_limits<double>::quiet_NaN();
+    report.validation_accuracy = std::numeric_limits<double>::quiet_NaN();
+    const double monitored = validate ? (report.validation_accuracy = accuracy_of(layers, x_val, y_val, report.validation_loss),
+                                         report.validation_loss)
+                                      : report.train_loss;
+    result.history.push_back(report);
+    result.epochs_run = epoch;
+    if (on_epoch) on_epoch(report);
+    if (monitored < best_loss - 1e-6) {
+      best_loss = monitored;
+      best = layers;
+      result.best_epoch = epoch;
+      since_best = 0;
+    } else if (++since_best >= o.patience) {
+      break;
+    }
+  }
+
+  result.model.layers = best;
+  result.model.input_mean = mean;
+  result.model.input_std = std_dev;
+  result.model.class_names = data.class_names;
+  result.model.feature_names = {"force_norm", "angle", "distance"};
+  result.model.validate();
+  double unused = 0.0;
+  result.train_accuracy = accuracy_of(best, x_train, y_train, unused);
+  if (validate) result.validation_accuracy = accuracy_of(best, x_val, y_val, result.validation_loss);
+  else {
+    result.validation_loss = std::numeric_limits<double>::quiet_NaN();
+    result.validation_accuracy = std::numeric_limits<double>::quiet_NaN();
+  }
+  return result;
+}
+
+}  // namespace sharc::learn

@@ -1,0 +1,231 @@
+#include "sim/dataset.hpp"
+
+#include "learn/rng.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+
+namespace sharc::sim {
+
+namespace {
+
+// Independent random streams of one user, all derived from the generator's seed.
+enum Stream : std::uint64_t { kStreamScenario = 1, kStreamOperator = 2, kStreamSensor = 3 };
+std::uint64_t stream_seed(std::uint64_t seed, int user, Stream s) {
+  return learn::derive_seed(learn::derive_seed(seed, static_cast<std::uint64_t>(user) + 0x5eed), s);
+}
+
+// One closed-loop cycle: the hand pushes on the plant, the sensor measures, the controller updates, the
+// plant takes the new command.
+struct Loop {
+  Controller& controller;
+  IdealPlant& plant;
+  Operator& op;
+  double dt;
+  Output out{};
+  std::uint64_t cycles = 0;
+  double path_length = 0.0;
+
+  void cycle() {
+    const Pose before = plant.pose();
+    const Wrench hand = op.step(plant.time(), RobotState{before.position, plant.twist().linear});
+    plant.step(dt, hand);
+    const Input in{dt, plant.pose(), plant.sensed_wrench(), 0.0};
+    controller.update(in, out);
+    plant.command(out.pose_command, out.twist_command);
+    path_length += (plant.pose().position - before.position).norm();
+    ++cycles;
+  }
+  void run_for(double seconds) {
+    const auto n = static_cast<std::uint64_t>(std::llround(seconds / dt));
+    for (std::uint64_t i = 0; i < n; ++i) cycle();
+  }
+};
+
+Vec3 uniform_in_box(learn::Rng& rng, const Vec3& lo, const Vec3& hi) {
+  return Vec3(rng.uniform(lo.x(), hi.x()), rng.uniform(lo.y(), hi.y()), rng.uniform(lo.z(), hi.z()));
+}
+
+// A waypoint inside the box at a distance in [min_len, max_len] from `from` (rejection sampling; the
+// farthest box corner if the box is too small for that).
+Vec3 draw_waypoint(learn::Rng& rng, const DatasetOptions& o, const Vec3& from) {
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    const Vec3 p = uniform_in_box(rng, o.waypoint_min, o.waypoint_max);
+    const double d = (p - from).norm();
+    if (d >= o.min_path_length && d <= o.max_path_length) return p;
+  }
+  Vec3 best = o.waypoint_min;
+  for (int corner = 0; corner < 8; ++corner) {
+    const Vec3 c((corner & 1) ? o.waypoint_max.x() : o.waypoint_min.x(), (corner & 2) ? o.waypoint_max.y() : o.waypoint_min.y(),
+                 (corner & 4) ? o.waypoint_max.z() : o.waypoint_min.z());
+    if ((c - from).norm() > (best - from).norm()) best = c;
+  }
+  return best;
+}
+
+void check(bool ok, const char* message) {
+  if (!ok) throw std::invalid_argument(message);
+}
+
+// Before the operator may touch: the controller tares the sensor and then waits for a released handle.
+double settle_time(const ControllerConfig& config) {
+  return config.wrench.tare_samples * config.period + config.safety.release_time + 0.1;
+}
+
+}  // namespace
+
+std::vector<DatasetRow> generate_dataset(const ControllerConfig& config_in, const std::optional<MlpModel>& model,
+                                         const DatasetOptions& o, const ProgressFn& progress) {
+  check(o.users >= 1 && o.users <= 100000, "users must be in [1, 100000]");
+  check(o.first_user >= 0, "first user id must be >= 0");
+  check(o.samples >= static_cast<std::size_t>(o.users) * kNumIntentions,
+        "samples must be at least 4 per user (one per class)");
+  check(o.sample_rate > 0.0 && o.sample_rate <= 1.0 / config_in.period, "sample rate must be in (0, 1 / period]");
+  check((o.waypoint_max - o.waypoint_min).minCoeff() > 0.0, "waypoint box must have positive size");
+  check(o.min_path_length > 0.0 && o.max_path_length >= o.min_path_length, "path lengths must be 0 < min <= max");
+  check(o.end_progress > 0.0 && o.end_progress <= 1.0, "end progress must be in (0, 1]");
+  check(o.episode_timeout > 0.0, "episode timeout must be > 0");
+
+  ControllerConfig config = config_in;
+  config.targets.predict = false;  // waypoints are given by select_target(), as in the paper's protocol
+  config.targets.candidates.clear();
+  config.validate();
+  const double dt = config.period;
+  const auto decimation = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1.0 / (o.sample_rate * dt))));
+
+  std::vector<DatasetRow> rows;
+  rows.reserve(o.samples);
+  for (int u = 0; u < o.users; ++u) {
+    const int user = o.first_user + u;
+    // Rows of this user, and of each class, spread as evenly as the total allows.
+    const std::size_t user_rows = o.samples / static_cast<std::size_t>(o.users) +
+                                  (static_cast<std::size_t>(u) < o.samples % static_cast<std::size_t>(o.users) ? 1 : 0);
+    std::array<std::size_t, kNumIntentions> quota{};
+    for (std::size_t c = 0; c < kNumIntentions; ++c) quota[c] = user_rows / kNumIntentions + (c < user_rows % kNumIntentions ? 1 : 0);
+
+    learn::Rng rng(stream_seed(o.seed, user, kStreamScenario));
+    const UserParams params = o.population.draw(o.seed, static_cast<std::uint64_t>(user));
+    Operator op(params, stream_seed(o.seed, user, kStreamOperator));
+    SensorModel sensor = o.sensor;
+    sensor.seed = static_cast<unsigned>(stream_seed(o.seed, user, kStreamSensor) & 0xffffffffu);
+    IdealPlant plant(sensor);
+    const Pose start{uniform_in_box(rng, o.waypoint_min, o.waypoint_max), Quat::Identity()};
+    plant.reset(start);
+    Controller controller(config, model);
+    controller.reset(start);
+    Loop loop{controller, plant, op, dt};
+    loop.run_for(settle_time(config));
+
+    std::array<std::size_t, kNumIntentions> order{0, 1, 2, 3};
+    auto left = [&] { return quota[0] + quota[1] + quota[2] + quota[3]; };
+    int stalled = 0;
+    while (left() > 0) {
+      learn::shuffle(order.begin(), order.end(), rng);
+      for (const std::size_t c : order) {
+        if (quota[c] == 0) continue;
+        const Intention intention = kIntentions[c];
+        const Vec3 from = loop.out.pose_command.position;
+        const Vec3 waypoint = draw_waypoint(rng, o, from);
+        controller.set_candidates(std::span<const Vec3>(&waypoint, 1));
+        controller.select_target(0);
+        const Segment path{from, waypoint};
+        const double t_start = plant.time();
+        op.act(intention, path, t_start);
+        std::size_t recorded = 0;
+        while (quota[c] > 0) {
+          loop.cycle();
+          if (loop.out.selected_target != 0) break;  // target reached: the episode is over
+          if (op.in_contact() && loop.out.status == Status::Ok && loop.cycles % decimation == 0) {
+            rows.push_back(DatasetRow{loop.out.features, intention, user, plant.time()});
+            --quota[c];
+            ++recorded;
+          }
+          if (closest_point(path, loop.out.pose_command.position).progress >= o.end_progress) break;
+          if (plant.time() - t_start >= o.episode_timeout) break;
+        }
+        op.release();
+        // Hands off; let the robot come (nearly) to rest before the next waypoint.
+        loop.run_for(rng.uniform(0.3, 0.8));
+        for (int i = 0; i < 3000 && loop.out.twist_command.linear.norm() > 0.02; ++i) loop.cycle();
+        stalled = recorded == 0 ? stalled + 1 : 0;
+        if (stalled > 50) throw std::runtime_error("dataset generation makes no progress (no contact samples)");
+        if (progress) progress(rows.size(), o.samples);
+      }
+    }
+  }
+  return rows;
+}
+
+ForceStats force_stats(const std::vector<double>& f) {
+  ForceStats s;
+  s.samples = f.size();
+  if (f.empty()) return s;
+  double sum = 0.0, sum2 = 0.0, nz_sum = 0.0;
+  std::size_t zeros = 0;
+  for (double v : f) {
+    sum += v;
+    sum2 += v * v;
+    s.max = std::max(s.max, v);
+    if (v == 0.0) ++zeros;
+    else nz_sum += v;
+  }
+  const auto n = static_cast<double>(f.size());
+  s.mean = sum / n;
+  s.std = std::sqrt(std::max(0.0, sum2 / n - s.mean * s.mean));
+  s.zero_fraction = static_cast<double>(zeros) / n;
+  s.nonzero_mean = zeros == f.size() ? 0.0 : nz_sum / static_cast<double>(f.size() - zeros);
+  return s;
+}
+
+PassiveSession simulate_passive_session(const ControllerConfig& config_in, const PassiveSessionOptions& o) {
+  check(o.users >= 1 && o.users <= 100000, "users must be in [1, 100000]");
+  check(o.moves >= 1, "moves must be >= 1");
+  check(config_in.targets.candidates.size() >= 2, "the configuration needs at least two candidate targets");
+  check(o.min_dwell >= 0.0 && o.max_dwell >= o.min_dwell, "dwell times must be 0 <= min <= max");
+  ControllerConfig config = config_in;
+  config.shared.enabled = false;  // Passive mode (P): pure admittance
+  config.validate();
+  const double dt = config.period;
+  const auto decimation = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1.0 / (o.sample_rate * dt))));
+  const auto& goals = config.targets.candidates;
+  Vec3 home = Vec3::Zero();
+  for (const auto& g : goals) home += g;
+  home = home / static_cast<double>(goals.size()) + Vec3(0.0, 0.0, 0.1);
+
+  PassiveSession session;
+  for (int u = 0; u < o.users; ++u) {
+    const int user = o.first_user + u;
+    learn::Rng rng(stream_seed(o.seed, user, kStreamScenario));
+    Operator op(o.population.draw(o.seed, static_cast<std::uint64_t>(user)), stream_seed(o.seed, user, kStreamOperator));
+    SensorModel sensor = o.sensor;
+    sensor.seed = static_cast<unsigned>(stream_seed(o.seed, user, kStreamSensor) & 0xffffffffu);
+    IdealPlant plant(sensor);
+    plant.reset(Pose{home, Quat::Identity()});
+    Controller controller(config, std::nullopt);
+    controller.reset(Pose{home, Quat::Identity()});
+    Loop loop{controller, plant, op, dt};
+    loop.run_for(settle_time(config));
+    const double t0 = plant.time();
+    const double length0 = loop.path_length;
+    std::size_t previous = goals.size();
+    for (int m = 0; m < o.moves; ++m) {
+      std::size_t g = rng.below(goals.size());
+      while (g == previous) g = rng.below(goals.size());
+      previous = g;
+      op.reach(goals[g], rng.uniform(o.min_dwell, o.max_dwell), plant.time(), config.targets.reach_tolerance);
+      for (int i = 0; i < static_cast<int>(60.0 / dt) && op.phase() != Operator::Phase::Done; ++i) {
+        loop.cycle();
+        if (loop.cycles % decimation == 0) session.force_norm.push_back(loop.out.force_base.norm());
+      }
+      op.release();
+    }
+    session.duration += plant.time() - t0;
+    session.path_length += loop.path_length - length0;
+  }
+  session.force = force_stats(session.force_norm);
+  return session;
+}
+
+}  // namespace sharc::sim

@@ -1,0 +1,95 @@
+#pragma once
+//! Closed-loop simulated recordings with the operator model (sim/operator.hpp):
+//! - generate_dataset(): the paper's training protocol (Sec. 4). The robot moves toward waypoints under
+//!   the real sharc::Controller (each waypoint given by select_target(), no target prediction) on an
+//!   IdealPlant, while each simulated user acts out every class of Table 1. The hand force goes through
+//!   the plant's sensor model and the controller's own preprocessing and feature code, and the
+//!   features are read from Output, so training sees exactly what the controller computes online.
+//! - simulate_passive_session(): the case study's pick-and-place in passive mode (H-L control off), to
+//!   compare the simulated operator's force statistics with the real passive session.
+
+#include "sim/operator.hpp"
+#include "sim/plant.hpp"
+#include "sharc/controller.hpp"
+
+#include <functional>
+#include <optional>
+#include <vector>
+
+namespace sharc::sim {
+
+struct DatasetOptions {
+  int users = 10;                  //!< number of simulated users
+  int first_user = 0;              //!< id of the first user (ids first_user .. first_user + users - 1)
+  std::uint64_t seed = 1;          //!< population, waypoints, noise: everything derives from it
+  std::size_t samples = 10000;     //!< rows in total, split evenly over users and classes
+  double sample_rate = 100.0;      //!< rows per second of contact [Hz] (the authors' loop rate)
+  //! Waypoints are drawn inside this box (inside the safety workspace, so pushes have room) [m].
+  Vec3 waypoint_min{0.30, -0.45, 0.25};
+  Vec3 waypoint_max{0.70, 0.45, 0.65};
+  double min_path_length = 0.30;   //!< length of a planned segment [m]
+  double max_path_length = 0.60;
+  //! An episode ends (the operator lets go) when the robot's closest point on the segment passes this
+  //! fraction of it, the target is reached, or episode_timeout passes.
+  double end_progress = 0.9;
+  double episode_timeout = 5.0;    //!< [s]
+  UserPopulation population{};
+  SensorModel sensor{};
+};
+
+//! One recorded row: the features the controller computed at that cycle.
+struct DatasetRow {
+  Features features{};
+  Intention label = Intention::Accompany;
+  int user = 0;
+  double t = 0.0;  //!< time in that user's session [s]
+};
+
+//! Called with (rows done, rows in total) as the generation progresses.
+using ProgressFn = std::function<void(std::size_t, std::size_t)>;
+
+//! Generates the dataset. `config` is the controller's configuration (its targets.predict is turned
+//! off and its candidates replaced); with `model` the classifier runs in the loop, so the robot reacts to
+//! the operator as it would online (Algorithm 1), otherwise it always heads for the waypoint.
+//! Throws std::invalid_argument for options out of range.
+[[nodiscard]] std::vector<DatasetRow> generate_dataset(const ControllerConfig& config,
+                                                       const std::optional<MlpModel>& model,
+                                                       const DatasetOptions& options,
+                                                       const ProgressFn& progress = {});
+
+//! Statistics of a force-norm signal [N].
+struct ForceStats {
+  std::size_t samples = 0;
+  double mean = 0.0;
+  double std = 0.0;           //!< population standard deviation
+  double max = 0.0;
+  double nonzero_mean = 0.0;  //!< mean over samples > 0
+  double zero_fraction = 0.0; //!< fraction of samples exactly 0
+};
+[[nodiscard]] ForceStats force_stats(const std::vector<double>& force_norm);
+
+struct PassiveSessionOptions {
+  int users = 10;
+  int first_user = 0;
+  std::uint64_t seed = 1;
+  int moves = 6;                   //!< goals per session (three picks, three places: Sec. 7)
+  double sample_rate = 100.0;      //!< [Hz]
+  double min_dwell = 0.5;          //!< hands off at each goal (grasping, releasing) [s]
+  double max_dwell = 1.5;
+  UserPopulation population{};
+  SensorModel sensor{};
+};
+
+struct PassiveSession {
+  ForceStats force;              //!< of the controller's preprocessed operator force, whole session
+  double path_length = 0.0;      //!< end-effector path, all users [m]
+  double duration = 0.0;         //!< simulated time, all users [s]
+  std::vector<double> force_norm;  //!< the sampled signal [N]
+};
+
+//! Each user reaches the configuration's candidate targets in turn (random order, consecutive goals
+//! distinct) in goal-directed mode with shared control disabled (the paper's Passive mode P).
+[[nodiscard]] PassiveSession simulate_passive_session(const ControllerConfig& config,
+                                                      const PassiveSessionOptions& options);
+
+}  // namespace sharc::sim

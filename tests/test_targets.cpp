@@ -87,7 +87,15 @@ TEST(TargetPrediction, OppositeDuringExecutionRestartsTheDecision) {
   EXPECT_EQ(loop.output.selected_target, -1);
   EXPECT_EQ(loop.output.mode, Mode::Passive);
   EXPECT_EQ(loop.output.counters.decision_restarts, 1u);
-  (void)a;
+  EXPECT_TRUE(loop.output.candidates[0].rejected);
+  EXPECT_FALSE(loop.output.candidates[0].selectable);
+  // Pushing toward A again cannot select it within this decision: the operator has just refused it.
+  loop.run(3000, [&](const Output& o) { return Vec3(10.0 * (a - o.pose_command.position).normalized()); });
+  EXPECT_NE(loop.output.selected_target, 0);
+  // Clearing the target begins a fresh decision in which A is a candidate again.
+  controller.clear_target();
+  loop.run(1, [](const Output&) { return Vec3::Zero(); });
+  EXPECT_FALSE(loop.output.candidates[0].rejected);
 }
 
 TEST(TargetPrediction, CandidatesAtTheStartAreNotSelectable) {

@@ -28,8 +28,9 @@ struct CandidateState {
   Vec3 position{Vec3::Zero()};
   Segment virtual_path{};            //!< decision start -> candidate
   ClassificationState classification{};
-  bool selectable = false;           //!< far enough from the decision start to be chosen
+  bool selectable = false;           //!< may be chosen: far enough from the decision start, not rejected
   bool selected = false;
+  bool rejected = false;             //!< opposed while executed; not chosen again in this decision
 };
 
 class TargetPredictor {
@@ -46,8 +47,11 @@ class TargetPredictor {
   int update(double dt, const Vec3& x_c, const Vec3& force_base, IntentionEstimator& intention,
              bool allow_selection) noexcept;
 
-  //! Starts a new decision from `x_c` (no selection).
+  //! Starts a new decision from `x_c` (no selection), forgetting earlier rejections.
   void restart(const Vec3& x_c) noexcept;
+  //! Starts a new decision after the operator opposed the selected target: that target stays out of
+  //! this decision, so the robot does not pull toward it again while the operator corrects.
+  void reject_selected(const Vec3& x_c) noexcept;
   //! Selects candidate `index` explicitly; returns false if out of range.
   bool select(int index) noexcept;
 

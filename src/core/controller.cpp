@@ -217,7 +217,7 @@ Status Controller::update(const Input& input, Output& output) noexcept {
         config_.shared.restart_on_opposite) {
       opposite_elapsed_ += dt;
       if (opposite_elapsed_ + 1e-12 >= config_.targets.decision_time) {
-        targets_.restart(x_c);
+        targets_.reject_selected(x_c);
         ++counters_.decision_restarts;
         passive_after_restart_ = true;
         opposite_elapsed_ = 0.0;

@@ -2,6 +2,7 @@
 
 #include "sharc/config_error.hpp"
 
+#include <array>
 #include <cmath>
 
 namespace sharc {
@@ -47,7 +48,20 @@ void TargetPredictor::restart(const Vec3& x_c) noexcept {
   unique_time_ = 0.0;
   for (auto& c : candidates_) {
     c.selected = false;
+    c.rejected = false;
     c.classification.primed = false;  // a new decision forgets the old posteriors
+  }
+}
+
+void TargetPredictor::reject_selected(const Vec3& x_c) noexcept {
+  // Earlier rejections stand: the operator is still correcting toward a target not yet offered.
+  std::array<bool, 1024> rejected{};
+  for (std::size_t i = 0; i < candidates_.size(); ++i) rejected[i] = candidates_[i].rejected;
+  if (selected_ >= 0) rejected[static_cast<std::size_t>(selected_)] = true;
+  restart(x_c);
+  for (std::size_t i = 0; i < candidates_.size(); ++i) {
+    candidates_[i].rejected = rejected[i];
+    candidates_[i].selectable = candidates_[i].selectable && !rejected[i];
   }
 }
 
@@ -73,7 +87,7 @@ int TargetPredictor::update(double dt, const Vec3& x_c, const Vec3& force_base,
   for (std::size_t i = 0; i < candidates_.size(); ++i) {
     auto& c = candidates_[i];
     c.virtual_path = Segment{decision_start_, c.position};
-    c.selectable = c.virtual_path.length() >= config_.min_path_length;
+    c.selectable = !c.rejected && c.virtual_path.length() >= config_.min_path_length;
     intention.classify(dt, compute_features(force_base, x_c, c.virtual_path), c.classification);
     if (c.selectable && c.classification.behaviour == Behaviour::Coinciding) {
       ++coinciding_count;

@@ -193,7 +193,9 @@ void run_trial(const CaseStudyRun& run, const TrialSpec& spec, ModeAccumulator& 
   };
 
   // Start-up: the controller tares and checks that nobody touches the robot.
-  for (int i = 0; i < 5000 && out.status != Status::Ok; ++i) step(false);
+  do {
+    step(false);
+  } while (out.status != Status::Ok && t < 5.0);
 
   std::mt19937 rng(spec.seed);
   std::vector<int> objects_left(cfg.objects.size());

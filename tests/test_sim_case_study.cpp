@@ -1,0 +1,139 @@
+// The case study end to end (small: one user, one trial per mode) on both plants.
+#include "rule_model.hpp"
+
+#include "sim/case_study.hpp"
+#include "sim/mujoco_plant.hpp"
+#include "sim/reaching_operator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+
+using namespace sharc;
+using namespace sharc::sim;
+
+namespace {
+CaseStudyRun small_run(bool mujoco) {
+  CaseStudyRun run;
+  run.controller = ControllerConfig{};
+  run.controller.safety.workspace_min = Vec3(0.2, -0.6, 0.15);
+  run.controller.safety.workspace_max = Vec3(0.8, 0.6, 0.8);
+  run.model = test::rule_model();
+  run.config.users = 1;
+  run.config.trials = 1;
+  run.config.seed = 5;
+  if (const char* d = std::getenv("SHARC_CASE_STUDY_DEBUG_DIR")) run.out_dir = d;
+  run.plant = [mujoco](unsigned seed) -> std::unique_ptr<Plant> {
+    SensorModel sensor;
+    sensor.seed = seed;
+    if (mujoco) {
+      MujocoIiwaConfig c;
+      c.sensor = sensor;
+      return std::make_unique<MujocoIiwaPlant>(c);
+    }
+    return std::make_unique<IdealPlant>(sensor);
+  };
+  run.make_operator = [](int user, unsigned seed) -> std::unique_ptr<GoalOperator> {
+    return std::make_unique<ReachingOperator>(sample_reaching_user(user, 99), seed);
+  };
+  return run;
+}
+
+std::string two(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", v);
+  return buf;
+}
+}  // namespace
+
+TEST(CaseStudy, IdealPlantCompletesAllSixActionsInBothModes) {
+  const CaseStudyResult r = run_case_study(small_run(false));
+  EXPECT_EQ(r.shared.tasks_completed, 6);
+  EXPECT_EQ(r.passive.tasks_completed, 6);
+  EXPECT_EQ(r.shared.tasks_attempted, 6);
+  EXPECT_EQ(r.passive.predictions, 0);  // H-L control disabled: nothing is predicted
+  EXPECT_GT(r.shared.predictions, 0);
+  EXPECT_EQ(r.shared.limit_violations, 0u);
+  EXPECT_EQ(r.passive.limit_violations, 0u);
+  EXPECT_EQ(r.shared.nonfinite_outputs, 0u);
+  // The operator pushes: forces are those of hand guiding, not zero and not absurd.
+  EXPECT_GT(r.passive.force.mean, 5.0);
+  EXPECT_LT(r.passive.force.max, 120.0);
+  EXPECT_EQ(r.passive.force.min, 0.0);  // hands off between actions
+  // Six actions among these targets cover at least the straight-line distances (> 2 m).
+  EXPECT_GT(r.passive.path_length, 2.0);
+}
+
+TEST(CaseStudy, MujocoPlantCompletesAllSixActionsInBothModes) {
+  const CaseStudyResult r = run_case_study(small_run(true));
+  EXPECT_EQ(r.shared.tasks_completed, 6);
+  EXPECT_EQ(r.passive.tasks_completed, 6);
+  EXPECT_EQ(r.shared.limit_violations, 0u);
+  EXPECT_EQ(r.passive.limit_violations, 0u);
+}
+
+TEST(CaseStudy, IsDeterministicForAFixedSeed) {
+  const CaseStudyResult a = run_case_study(small_run(false));
+  const CaseStudyResult b = run_case_study(small_run(false));
+  EXPECT_EQ(a.shared.force.mean, b.shared.force.mean);
+  EXPECT_EQ(a.passive.path_length, b.passive.path_length);
+}
+
+TEST(CaseStudy, SummaryJsonMatchesThePrintedTable) {
+  const CaseStudyResult r = run_case_study(small_run(false));
+  const std::string table = format_table(r);
+  const nlohmann::json j = summary_json(r);
+  for (const char* mode : {"shared", "passive"}) {
+    const std::string tag = std::string(mode) == "shared" ? "(S)" : "(P)";
+    const auto line_start = table.find("Force " + tag);
+    ASSERT_NE(line_start, std::string::npos);
+    const std::string line = table.substr(line_start, table.find('\n', line_start) - line_start);
+    for (const char* key : {"force_min", "force_max", "force_mean", "force_std"})
+      EXPECT_NE(line.find(two(j[mode][key].get<double>())), std::string::npos) << key << " in " << line;
+  }
+  EXPECT_NE(table.find(two(j["shared"]["path_length"].get<double>())), std::string::npos);
+  EXPECT_NE(table.find(two(j["passive"]["completion_time"].get<double>())), std::string::npos);
+  for (const char* key : {"force_mean", "force_max", "force_std", "path_length", "completion_time", "tasks_completed"}) {
+    EXPECT_TRUE(j["shared"].contains(key)) << key;
+    EXPECT_TRUE(j["passive"].contains(key)) << key;
+  }
+  EXPECT_TRUE(j["shared"].contains("target_prediction_accuracy"));
+}
+
+TEST(ReachingOperator, InPassiveAdmittanceTheHandBringsTheRobotToTheGoal) {
+  // A robot that moves as F / D (pure admittance, quasi-static): the hand must push about D * v.
+  ReachingOperator op(ReachingUser{}, 1);
+  Pose pose;
+  pose.position = Vec3(0.5, 0.0, 0.4);
+  const Vec3 goal(0.5, 0.3, 0.4);
+  op.set_goal(0.0, goal, pose);
+  Twist twist;
+  double t = 0.0, peak_force = 0.0;
+  const double dt = 0.001, damping = 255.0;
+  for (int i = 0; i < 15000; ++i) {
+    const Wrench w = op.hand_wrench(t, dt, pose, twist);
+    twist.linear = w.force / damping;
+    pose.position += twist.linear * dt;
+    t += dt;
+    peak_force = std::max(peak_force, w.force.norm());
+  }
+  EXPECT_LT((pose.position - goal).norm(), 0.01);
+  // 0.3 m at a mean 0.09 m/s, peak ~1.9x that: ~0.17 m/s needs ~40 N through 255 N s/m.
+  EXPECT_GT(peak_force, 25.0);
+  EXPECT_LT(peak_force, 70.0);
+}
+
+TEST(ReachingOperator, ReleasedHandExertsNothing) {
+  ReachingOperator op(ReachingUser{}, 1);
+  op.release(0.0);
+  EXPECT_EQ(op.hand_wrench(0.0, 0.001, Pose{}, Twist{}).force, Vec3::Zero());
+}
+
+TEST(ReachingOperator, PopulationsAreDisjointAndVaried) {
+  const ReachingUser a = sample_reaching_user(0, 1), b = sample_reaching_user(1, 1), c = sample_reaching_user(0, 2);
+  EXPECT_NE(a.hand_stiffness, b.hand_stiffness);
+  EXPECT_NE(a.hand_stiffness, c.hand_stiffness);
+  EXPECT_GT(a.mean_speed, 0.05);
+  EXPECT_LT(a.mean_speed, 0.15);
+}

@@ -117,3 +117,8 @@ endif()
 if(SHARC_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# ---- ROS 1 adapters (skipped when roscpp is not found) --------------------------------------------
+if(SHARC_BUILD_ROS)
+  add_subdirectory(ros)
+endif()

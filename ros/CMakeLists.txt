@@ -1,0 +1,113 @@
+# ROS 1 adapters: sharc_node (the controller on iiwa_stack's topics) and sharc_sim_node (a simulated
+# iiwa and operator behind the same topics). Plain CMake against the ROS packages' own cmake configs
+# (Debian ships them under /usr); built only when they are found, so the core never needs ROS.
+
+set(SHARC_ROS_PACKAGES roscpp std_msgs geometry_msgs std_srvs visualization_msgs)
+set(_missing "")
+foreach(pkg ${SHARC_ROS_PACKAGES})
+  find_package(${pkg} QUIET)
+  if(NOT ${pkg}_FOUND)
+    list(APPEND _missing ${pkg})
+  endif()
+endforeach()
+if(_missing)
+  message(STATUS "sharc: ROS 1 packages not found (${_missing}): skipping the ROS nodes")
+  return()
+endif()
+if(NOT SHARC_BUILD_TOOLS)
+  message(STATUS "sharc: the ROS nodes need SHARC_BUILD_TOOLS (sharc_io, sharc_sim): skipping them")
+  return()
+endif()
+message(STATUS "sharc: building the ROS 1 nodes (roscpp ${roscpp_VERSION})")
+find_package(Threads REQUIRED)
+
+# ROS 1's generated message headers (and ros/serialization.h) name allocators through
+# `Alloc::template rebind<T>::other`, which C++20 removed from std::allocator; sharc is C++20. Later
+# gencpp releases spell it `std::allocator_traits<Alloc>::template rebind_alloc<T>`: the headers that
+# need it are copied with that one change into the build tree, searched before /usr/include.
+set(SHARC_ROS_CXX20_INCLUDE ${CMAKE_CURRENT_BINARY_DIR}/cxx20_include)
+foreach(pkg ros ${SHARC_ROS_PACKAGES} rosgraph_msgs)
+  foreach(dir ${${pkg}_INCLUDE_DIRS} /usr/include)
+    file(GLOB _headers ${dir}/${pkg}/*.h)
+    foreach(h ${_headers})
+      file(READ ${h} _text)
+      string(FIND "${_text}" "ContainerAllocator::template rebind<" _at)
+      if(_at EQUAL -1)
+        continue()
+      endif()
+      string(REPLACE "typename ContainerAllocator::template rebind<"
+                     "typename std::allocator_traits<ContainerAllocator>::template rebind_alloc<" _text "${_text}")
+      string(REPLACE ">::other" ">" _text "${_text}")
+      # Same-directory includes ("x.h") would now look in the copy's directory.
+      string(REGEX REPLACE "#include \"([^\"/]+)\"" "#include <${pkg}/\\1>" _text "${_text}")
+      get_filename_component(_name ${h} NAME)
+      file(WRITE ${SHARC_ROS_CXX20_INCLUDE}/${pkg}/${_name} "${_text}")
+    endforeach()
+  endforeach()
+endforeach()
+
+# The ROS packages' include directories and libraries as one target; SYSTEM so that warnings in
+# their headers do not count against -Werror for sharc's code.
+add_library(sharc_ros_deps INTERFACE)
+target_include_directories(sharc_ros_deps SYSTEM BEFORE INTERFACE ${SHARC_ROS_CXX20_INCLUDE})
+foreach(pkg ${SHARC_ROS_PACKAGES})
+  target_include_directories(sharc_ros_deps SYSTEM INTERFACE ${${pkg}_INCLUDE_DIRS})
+  target_link_libraries(sharc_ros_deps INTERFACE ${${pkg}_LIBRARIES})
+endforeach()
+
+# The testable pieces: message conversions, status/markers, the `ros:` config section.
+add_library(sharc_ros STATIC src/messages.cpp src/ros_config.cpp)
+target_include_directories(sharc_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(sharc_ros PUBLIC sharc_io sharc_core sharc_ros_deps Threads::Threads PRIVATE sharc_warnings)
+target_compile_definitions(sharc_ros PUBLIC SHARC_ROS_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/default.yaml")
+
+add_executable(sharc_node src/sharc_node.cpp)
+target_link_libraries(sharc_node PRIVATE sharc_ros sharc_io sharc_core sharc_warnings)
+
+add_executable(sharc_sim_node src/sharc_sim_node.cpp)
+target_link_libraries(sharc_sim_node PRIVATE sharc_ros sharc_sim sharc_io sharc_core sharc_warnings)
+# The MuJoCo iiwa plant is optional here until its implementation is in the tree.
+if(EXISTS ${PROJECT_SOURCE_DIR}/src/sim/mujoco_plant.cpp)
+  target_compile_definitions(sharc_sim_node PRIVATE SHARC_ROS_HAVE_MUJOCO_PLANT)
+else()
+  message(STATUS "sharc: src/sim/mujoco_plant.cpp not present: sharc_sim_node offers ~plant: ideal only")
+endif()
+
+# A ROS package in the build tree, so that roslaunch finds the nodes: with
+#   export ROS_PACKAGE_PATH=<build>/ros_package:$ROS_PACKAGE_PATH
+# `rospack find sharc` is this directory, and roslaunch looks for node executables inside it
+# (following symlinks). Launch files, configuration and the rviz setup link back to the source tree.
+set(SHARC_ROS_PACKAGE_DIR ${PROJECT_BINARY_DIR}/ros_package/sharc)
+file(MAKE_DIRECTORY ${SHARC_ROS_PACKAGE_DIR}/config ${SHARC_ROS_PACKAGE_DIR}/bin)
+configure_file(package.xml ${SHARC_ROS_PACKAGE_DIR}/package.xml COPYONLY)
+foreach(dir launch rviz)
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/${dir} ${SHARC_ROS_PACKAGE_DIR}/${dir} SYMBOLIC)
+endforeach()
+file(GLOB _ros_configs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/*)
+foreach(f ${_ros_configs})
+  get_filename_component(name ${f} NAME)
+  file(CREATE_LINK ${f} ${SHARC_ROS_PACKAGE_DIR}/config/${name} SYMBOLIC)
+endforeach()
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/config/default.yaml ${SHARC_ROS_PACKAGE_DIR}/config/default.yaml SYMBOLIC)
+foreach(node sharc_node sharc_sim_node)
+  add_custom_command(TARGET ${node} POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:${node}> ${SHARC_ROS_PACKAGE_DIR}/bin/${node}
+    VERBATIM)
+endforeach()
+
+# Tests (sources in tests/, registered here because tests/ is configured before this directory).
+if(SHARC_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  file(GLOB ros_unit_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/test_ros_*.cpp)
+  add_executable(sharc_ros_tests ${ros_unit_tests})
+  target_link_libraries(sharc_ros_tests PRIVATE sharc_ros GTest::gtest_main sharc_warnings)
+  target_compile_definitions(sharc_ros_tests PRIVATE SHARC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(sharc_ros_tests DISCOVERY_TIMEOUT 60)
+
+  # The whole loop on a private roscore: sharc_sim_node + sharc_node through roslaunch.
+  add_test(NAME ros_integration
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/ros_integration.sh ${PROJECT_BINARY_DIR}/ros_package)
+  # Alone: it measures the command rate and the watchdog latency, which other tests' load would blur.
+  set_tests_properties(ros_integration PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+endif()

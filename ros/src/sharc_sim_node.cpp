@@ -1,0 +1,301 @@
+//! sharc_sim_node: a simulated iiwa and a simulated operator behind iiwa_stack's topics, so sharc_node
+//! runs unchanged against it on one machine.
+//!   subscribes  <ns>/command/CartesianPose   (the controller's X_c)
+//!   publishes   <ns>/state/CartesianPose     (tool pose, base frame)
+//!               <ns>/state/CartesianWrench   (what the wrist sensor reads: sensor frame, noisy)
+//!               ~hand_wrench (ground truth, base frame), ~status (JSON)
+//!   services    ~pause_wrench (SetBool: true stops the wrench stream, to exercise the watchdog)
+//!               ~operator_enabled (SetBool: the hand grabs / lets go of the handle)
+//! The physics runs at ~physics_rate on absolute deadlines (wall-clock paced); the hand is the
+//! goal-directed model of hand_model.hpp, heading for ~operator_target.
+
+#include "hand_model.hpp"
+#include "io/config_yaml.hpp"
+#include "io/error.hpp"
+#include "messages.hpp"
+#include "ros_config.hpp"
+#include "rt_loop.hpp"
+#include "sim/plant.hpp"
+#include "triple_buffer.hpp"
+#ifdef SHARC_ROS_HAVE_MUJOCO_PLANT
+#include "sim/mujoco_plant.hpp"
+#endif
+
+#include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/WrenchStamped.h>
+#include <ros/ros.h>
+#include <std_msgs/String.h>
+#include <std_srvs/SetBool.h>
+
+#include <atomic>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <thread>
+
+namespace sharc::ros1 {
+namespace {
+
+//! The newest command with the velocity implied by the previous one (the command topic carries no
+//! twist; the plant uses it as feed-forward and the hand model feels the robot's motion through it).
+struct CommandSample {
+  Pose pose_base{};
+  Twist twist_base{};
+  double stamp_s = 0.0;
+  bool valid = false;
+};
+
+double number(const XmlRpc::XmlRpcValue& v) {
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeInt) return static_cast<int>(const_cast<XmlRpc::XmlRpcValue&>(v));
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble) return static_cast<double>(const_cast<XmlRpc::XmlRpcValue&>(v));
+  throw std::invalid_argument("expected a number");
+}
+
+//! A private parameter that is a list of `n` numbers; false if absent.
+bool list_param(const ros::NodeHandle& pnh, const std::string& name, int n, Eigen::VectorXd& out) {
+  XmlRpc::XmlRpcValue v;
+  if (!pnh.getParam(name, v)) return false;
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeArray || v.size() != n)
+    throw std::invalid_argument("~" + name + ": expected a list of " + std::to_string(n) + " numbers");
+  out.resize(n);
+  for (int i = 0; i < n; ++i) out[i] = number(v[i]);
+  return true;
+}
+
+class SimNode {
+ public:
+  SimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const RosConfig& ros_cfg, const ControllerConfig& config)
+      : frame_id_(ros_cfg.frame_id) {
+    std::string plant_name;
+#ifdef SHARC_ROS_HAVE_MUJOCO_PLANT
+    pnh.param<std::string>("plant", plant_name, "mujoco");
+#else
+    pnh.param<std::string>("plant", plant_name, "ideal");
+#endif
+    physics_rate_ = pnh.param("physics_rate", 1000.0);
+    const double state_rate = pnh.param("state_rate", 200.0);
+    if (!(physics_rate_ > 0.0 && state_rate > 0.0 && state_rate <= physics_rate_))
+      throw std::invalid_argument("~physics_rate and ~state_rate must be > 0 with state_rate <= physics_rate");
+    state_every_ = std::max(1, static_cast<int>(std::lround(physics_rate_ / state_rate)));
+    status_every_ = std::max(1, static_cast<int>(std::lround(physics_rate_ / 10.0)));
+    start_delay_s_ = pnh.param("operator_start_delay", 3.0);
+    hand_.max_force = pnh.param("operator_max_force", hand_.max_force);
+    hand_.speed = pnh.param("operator_speed", hand_.speed);
+    hand_.gain = pnh.param("operator_gain", hand_.gain);
+    hand_.slow_radius = pnh.param("operator_slow_radius", hand_.slow_radius);
+    if (!(hand_.max_force >= 0.0 && hand_.speed >= 0.0 && hand_.gain >= 0.0 && hand_.slow_radius > 0.0))
+      throw std::invalid_argument("~operator_*: forces, speeds and gains must be >= 0, the radius > 0");
+
+    // The goal: an index into the configuration's candidates, or a position [x, y, z].
+    XmlRpc::XmlRpcValue target;
+    if (!pnh.getParam("operator_target", target)) target = 0;
+    if (target.getType() == XmlRpc::XmlRpcValue::TypeInt) {
+      const int i = static_cast<int>(target);
+      if (i < 0 || static_cast<std::size_t>(i) >= config.targets.candidates.size())
+        throw std::invalid_argument("~operator_target: " + std::to_string(i) + " is not an index of targets.candidates");
+      goal_base_ = config.targets.candidates[static_cast<std::size_t>(i)];
+      goal_index_ = i;
+    } else {
+      Eigen::VectorXd g;
+      list_param(pnh, "operator_target", 3, g);
+      goal_base_ = g.head<3>();
+    }
+
+    Pose start;
+    start.position = Vec3(0.5, 0.0, 0.45);
+    start.orientation = Quat(0.0, 1.0, 0.0, 0.0);  // w, x, y, z: tool z axis pointing down
+    Eigen::VectorXd v;
+    if (list_param(pnh, "start_position", 3, v)) start.position = v.head<3>();
+    if (list_param(pnh, "start_orientation", 4, v)) start.orientation = Quat(v[3], v[0], v[1], v[2]).normalized();
+
+    sim::SensorModel sensor;
+    sensor.force_noise_std = pnh.param("sensor_noise", sensor.force_noise_std);
+    if (plant_name == "ideal") {
+      plant_ = std::make_unique<sim::IdealPlant>(sensor);
+#ifdef SHARC_ROS_HAVE_MUJOCO_PLANT
+    } else if (plant_name == "mujoco") {
+      sim::MujocoIiwaConfig mj;
+      mj.sensor = sensor;
+      mj.sensor_sees_handle_load = false;  // an ideally compensated sensor: the node's config has no tool mass
+      plant_ = std::make_unique<sim::MujocoIiwaPlant>(mj);
+#endif
+    } else {
+      throw std::invalid_argument("~plant: '" + plant_name + "' is not available (this build has: ideal" +
+#ifdef SHARC_ROS_HAVE_MUJOCO_PLANT
+                                  std::string(", mujoco") +
+#endif
+                                  ")");
+    }
+    plant_name_ = plant_name;
+    plant_->reset(start);
+
+    const std::string ns = ros_cfg.robot_namespace;
+    const auto hints = ros::TransportHints().tcpNoDelay();
+    command_sub_ = nh.subscribe(resolve_topic(ns, ros_cfg.command_pose_topic), 1, &SimNode::on_command, this, hints);
+    pose_pub_ = nh.advertise<geometry_msgs::PoseStamped>(resolve_topic(ns, ros_cfg.state_pose_topic), 10);
+    wrench_pub_ = nh.advertise<geometry_msgs::WrenchStamped>(resolve_topic(ns, ros_cfg.state_wrench_topic), 10);
+    hand_pub_ = pnh.advertise<geometry_msgs::WrenchStamped>("hand_wrench", 10);
+    status_pub_ = pnh.advertise<std_msgs::String>("status", 10);
+    pause_srv_ = pnh.advertiseService("pause_wrench", &SimNode::on_pause, this);
+    hand_srv_ = pnh.advertiseService("operator_enabled", &SimNode::on_operator, this);
+    pose_msg_.header.frame_id = frame_id_;
+    wrench_msg_.header.frame_id = "tool";  // the sensor frame (= tool frame, sensor_to_tool identity)
+    hand_msg_.header.frame_id = frame_id_;
+    wrench_paused_.store(pnh.param("pause_wrench", false));
+
+    ROS_INFO("sharc_sim_node: %s plant at %.0f Hz, state at %.0f Hz; operator heads for [%.3f %.3f %.3f]%s, %s",
+             plant_name_.c_str(), physics_rate_, physics_rate_ / state_every_, goal_base_.x(), goal_base_.y(),
+             goal_base_.z(), goal_index_ >= 0 ? (" (candidate " + std::to_string(goal_index_) + ")").c_str() : "",
+             start_delay_s_ >= 0.0 ? ("starting " + std::to_string(start_delay_s_) + " s after the first command").c_str()
+                                   : "starting on ~operator_enabled");
+  }
+
+  ~SimNode() { stop(); }
+  void start() { thread_ = std::thread([this] { loop(); }); }
+  void stop() {
+    stop_.store(true);
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  void on_command(const geometry_msgs::PoseStamped::ConstPtr& msg) {
+    const double stamp = msg->header.stamp.toSec();
+    CommandSample& s = command_in_.back();
+    s.pose_base = pose_from_msg(msg->pose);
+    s.twist_base = Twist{};
+    const double dt = stamp - last_command_.stamp_s;
+    if (last_command_.valid && dt > 0.0 && dt < 0.1)
+      s.twist_base.linear = (s.pose_base.position - last_command_.pose_base.position) / dt;
+    s.stamp_s = stamp;
+    s.valid = true;
+    last_command_ = s;
+    command_in_.commit();
+  }
+  bool on_pause(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res) {
+    wrench_paused_.store(req.data);
+    res.success = true;
+    res.message = req.data ? "wrench stream paused" : "wrench stream resumed";
+    ROS_INFO("sharc_sim_node: %s", res.message.c_str());
+    return true;
+  }
+  bool on_operator(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res) {
+    operator_request_.store(req.data ? 1 : 0);
+    res.success = true;
+    res.message = req.data ? "operator grabs the handle" : "operator lets go";
+    return true;
+  }
+
+  void loop() {
+    const double dt = 1.0 / physics_rate_;
+    PeriodicClock clock(dt);
+    clock.start();
+    std::uint64_t tick = 0;
+    double first_command_time = -1.0;
+    bool hand_on = false;
+    while (!stop_.load(std::memory_order_relaxed)) {
+      clock.wait();
+      ++tick;
+      const double t = plant_->time();
+      if (command_in_.update()) {
+        const CommandSample& c = command_in_.front();
+        plant_->command(c.pose_base, c.twist_base);
+        if (first_command_time < 0.0) first_command_time = t;
+      }
+      if (const int r = operator_request_.exchange(-1); r >= 0) hand_on = r == 1;
+      if (!hand_on && start_delay_s_ >= 0.0 && first_command_time >= 0.0 && t - first_command_time >= start_delay_s_ &&
+          !auto_started_) {
+        hand_on = true;
+        auto_started_ = true;
+      }
+      const Pose pose = plant_->pose();
+      const Wrench hand{hand_on ? hand_force(hand_, goal_base_, pose.position, plant_->twist().linear) : Vec3::Zero(),
+                        Vec3::Zero()};
+      plant_->step(dt, hand);
+
+      if (tick % static_cast<std::uint64_t>(state_every_) == 0) publish_state(hand);
+      if (tick % static_cast<std::uint64_t>(status_every_) == 0) publish_status(hand, hand_on);
+    }
+  }
+
+  void publish_state(const Wrench& hand) {
+    const ros::Time now = ros::Time::now();
+    pose_msg_.header.stamp = now;
+    pose_to_msg(plant_->pose(), pose_msg_.pose);
+    pose_pub_.publish(pose_msg_);
+    if (!wrench_paused_.load()) {
+      wrench_msg_.header.stamp = now;
+      wrench_to_msg(plant_->sensed_wrench(), wrench_msg_.wrench);
+      wrench_pub_.publish(wrench_msg_);
+    }
+    hand_msg_.header.stamp = now;
+    wrench_to_msg(hand, hand_msg_.wrench);
+    hand_pub_.publish(hand_msg_);
+  }
+
+  void publish_status(const Wrench& hand, bool hand_on) {
+    const Vec3 x = plant_->pose().position;
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "{\"t\":%.4f,\"plant\":\"%s\",\"hand_enabled\":%s,\"wrench_paused\":%s,\"goal\":[%.4f,%.4f,%.4f],"
+                  "\"goal_index\":%d,\"position\":[%.4f,%.4f,%.4f],\"distance_to_goal\":%.4f,\"hand_force\":[%.3f,%.3f,%.3f]}",
+                  plant_->time(), plant_name_.c_str(), hand_on ? "true" : "false",
+                  wrench_paused_.load() ? "true" : "false", goal_base_.x(), goal_base_.y(), goal_base_.z(), goal_index_,
+                  x.x(), x.y(), x.z(), (goal_base_ - x).norm(), hand.force.x(), hand.force.y(), hand.force.z());
+    status_msg_.data = buf;
+    status_pub_.publish(status_msg_);
+  }
+
+  std::string frame_id_;
+  std::string plant_name_;
+  std::unique_ptr<sim::Plant> plant_;
+  HandConfig hand_{};
+  Vec3 goal_base_{Vec3::Zero()};
+  int goal_index_ = -1;
+  double physics_rate_ = 1000.0;
+  int state_every_ = 5;
+  int status_every_ = 100;
+  double start_delay_s_ = 3.0;
+  bool auto_started_ = false;
+
+  CommandSample last_command_{};  // callback thread only
+  TripleBuffer<CommandSample> command_in_;
+  std::atomic<bool> wrench_paused_{false};
+  std::atomic<int> operator_request_{-1};
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+
+  ros::Subscriber command_sub_;
+  ros::Publisher pose_pub_, wrench_pub_, hand_pub_, status_pub_;
+  ros::ServiceServer pause_srv_, hand_srv_;
+  geometry_msgs::PoseStamped pose_msg_;
+  geometry_msgs::WrenchStamped wrench_msg_, hand_msg_;
+  std_msgs::String status_msg_;
+};
+
+}  // namespace
+}  // namespace sharc::ros1
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "sharc_sim");
+  ros::NodeHandle nh;
+  ros::NodeHandle pnh("~");
+  using namespace sharc;
+  std::string config_path, overlay_path;
+  pnh.param<std::string>("config", config_path, SHARC_ROS_DEFAULT_CONFIG);
+  pnh.param<std::string>("overlay", overlay_path, "");
+  std::unique_ptr<ros1::SimNode> node;
+  try {
+    io::ConfigDocument doc = io::load_yaml(config_path);
+    if (!overlay_path.empty()) doc = ros1::merge_overlay(doc, io::load_yaml(overlay_path));
+    const ros1::RosConfig ros_cfg = ros1::ros_config(doc);
+    const ControllerConfig config = io::controller_config(doc);
+    node = std::make_unique<ros1::SimNode>(nh, pnh, ros_cfg, config);
+  } catch (const std::exception& e) {
+    ROS_FATAL("sharc_sim_node: %s", e.what());
+    return 2;
+  }
+  node->start();
+  ros::spin();
+  node->stop();
+  return 0;
+}

@@ -1,0 +1,105 @@
+// The `ros:` section, the overlay merge, and how the node's rate and watchdog reach the core.
+#include "ros_config.hpp"
+
+#include "io/error.hpp"
+#include "sharc/config_error.hpp"
+
+#include <gtest/gtest.h>
+
+namespace {
+
+using namespace sharc;
+using namespace sharc::ros1;
+
+TEST(RosConfig, DefaultsWithoutSection) {
+  const auto doc = io::parse_yaml("period: 0.001\n", "t.yaml");
+  const RosConfig c = ros_config(doc);
+  EXPECT_DOUBLE_EQ(c.rate, 100.0);
+  EXPECT_EQ(c.robot_namespace, "/iiwa");
+  EXPECT_EQ(resolve_topic(c.robot_namespace, c.state_pose_topic), "/iiwa/state/CartesianPose");
+  EXPECT_EQ(resolve_topic(c.robot_namespace, c.state_wrench_topic), "/iiwa/state/CartesianWrench");
+  EXPECT_EQ(resolve_topic(c.robot_namespace, c.command_pose_topic), "/iiwa/command/CartesianPose");
+  EXPECT_FALSE(c.watchdog_timeout.has_value());
+}
+
+TEST(RosConfig, ReadsEveryKey) {
+  const auto doc = io::parse_yaml(
+      "ros:\n  rate: 250\n  namespace: /lbr\n  state_pose_topic: /elsewhere/pose\n  watchdog_timeout: 0.05\n"
+      "  frame_id: world\n  status_rate: 5\n  marker_rate: 2\n  rt_priority: 80\n  require_rt: true\n",
+      "t.yaml");
+  const RosConfig c = ros_config(doc);
+  EXPECT_DOUBLE_EQ(c.rate, 250.0);
+  EXPECT_EQ(resolve_topic(c.robot_namespace, c.state_pose_topic), "/elsewhere/pose");  // absolute stays
+  EXPECT_EQ(resolve_topic(c.robot_namespace, c.command_pose_topic), "/lbr/command/CartesianPose");
+  EXPECT_DOUBLE_EQ(*c.watchdog_timeout, 0.05);
+  EXPECT_EQ(c.frame_id, "world");
+  EXPECT_EQ(c.rt_priority, 80);
+  EXPECT_TRUE(c.require_rt);
+}
+
+TEST(RosConfig, ErrorsNameTheKeyAndLine) {
+  try {
+    (void)ros_config(io::parse_yaml("ros:\n  rate: 100\n  rat: 5\n", "t.yaml"));
+    FAIL() << "unknown key accepted";
+  } catch (const io::InputError& e) {
+    EXPECT_EQ(e.line(), 3);
+    EXPECT_NE(std::string(e.what()).find("ros.rat"), std::string::npos);
+  }
+  EXPECT_THROW((void)ros_config(io::parse_yaml("ros:\n  rate: -1\n", "t.yaml")), io::InputError);
+  EXPECT_THROW((void)ros_config(io::parse_yaml("ros:\n  rt_priority: 120\n", "t.yaml")), io::InputError);
+  EXPECT_THROW((void)ros_config(io::parse_yaml("ros:\n  namespace: 'has space'\n", "t.yaml")), io::InputError);
+}
+
+TEST(RosConfig, RateBecomesThePeriodAndTheWatchdogTheStaleTimeout) {
+  ControllerConfig core;
+  RosConfig r;
+  r.rate = 200.0;
+  apply_ros_config(r, core);
+  EXPECT_DOUBLE_EQ(core.period, 0.005);
+  EXPECT_DOUBLE_EQ(watchdog_timeout(core), core.safety.stale_timeout);  // default: the core's timeout
+  r.watchdog_timeout = 0.3;
+  apply_ros_config(r, core);
+  EXPECT_DOUBLE_EQ(core.safety.stale_timeout, 0.3);
+}
+
+TEST(RosConfig, RefusesARateAtWhichTheAdmittanceIsUnstable) {
+  // Eq. 6 discretised: D tau / M must stay below 1; M = 10 kg, D = 255 N s/m needs tau < 39 ms.
+  ControllerConfig core;
+  RosConfig r;
+  r.rate = 20.0;
+  r.watchdog_timeout = 0.2;
+  EXPECT_THROW(apply_ros_config(r, core), ConfigError);
+  r.rate = 100.0;
+  r.watchdog_timeout = 0.005;  // shorter than one period: would trip between samples
+  EXPECT_THROW(apply_ros_config(r, core), ConfigError);
+}
+
+TEST(RosConfig, OverlayMergesSectionsKeyByKey) {
+  const auto base = io::parse_yaml("motion:\n  omega: 2.0\n  zeta: 1.0\ntargets:\n  candidates: [[1, 0, 0], [0, 1, 0]]\n",
+                                   "base.yaml");
+  const auto overlay =
+      io::parse_yaml("motion:\n  omega: 3.0\ntargets:\n  candidates: [[0, 0, 1]]\nros:\n  rate: 50\n", "over.yaml");
+  const auto merged = merge_overlay(base, overlay);
+  EXPECT_EQ(merged.file, "base.yaml + over.yaml");
+  EXPECT_DOUBLE_EQ(merged.root["motion"]["omega"].as<double>(), 3.0);
+  EXPECT_DOUBLE_EQ(merged.root["motion"]["zeta"].as<double>(), 1.0);  // untouched keys stay
+  EXPECT_EQ(merged.root["targets"]["candidates"].size(), 1U);           // lists are replaced, not merged
+  EXPECT_DOUBLE_EQ(ros_config(merged).rate, 50.0);
+  EXPECT_DOUBLE_EQ(base.root["motion"]["omega"].as<double>(), 2.0);  // the base document is not modified
+  const ControllerConfig c = io::controller_config(merged);
+  ASSERT_EQ(c.targets.candidates.size(), 1U);
+  EXPECT_DOUBLE_EQ(c.motion.omega, 3.0);
+}
+
+TEST(RosConfig, ShippedFilesLoad) {
+  const std::string src = SHARC_SOURCE_DIR;
+  for (const char* overlay : {"/ros/config/ros.yaml", "/ros/config/sim.yaml"}) {
+    SCOPED_TRACE(overlay);
+    const auto doc = merge_overlay(io::load_yaml(src + "/config/default.yaml"), io::load_yaml(src + overlay));
+    const RosConfig r = ros_config(doc);
+    ControllerConfig c = io::controller_config(doc);
+    EXPECT_NO_THROW(apply_ros_config(r, c));
+  }
+}
+
+}  // namespace

@@ -373,9 +373,21 @@ void MujocoIiwaPlant::ik_update(double h) {
   // Differential IK on the joint targets (not the measured joints), as a position-controlled robot
   // does: q_target' = J# (v_cmd + K e) + N z, with the damped pseudo-inverse J# = J^T (J J^T + l^2 I)^-1
   // and e the error between the command and the tool pose at q_target.
-  Pose p;
+  // The tool pose at q_target comes from the current state's kinematics (computed anyway by
+  // mj_step1) to first order, p(q_t) = p(q) + J (q_t - q): the servo error is ~1e-4 rad, so the
+  // neglected term is ~1e-8 m, and this saves a second kinematics pass per step.
+  const mjModel* m = model_.get();
+  const mjData* d = data_.get();
+  Eigen::Matrix<double, 3, kIiwaJoints, Eigen::RowMajor> jac_linear, jac_angular;
+  mj_jacSite(m, d, jac_linear.data(), jac_angular.data(), tool_site_);
   Jacobian jac;
-  kinematics(q_target_, p, &jac);
+  jac.topRows<3>() = jac_linear;
+  jac.bottomRows<3>() = jac_angular;
+  const Vec6 dx = jac * (q_target_ - Eigen::Map<const JointVector>(d->qpos));
+  Pose p = read_site_pose(d, tool_site_);
+  p.position += dx.head<3>();
+  const Vec3 dw = dx.tail<3>();
+  if (dw.norm() > 0.0) p.orientation = (Quat(Eigen::AngleAxisd(dw.norm(), dw.normalized())) * p.orientation).normalized();
   Vec6 v;
   v.head<3>() = twist_command_.linear + config_.ik_position_gain * (pose_command_.position - p.position);
   v.tail<3>() = twist_command_.angular +
@@ -419,6 +431,10 @@ void MujocoIiwaPlant::servo() {
   const JointVector q = Eigen::Map<const JointVector>(d->qpos);
   const JointVector qd = Eigen::Map<const JointVector>(d->qvel);
   JointVector acc = kp_ * (q_target_ - q) + kd_ * (qd_target_ - qd);
+  // The IK limits the targets' speed, but a PD loop overshoots a velocity step by ~13 %: guard the
+  // joint speeds here too (as the robot's speed monitoring would), |q' + h q''| <= q'_max.
+  for (int i = 0; i < kIiwaJoints; ++i)
+    acc[i] = std::clamp(acc[i], (-qd_max_[i] - qd[i]) / timestep_, (qd_max_[i] - qd[i]) / timestep_);
   JointVector tau;
   mj_mulM(m, d, tau.data(), acc.data());
   Eigen::Map<JointVector>(d->ctrl) = tau + Eigen::Map<const JointVector>(d->qfrc_bias);

@@ -305,8 +305,8 @@ void MujocoIiwaPlant::reset(const Pose& start) {
     }
   }
 
-  // Prefer a solution that reached the pose, and among those the one farthest from its joint limits
-  // (smallest clearance relative to the joint's range), which leaves the most room to move.
+  // Prefer a solution that reached the pose, and among those the one whose closest joint limit is
+  // farthest away (relative to that joint's range): it leaves the most room to move.
   const auto limit_clearance = [this](const JointVector& q) {
     return ((q - q_min_).cwiseMin(q_max_ - q).cwiseQuotient(q_max_ - q_min_)).minCoeff();
   };

@@ -49,14 +49,17 @@ std::string utc_date() {
 }
 
 struct TrainCommand {
-  std::string data, out, hidden = "25", activation = "tanh";
+  std::vector<std::string> data;
+  std::string out, hidden = "25", activation = "tanh";
   learn::TrainOptions train;
   bool quiet = false;
 
   // The command line that reproduces this model (recorded in its provenance).
   [[nodiscard]] std::string command_line() const {
     std::ostringstream c;
-    c << "sharc train --data " << data << " --out " << out << " --hidden " << hidden << " --activation " << activation
+    c << "sharc train";
+    for (const auto& d : data) c << " --data " << d;
+    c << " --out " << out << " --hidden " << hidden << " --activation " << activation
       << " --seed " << train.seed << " --epochs " << train.max_epochs << " --batch " << train.batch_size << " --lr "
       << train.learning_rate << " --weight-decay " << train.weight_decay << " --val-fraction "
       << train.validation_fraction << " --patience " << train.patience << (train.balance_classes ? " --balanced" : "");
@@ -67,10 +70,12 @@ struct TrainCommand {
     train.hidden = parse_hidden(hidden);
     if (!activation_from_string(activation, train.activation) || train.activation == Activation::Linear)
       throw io::InputError("--activation", 0, 0, "'" + activation + "': expected tanh, relu or sigmoid");
-    const learn::Dataset d = learn::read_dataset(data);
+    std::vector<learn::Dataset> parts;
+    for (const auto& path : data) parts.push_back(learn::read_dataset(path));
+    const learn::Dataset d = learn::concatenate(parts);
     const auto counts = d.class_counts();
     if (d.class_names.size() < 2)
-      throw io::InputError(data, 0, 0, "only one class ('" + d.class_names.front() + "'): nothing to learn");
+      throw io::InputError(d.file, 0, 0, "only one class ('" + d.class_names.front() + "'): nothing to learn");
 
     learn::ProgressBar bar("train", static_cast<std::size_t>(train.max_epochs), !quiet);
     const auto result = learn::train_mlp(d, train, [&](const learn::EpochReport& r) {
@@ -83,7 +88,8 @@ struct TrainCommand {
 
     nlohmann::json prov;
     prov["data"] = data;
-    prov["data_fnv1a64"] = learn::file_fingerprint(data);
+    prov["data_fnv1a64"] = nlohmann::json::array();
+    for (const auto& path : data) prov["data_fnv1a64"].push_back(learn::file_fingerprint(path));
     prov["samples"] = d.size();
     prov["class_counts"] = nlohmann::json::object();
     for (std::size_t k = 0; k < d.class_names.size(); ++k) prov["class_counts"][d.class_names[k]] = counts[k];
@@ -105,7 +111,7 @@ struct TrainCommand {
     std::printf("trained %zu-", static_cast<std::size_t>(d.x.cols()));
     for (int h : train.hidden) std::printf("%d-", h);
     std::printf("%zu MLP on %zu rows (%zu train, %zu validation) of %s\n", d.class_names.size(), d.size(),
-                result.train_rows, result.validation_rows, data.c_str());
+                result.train_rows, result.validation_rows, d.file.c_str());
     std::printf("epochs %d (best %d), train accuracy %.2f%%, validation accuracy %.2f%%\nwrote %s\n", result.epochs_run,
                 result.best_epoch, 100.0 * result.train_accuracy, 100.0 * result.validation_accuracy, out.c_str());
     return 0;
@@ -115,7 +121,8 @@ struct TrainCommand {
 void add_train(CLI::App& app, Run& run) {
   auto opt = std::make_shared<TrainCommand>();
   CLI::App* cmd = app.add_subcommand("train", "train the intention classifier (MLP, backpropagation) on a dataset");
-  cmd->add_option("--data", opt->data, "dataset CSV: force_norm,angle,distance,label[,user][,t]")->required();
+  cmd->add_option("--data", opt->data, "dataset CSV: force_norm,angle,distance,label[,user][,t]; repeat to train on several")
+      ->required();
   cmd->add_option("--out", opt->out, "model JSON to write")->required();
   cmd->add_option("--hidden", opt->hidden, "hidden layer widths, e.g. 25 or 32,16 (default 25: the paper's 3-25-4)");
   cmd->add_option("--activation", opt->activation, "hidden activation: tanh, relu, sigmoid (default tanh)");

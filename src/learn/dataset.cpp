@@ -134,6 +134,42 @@ Dataset read_dataset(const std::filesystem::path& path, const std::vector<std::s
   return parse_dataset(ss.str(), path.string(), classes);
 }
 
+Dataset concatenate(const std::vector<Dataset>& parts) {
+  if (parts.empty()) return Dataset{};
+  if (parts.size() == 1) return parts.front();
+  Dataset d;
+  std::vector<std::string> seen;
+  for (const auto& p : parts)
+    for (const auto& c : p.class_names)
+      if (std::find(seen.begin(), seen.end(), c) == seen.end()) seen.push_back(c);
+  for (const auto& k : known_labels())
+    if (std::find(seen.begin(), seen.end(), k) != seen.end()) d.class_names.push_back(k);
+  for (const auto& s : seen)
+    if (std::find(d.class_names.begin(), d.class_names.end(), s) == d.class_names.end()) d.class_names.push_back(s);
+  if (d.class_names.size() > kMaxClasses)
+    throw io::InputError(parts.back().file, 0, 0, "together the datasets have more than " +
+                                                      std::to_string(kMaxClasses) + " classes");
+  Eigen::Index rows = 0;
+  for (const auto& p : parts) rows += p.x.rows();
+  d.x.resize(rows, 3);
+  const bool users = std::all_of(parts.begin(), parts.end(), [](const Dataset& p) { return p.has_user(); });
+  const bool times = std::all_of(parts.begin(), parts.end(), [](const Dataset& p) { return p.has_time(); });
+  Eigen::Index at = 0;
+  for (const auto& p : parts) {
+    d.file += (d.file.empty() ? "" : "+") + p.file;
+    d.x.middleRows(at, p.x.rows()) = p.x;
+    at += p.x.rows();
+    for (int y : p.y) {
+      const auto& name = p.class_names[static_cast<std::size_t>(y)];
+      d.y.push_back(static_cast<int>(std::find(d.class_names.begin(), d.class_names.end(), name) - d.class_names.begin()));
+    }
+    d.line.insert(d.line.end(), p.line.begin(), p.line.end());
+    if (users) d.user.insert(d.user.end(), p.user.begin(), p.user.end());
+    if (times) d.t.insert(d.t.end(), p.t.begin(), p.t.end());
+  }
+  return d;
+}
+
 Dataset subset(const Dataset& data, const std::vector<std::size_t>& rows) {
   Dataset d;
   d.file = data.file;

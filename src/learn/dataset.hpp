@@ -46,6 +46,10 @@ struct Dataset {
 [[nodiscard]] Dataset parse_dataset(const std::string& text, const std::string& name,
                                     const std::vector<std::string>* classes = nullptr);
 
+//! The rows of several datasets one after the other (each keeps its own blocks). The class list is
+//! the union, ordered as read_dataset() orders it.
+[[nodiscard]] Dataset concatenate(const std::vector<Dataset>& parts);
+
 //! Rows `rows` of `data` (in that order), same class list.
 [[nodiscard]] Dataset subset(const Dataset& data, const std::vector<std::size_t>& rows);
 

@@ -134,23 +134,22 @@ void Operator::release() {
 }
 
 void Operator::perceive(double t, Vec3& position, Vec3& velocity) const {
-  // What was seen one reaction time ago, extrapolated over the delay with the velocity and the
-  // acceleration seen then (the acceleration from the seen velocity over kAccelerationWindow).
+  // The handle's motion as felt one proprioceptive delay ago, extrapolated over that delay with the
+  // velocity and acceleration felt then (acceleration from the velocity over kAccelerationWindow).
   std::size_t i = history_.size() - 1;
-  while (i > 0 && history_[i].t > t - params_.reaction_time) --i;
-  const Sample& seen = history_[i];
+  while (i > 0 && history_[i].t > t - kProprioceptiveDelay) --i;
+  const Sample& felt = history_[i];
   std::size_t j = i;
-  while (j > 0 && history_[j].t > seen.t - kAccelerationWindow) --j;
-  const double window = seen.t - history_[j].t;
-  const Vec3 a = window > 1e-9 ? Vec3((seen.velocity - history_[j].velocity) / window) : Vec3::Zero();
-  const double delay = std::max(0.0, t - seen.t);
-  position = seen.position + seen.velocity * delay + 0.5 * a * delay * delay;
-  velocity = seen.velocity + a * delay;
+  while (j > 0 && history_[j].t > felt.t - kAccelerationWindow) --j;
+  const double window = felt.t - history_[j].t;
+  const Vec3 a = window > 1e-9 ? Vec3((felt.velocity - history_[j].velocity) / window) : Vec3::Zero();
+  const double delay = std::max(0.0, t - felt.t);
+  position = felt.position + felt.velocity * delay + 0.5 * a * delay * delay;
+  velocity = felt.velocity + a * delay;
 }
 
-Vec3 Operator::desired_intent_force(double t, const Vec3& x_seen) {
-  const double onset = minimum_jerk((t - t_contact_) / std::max(params_.rise_time, 1e-3));
-  if (intention_ != Intention::CoincidingDeviation) return onset * push_magnitude_ * push_direction_;
+Vec3 Operator::desired_intent_force(const Vec3& x_seen) {
+  if (intention_ != Intention::CoincidingDeviation) return push_magnitude_ * push_direction_;
   // Deviation: push sideways until the robot is seen deviation_distance off the path, then regulate the
   // lateral push around that offset (stronger when nearer the path, weaker beyond) while keeping the
   // forward share of the push; the operator still heads for the target, never back.
@@ -159,18 +158,18 @@ Vec3 Operator::desired_intent_force(double t, const Vec3& x_seen) {
   const double lateral_push = push_magnitude_ * push_direction_.dot(lateral_);
   const double forward_push = std::max(0.0, push_magnitude_ * push_direction_.dot(d));
   if (!holding_ && cp.distance >= deviation_distance_) holding_ = true;
-  if (!holding_) return onset * push_magnitude_ * push_direction_;
+  if (!holding_) return push_magnitude_ * push_direction_;
   const Vec3 away = cp.distance > 1e-6 ? Vec3((x_seen - cp.point) / cp.distance) : lateral_;
   const double regulation = std::clamp(2.0 - cp.distance / deviation_distance_, 0.0, 2.0);
-  return onset * (lateral_push * regulation * away + forward_push * d);
+  return lateral_push * regulation * away + forward_push * d;
 }
 
 Wrench Operator::step(double t, const RobotState& robot) {
   const double dt = std::max(0.0, t - t_last_);
   t_last_ = t;
   history_.push_back(Sample{t, robot.position, robot.velocity});
-  // Keep what perceive() needs: one reaction time plus the acceleration window.
-  while (history_.size() >= 2 && history_[1].t <= t - params_.reaction_time - kAccelerationWindow) history_.pop_front();
+  // Keep what perceive() needs: one proprioceptive delay plus the acceleration window.
+  while (history_.size() >= 2 && history_[1].t <= t - kProprioceptiveDelay - kAccelerationWindow) history_.pop_front();
 
   if (phase_ == Phase::Reacting && t + 1e-12 >= t_contact_) {
     phase_ = Phase::Acting;
@@ -193,7 +192,7 @@ Wrench Operator::step(double t, const RobotState& robot) {
   Vec3 x_eq, v_eq;
   if (mode_ == Mode::Intent) {
     // Force intent: the equilibrium leads the anticipated robot by F_des / K_h.
-    x_eq = x_seen + desired_intent_force(t, x_seen) / k;
+    x_eq = x_seen + desired_intent_force(x_seen) / k;
     v_eq = v_seen;
   } else {
     const Vec3 span = goal_ - reach_start_;
@@ -217,20 +216,21 @@ Wrench Operator::step(double t, const RobotState& robot) {
       return Wrench{};
     }
   }
-  Vec3 f = k * (x_eq - robot.position) + params_.hand_damping * (v_eq - robot.velocity);
+  // The grip closes over the rise time: the whole hand force fades in, so touching a moving handle
+  // does not start with the full spring and damper stretched by the perception lag.
+  const double grip = minimum_jerk((t - t_contact_) / std::max(params_.rise_time, 1e-3));
+  Vec3 f = grip * (k * (x_eq - robot.position) + params_.hand_damping * (v_eq - robot.velocity));
 
-  // Slow fluctuation (Ornstein-Uhlenbeck, 0.3 s correlation) and physiological tremor, both faded in
-  // with the onset so the first touch is gentle.
+  // Slow fluctuation (Ornstein-Uhlenbeck, 0.3 s correlation) and physiological tremor.
   constexpr double kCorrelation = 0.3;
   if (dt > 0.0) {
     const double a = dt / kCorrelation;
     const double b = params_.force_noise * std::sqrt(2.0 * a);
     for (int i = 0; i < 3; ++i) fluctuation_[i] += -a * fluctuation_[i] + b * rng_.normal();
   }
-  const double fade = minimum_jerk((t - t_contact_) / std::max(params_.rise_time, 1e-3));
   const double tremor =
       params_.tremor_amplitude * std::sin(2.0 * std::numbers::pi * params_.tremor_frequency * t + tremor_phase_);
-  f += fade * (fluctuation_ + tremor * tremor_axis_);
+  f += grip * (fluctuation_ + tremor * tremor_axis_);
   last_force_ = clamp_norm(f, params_.max_force);
   return Wrench{last_force_, Vec3::Zero()};
 }

@@ -2,10 +2,12 @@
 //! The simulated human operator: a hand coupled to the robot's handle through its own impedance,
 //!   F_hand = K_h (x_eq - x) + D_h (v_eq - v) + tremor + slow force fluctuation,  |F_hand| <= F_max,
 //! where x, v are the true end-effector position and velocity and (x_eq, v_eq) is the hand's
-//! equilibrium motion, the motion the operator intends. The operator sees the robot with a reaction
-//! delay and extrapolates what it saw over that delay with the velocity and acceleration seen (humans
-//! anticipate a smoothly moving object), so the delay shows as force transients whenever the robot
-//! changes its motion abruptly.
+//! equilibrium motion, the motion the operator intends. Voluntary events (touching the handle after a
+//! cue, beginning a reach) follow the user's reaction time; while in contact the hand tracks the
+//! handle by feel, with the much shorter proprioceptive delay of the long-latency stretch reflex
+//! (about 50-100 ms), extrapolating what it felt with the velocity and acceleration felt. (Tracking
+//! with the visual reaction time instead makes the delayed loop through the admittance oscillate at
+//! about 4 Hz for ordinary arm stiffness, which human operators do not do.)
 //!
 //! Two ways of acting:
 //! - act(): one intention class of the paper's Table 1 while the robot moves along a planned segment,
@@ -119,10 +121,11 @@ class Operator {
     Vec3 position;
     Vec3 velocity;
   };
-  static constexpr double kAccelerationWindow = 0.05;  //!< [s]
-  //! The robot as perceived now: what was seen one reaction time ago, extrapolated by that delay.
+  static constexpr double kProprioceptiveDelay = 0.06;  //!< [s]
+  static constexpr double kAccelerationWindow = 0.05;   //!< [s]
+  //! The handle as felt now (see the file comment).
   void perceive(double t, Vec3& position, Vec3& velocity) const;
-  Vec3 desired_intent_force(double t, const Vec3& x_seen) ;
+  Vec3 desired_intent_force(const Vec3& x_seen);
   Vec3 random_unit();
   Vec3 perturb_direction(const Vec3& d, double std_rad);
 

@@ -17,6 +17,7 @@ namespace {
 CaseStudyRun small_run(bool mujoco) {
   CaseStudyRun run;
   run.controller = ControllerConfig{};
+  run.controller.wrench.tare_samples = 200;  // the simulated sensor carries the handle's weight
   run.controller.safety.workspace_min = Vec3(0.2, -0.6, 0.15);
   run.controller.safety.workspace_max = Vec3(0.8, 0.6, 0.8);
   run.model = test::rule_model();

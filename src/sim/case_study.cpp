@@ -119,8 +119,9 @@ void run_trial(const CaseStudyRun& run, const TrialSpec& spec, ModeAccumulator& 
   const CaseStudyConfig& cfg = run.config;
   const double dt = run.controller.period;
   std::unique_ptr<Plant> plant = run.plant(spec.seed);
-  // Tool pointing down at the table (rotation of pi about base x), as for a top grasp.
-  const Pose start{cfg.start, Quat(Eigen::AngleAxisd(std::numbers::pi, Vec3::UnitX()))};
+  // Tool pointing down at the table for a top grasp, tool x along base -x (rotation of pi about base y):
+  // with A7's +-175 deg this gives the iiwa a natural elbow-up posture over the table.
+  const Pose start{cfg.start, Quat(Eigen::AngleAxisd(std::numbers::pi, Vec3::UnitY()))};
   plant->reset(start);
   Controller controller(run.controller, run.model);
   controller.set_shared_enabled(spec.shared);

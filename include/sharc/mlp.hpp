@@ -1,7 +1,9 @@
 #pragma once
 //! Multi-layer perceptron inference for the intention classifier (Sec. 4: 3-25-4 by default). Layer
 //! sizes come from the model; all buffers are sized when the classifier is built, so `classify()`
-//! never allocates.
+//! never allocates. classify() runs on a packed copy of the weights (rows padded to blocks of four,
+//! column-major, bias first) with a vectorisable exp/tanh accurate to a few ulp: it runs once per
+//! candidate target every control cycle, so it dominates update().
 
 #include "sharc/types.hpp"
 
@@ -54,9 +56,21 @@ class MlpClassifier {
   [[nodiscard]] std::size_t num_classes() const noexcept { return model_.num_classes(); }
 
  private:
+  //! Where one layer lives in `packed_`: bias (rows_padded values), then each input's column.
+  struct PackedLayer {
+    std::size_t offset = 0;
+    std::size_t rows = 0;
+    std::size_t rows_padded = 0;  //!< rows rounded up to a multiple of 4; padding weights are zero
+    std::size_t cols = 0;
+    Activation activation = Activation::Linear;
+  };
+  void pack();
+
   MlpModel model_;
-  Eigen::VectorXd buffer_a_;
-  Eigen::VectorXd buffer_b_;
+  std::vector<double> packed_;
+  std::vector<PackedLayer> layers_;
+  std::vector<double> buffer_a_;  //!< layer activations, ping-ponged (widest padded layer)
+  std::vector<double> buffer_b_;
 };
 
 }  // namespace sharc

@@ -1,0 +1,161 @@
+// The optimised MlpClassifier (packed weights, inline vectorisable exp/tanh) against a straightforward
+// reference: Eigen matrix-vector products, std::tanh, std::exp, exactly the formulas of Sec. 4's MLP.
+// Posteriors must agree within 1e-6 (observed: ~1e-15). Speed is measured in bench/, not here.
+#include "rule_model.hpp"
+
+#include <sharc/mlp.hpp>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+using namespace sharc;
+
+namespace {
+
+void reference_classify(const MlpModel& m, const double* input, double* posteriors) {
+  const Eigen::Index n_in = m.layers.front().weights.cols();
+  Eigen::VectorXd a = (Eigen::Map<const Eigen::VectorXd>(input, n_in) - m.input_mean).cwiseQuotient(m.input_std);
+  for (std::size_t l = 0; l < m.layers.size(); ++l) {
+    const auto& layer = m.layers[l];
+    Eigen::VectorXd z = layer.weights * a + layer.bias;
+    if (l + 1 < m.layers.size()) {
+      for (Eigen::Index i = 0; i < z.size(); ++i) {
+        switch (layer.activation) {
+          case Activation::Tanh: z[i] = std::tanh(z[i]); break;
+          case Activation::Relu: z[i] = std::max(z[i], 0.0); break;
+          case Activation::Sigmoid: z[i] = 1.0 / (1.0 + std::exp(-z[i])); break;
+          case Activation::Linear: break;
+        }
+      }
+    }
+    a = z;
+  }
+  const double max_logit = a.maxCoeff();
+  double sum = 0.0;
+  for (Eigen::Index k = 0; k < a.size(); ++k) sum += std::exp(a[k] - max_logit);
+  for (Eigen::Index k = 0; k < a.size(); ++k) posteriors[k] = std::exp(a[k] - max_logit) / sum;
+}
+
+MlpModel random_model(std::mt19937_64& rng, const std::vector<int>& sizes, Activation hidden, double weight_scale) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  MlpModel m;
+  for (std::size_t l = 0; l + 1 < sizes.size(); ++l) {
+    DenseLayer layer;
+    layer.weights.resize(sizes[l + 1], sizes[l]);
+    layer.bias.resize(sizes[l + 1]);
+    for (Eigen::Index r = 0; r < layer.weights.rows(); ++r) {
+      for (Eigen::Index c = 0; c < layer.weights.cols(); ++c) layer.weights(r, c) = weight_scale * u(rng);
+      layer.bias[r] = weight_scale * u(rng);
+    }
+    layer.activation = l + 2 == sizes.size() ? Activation::Linear : hidden;
+    m.layers.push_back(layer);
+  }
+  const auto n_in = sizes.front();
+  m.input_mean = Eigen::VectorXd::Zero(n_in);
+  m.input_std = Eigen::VectorXd::Ones(n_in);
+  for (int i = 0; i < n_in; ++i) {
+    m.input_mean[i] = u(rng);
+    m.input_std[i] = 0.1 + std::fabs(u(rng));
+  }
+  for (int k = 0; k < sizes.back(); ++k) m.class_names.push_back("c" + std::to_string(k));
+  return m;
+}
+
+// Largest |fast - reference| over `trials` inputs drawn with spread `input_scale`.
+double max_difference(const MlpModel& m, std::mt19937_64& rng, int trials, double input_scale) {
+  MlpClassifier fast(m);
+  std::normal_distribution<double> n(0.0, input_scale);
+  std::vector<double> x(fast.num_inputs());
+  Posteriors p_fast{}, p_ref{};
+  double worst = 0.0;
+  for (int t = 0; t < trials; ++t) {
+    for (auto& v : x) v = n(rng);
+    fast.classify(x.data(), p_fast.data());
+    reference_classify(m, x.data(), p_ref.data());
+    for (std::size_t k = 0; k < fast.num_classes(); ++k) worst = std::max(worst, std::fabs(p_fast[k] - p_ref[k]));
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST(MlpFast, PaperSizedTanhNetworkMatchesReference) {
+  std::mt19937_64 rng(1);
+  for (double scale : {0.3, 1.0, 3.0, 10.0}) {  // from the linear range of tanh to deep saturation
+    const MlpModel m = random_model(rng, {3, 25, 4}, Activation::Tanh, scale);
+    for (double input : {0.1, 1.0, 10.0, 1000.0}) {
+      const double d = max_difference(m, rng, 2000, input);
+      EXPECT_LE(d, 1e-6) << "weights x" << scale << ", inputs x" << input;
+      EXPECT_LE(d, 1e-12) << "much looser than expected of a few-ulp tanh: weights x" << scale;
+    }
+  }
+}
+
+TEST(MlpFast, EveryActivationAndOddSizesMatchReference) {
+  std::mt19937_64 rng(2);
+  const std::vector<std::vector<int>> shapes{{3, 4}, {3, 1, 2}, {3, 5, 3}, {3, 25, 4}, {3, 17, 9, 8}, {5, 64, 64, 6}};
+  for (Activation a : {Activation::Tanh, Activation::Relu, Activation::Sigmoid, Activation::Linear}) {
+    for (const auto& shape : shapes) {
+      const MlpModel m = random_model(rng, shape, a, 1.5);
+      EXPECT_LE(max_difference(m, rng, 500, 2.0), 1e-6) << to_string(a) << " " << shape.size() << " layers";
+    }
+  }
+}
+
+TEST(MlpFast, LinearRuleModelMatchesReference) {
+  const MlpModel m = test::rule_model();
+  MlpClassifier fast(m);
+  Posteriors p_fast{}, p_ref{};
+  for (double f = 0.0; f <= 30.0; f += 0.37)
+    for (double a = 0.0; a <= 3.15; a += 0.05)
+      for (double d = 0.0; d <= 0.2; d += 0.013) {
+        const double x[3] = {f, a, d};
+        fast.classify(x, p_fast.data());
+        reference_classify(m, x, p_ref.data());
+        for (std::size_t k = 0; k < 4; ++k) ASSERT_NEAR(p_fast[k], p_ref[k], 1e-6) << f << " " << a << " " << d;
+      }
+}
+
+TEST(MlpFast, PosteriorsStayADistributionForExtremeLogits) {
+  std::mt19937_64 rng(3);
+  MlpModel m = random_model(rng, {3, 25, 4}, Activation::Tanh, 1.0);
+  m.layers.back().weights *= 1e5;  // logits differ by up to ~1e6: all mass on one class
+  MlpClassifier fast(m);
+  const double x[3] = {0.3, -2.0, 5.0};
+  Posteriors p{}, ref{};
+  fast.classify(x, p.data());
+  reference_classify(m, x, ref.data());
+  double sum = 0.0;
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_TRUE(std::isfinite(p[k]));
+    EXPECT_GE(p[k], 0.0);
+    EXPECT_NEAR(p[k], ref[k], 1e-6);
+    sum += p[k];
+  }
+  EXPECT_NEAR(sum, 1.0, 1e-15);
+}
+
+TEST(MlpFast, NonFiniteInputGivesNonFinitePosteriorsLikeTheReference) {
+  std::mt19937_64 rng(4);
+  MlpClassifier fast(random_model(rng, {3, 25, 4}, Activation::Tanh, 1.0));
+  const double x[3] = {std::nan(""), 0.0, 0.0};
+  Posteriors p{};
+  fast.classify(x, p.data());
+  for (std::size_t k = 0; k < 4; ++k) EXPECT_TRUE(std::isnan(p[k]));
+}
+
+TEST(MlpFast, CopiedClassifierGivesTheSameAnswers) {
+  std::mt19937_64 rng(5);
+  MlpClassifier a(random_model(rng, {3, 25, 4}, Activation::Tanh, 1.0));
+  MlpClassifier b = a;  // the packed copy must not point into `a`
+  const double x[3] = {4.0, 0.5, 0.02};
+  Posteriors pa{}, pb{};
+  a.classify(x, pa.data());
+  { MlpClassifier moved = std::move(a); }
+  b.classify(x, pb.data());
+  EXPECT_EQ(pa, pb);
+}

@@ -20,6 +20,7 @@ extra_pkgs=(
   libopencv-ml-dev
   ros-core-dev libroscpp-dev catkin libgeometry-msgs-dev libvisualization-msgs-dev
   libstd-srvs-dev librosbag-dev python3-roslaunch rosout python3-rosnode python3-rostopic
+  python3-rospy python3-std-msgs python3-geometry-msgs python3-std-srvs python3-visualization-msgs  # ROS test
   clang libfuzzer-14-dev libclang-rt-14-dev
 )
 

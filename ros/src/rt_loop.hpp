@@ -83,12 +83,12 @@ class PeriodicClock {
 //! Gives the calling thread SCHED_FIFO at `priority` (1-99) and locks the process's memory so page
 //! faults cannot stall the loop. Returns an empty string on success, else what failed (typically
 //! EPERM without CAP_SYS_NICE / an rtprio limit): the caller decides whether that is fatal.
-[[nodiscard]] inline std::string make_thread_realtime(int priority) {
+[[nodiscard]] inline std::string make_thread_realtime(int priority, bool lock_memory = true) {
   sched_param param{};
   param.sched_priority = priority;
   if (const int err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param); err != 0)
     return std::string("pthread_setschedparam(SCHED_FIFO, ") + std::to_string(priority) + "): " + std::strerror(err);
-  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) return std::string("mlockall: ") + std::strerror(errno);
+  if (lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0) return std::string("mlockall: ") + std::strerror(errno);
   return {};
 }
 

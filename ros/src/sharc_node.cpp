@@ -235,6 +235,12 @@ class SharcNode {
 
   // ---- the publisher ---------------------------------------------------------------------------------
   void publish_loop() {
+    // Below the loop but above ordinary threads, so a busy machine delays commands less; this thread
+    // allocates (roscpp), which is fine for a priority but is why it is not the loop itself.
+    if (ros_cfg_.rt_priority > 1) {
+      const std::string err = make_thread_realtime(std::max(1, ros_cfg_.rt_priority - 10), false);
+      if (!err.empty()) ROS_WARN("sharc_node: publisher thread at normal priority: %s", err.c_str());
+    }
     const ros::WallDuration status_period(1.0 / ros_cfg_.status_rate);
     const ros::WallDuration marker_period(1.0 / ros_cfg_.marker_rate);
     ros::WallTime last_status, last_markers;
@@ -296,10 +302,13 @@ class SharcNode {
     if (!first && s.watchdog == p.watchdog && s.status == p.status && s.mode == p.mode &&
         s.selected_target == p.selected_target)
       return;
-    if (s.watchdog && (first || !p.watchdog))
-      ROS_WARN("watchdog: no %s for %.3f s (timeout %.3f s): holding the pose", s.have_state ? "wrench" : "state",
-               std::max(s.wrench_age_s, s.pose_age_s) >= kNeverAge ? 0.0 : std::max(s.wrench_age_s, s.pose_age_s),
-               watchdog_s_);
+    if (s.watchdog && (first || !p.watchdog)) {
+      const double age = std::max(s.wrench_age_s, s.pose_age_s);
+      if (age >= kNeverAge)
+        ROS_WARN("watchdog: no %s received yet: not commanding / holding", s.have_state ? "wrench" : "pose");
+      else
+        ROS_WARN("watchdog: newest sample %.3f s old (timeout %.3f s): holding the pose", age, watchdog_s_);
+    }
     if (!s.watchdog && !first && p.watchdog) ROS_INFO("watchdog: samples fresh again");
     ROS_INFO("status %s, mode %s, selected target %d", std::string(to_string(s.status)).c_str(),
              std::string(to_string(s.mode)).c_str(), s.selected_target);

@@ -7,7 +7,8 @@
 //!   services    ~pause_wrench (SetBool: true stops the wrench stream, to exercise the watchdog)
 //!               ~operator_enabled (SetBool: the hand grabs / lets go of the handle)
 //! The physics runs at ~physics_rate on absolute deadlines (wall-clock paced); the hand is the
-//! goal-directed model of hand_model.hpp, heading for ~operator_target.
+//! goal-directed operator heading for ~operator_target: src/sim/operator.hpp's Operator::reach
+//! (~operator_model: sharc, when in the build) or the simpler hand of hand_model.hpp (simple).
 
 #include "hand_model.hpp"
 #include "io/config_yaml.hpp"
@@ -20,12 +21,17 @@
 #ifdef SHARC_ROS_HAVE_MUJOCO_PLANT
 #include "sim/mujoco_plant.hpp"
 #endif
+#ifdef SHARC_ROS_HAVE_OPERATOR
+#include "sim/operator.hpp"
+#endif
 
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <ros/ros.h>
 #include <std_msgs/String.h>
 #include <std_srvs/SetBool.h>
+
+#include <semaphore.h>
 
 #include <atomic>
 #include <cstdio>
@@ -43,6 +49,16 @@ struct CommandSample {
   Twist twist_base{};
   double stamp_s = 0.0;
   bool valid = false;
+};
+
+//! What the physics loop hands to the publishing thread at the state rate.
+struct SimState {
+  double t = 0.0;  //!< simulated time [s]
+  Pose pose_base{};
+  Wrench sensed_sensor{};
+  Wrench hand_base{};
+  bool hand_on = false;
+  bool status_due = false;
 };
 
 double number(const XmlRpc::XmlRpcValue& v) {
@@ -79,6 +95,23 @@ class SimNode {
     state_every_ = std::max(1, static_cast<int>(std::lround(physics_rate_ / state_rate)));
     status_every_ = std::max(1, static_cast<int>(std::lround(physics_rate_ / 10.0)));
     start_delay_s_ = pnh.param("operator_start_delay", 3.0);
+#ifdef SHARC_ROS_HAVE_OPERATOR
+    pnh.param<std::string>("operator_model", operator_model_, "sharc");
+#else
+    pnh.param<std::string>("operator_model", operator_model_, "simple");
+#endif
+    if (operator_model_ == "sharc") {
+#ifdef SHARC_ROS_HAVE_OPERATOR
+      // The project's operator model with its median user; goal-directed reaches (Operator::reach).
+      operator_ = std::make_unique<sim::Operator>(sim::UserParams{},
+                                                  static_cast<std::uint64_t>(pnh.param("operator_seed", 1)));
+      operator_give_up_s_ = pnh.param("operator_give_up", 60.0);
+#else
+      throw std::invalid_argument("~operator_model: 'sharc' (src/sim/operator.hpp) is not in this build; use 'simple'");
+#endif
+    } else if (operator_model_ != "simple") {
+      throw std::invalid_argument("~operator_model: expected 'sharc' or 'simple', got '" + operator_model_ + "'");
+    }
     hand_.max_force = pnh.param("operator_max_force", hand_.max_force);
     hand_.speed = pnh.param("operator_speed", hand_.speed);
     hand_.gain = pnh.param("operator_gain", hand_.gain);
@@ -142,19 +175,29 @@ class SimNode {
     wrench_msg_.header.frame_id = "tool";  // the sensor frame (= tool frame, sensor_to_tool identity)
     hand_msg_.header.frame_id = frame_id_;
     wrench_paused_.store(pnh.param("pause_wrench", false));
+    sem_init(&state_ready_, 0, 0);
 
-    ROS_INFO("sharc_sim_node: %s plant at %.0f Hz, state at %.0f Hz; operator heads for [%.3f %.3f %.3f]%s, %s",
-             plant_name_.c_str(), physics_rate_, physics_rate_ / state_every_, goal_base_.x(), goal_base_.y(),
+    ROS_INFO("sharc_sim_node: %s plant at %.0f Hz, state at %.0f Hz; %s operator heads for [%.3f %.3f %.3f]%s, %s",
+             plant_name_.c_str(), physics_rate_, physics_rate_ / state_every_, operator_model_.c_str(),
+             goal_base_.x(), goal_base_.y(),
              goal_base_.z(), goal_index_ >= 0 ? (" (candidate " + std::to_string(goal_index_) + ")").c_str() : "",
              start_delay_s_ >= 0.0 ? ("starting " + std::to_string(start_delay_s_) + " s after the first command").c_str()
                                    : "starting on ~operator_enabled");
   }
 
-  ~SimNode() { stop(); }
-  void start() { thread_ = std::thread([this] { loop(); }); }
+  ~SimNode() {
+    stop();
+    sem_destroy(&state_ready_);
+  }
+  void start() {
+    thread_ = std::thread([this] { loop(); });
+    publish_thread_ = std::thread([this] { publish_loop(); });
+  }
   void stop() {
     stop_.store(true);
     if (thread_.joinable()) thread_.join();
+    sem_post(&state_ready_);
+    if (publish_thread_.joinable()) publish_thread_.join();
   }
 
  private:
@@ -192,6 +235,7 @@ class SimNode {
     std::uint64_t tick = 0;
     double first_command_time = -1.0;
     bool hand_on = false;
+    std::uint64_t last_status_tick = 0;
     while (!stop_.load(std::memory_order_relaxed)) {
       clock.wait();
       ++tick;
@@ -201,6 +245,7 @@ class SimNode {
         plant_->command(c.pose_base, c.twist_base);
         if (first_command_time < 0.0) first_command_time = t;
       }
+      const bool was_on = hand_on;
       if (const int r = operator_request_.exchange(-1); r >= 0) hand_on = r == 1;
       if (!hand_on && start_delay_s_ >= 0.0 && first_command_time >= 0.0 && t - first_command_time >= start_delay_s_ &&
           !auto_started_) {
@@ -208,37 +253,67 @@ class SimNode {
         auto_started_ = true;
       }
       const Pose pose = plant_->pose();
-      const Wrench hand{hand_on ? hand_force(hand_, goal_base_, pose.position, plant_->twist().linear) : Vec3::Zero(),
-                        Vec3::Zero()};
+      const Vec3 velocity = plant_->twist().linear;
+      Wrench hand{};
+#ifdef SHARC_ROS_HAVE_OPERATOR
+      if (operator_) {
+        if (hand_on && !was_on) operator_->reach(goal_base_, 1e9, t, 0.02, operator_give_up_s_);
+        if (!hand_on && was_on) operator_->release();
+        hand = operator_->step(t, sim::RobotState{pose.position, velocity});
+      } else
+#endif
+      if (hand_on) {
+        hand.force = hand_force(hand_, goal_base_, pose.position, velocity);
+      }
+      (void)was_on;
       plant_->step(dt, hand);
 
-      if (tick % static_cast<std::uint64_t>(state_every_) == 0) publish_state(hand);
-      if (tick % static_cast<std::uint64_t>(status_every_) == 0) publish_status(hand, hand_on);
+      // Publishing (serialisation, sockets) happens in another thread, so it cannot stall the physics.
+      if (tick % static_cast<std::uint64_t>(state_every_) == 0) {
+        SimState& out = state_out_.back();
+        out.t = plant_->time();
+        out.pose_base = plant_->pose();
+        out.sensed_sensor = plant_->sensed_wrench();
+        out.hand_base = hand;
+        out.hand_on = hand_on;
+        out.status_due = tick - last_status_tick >= static_cast<std::uint64_t>(status_every_);
+        if (out.status_due) last_status_tick = tick;
+        state_out_.commit();
+        sem_post(&state_ready_);
+      }
     }
   }
 
-  void publish_state(const Wrench& hand) {
-    const ros::Time now = ros::Time::now();
-    pose_msg_.header.stamp = now;
-    pose_to_msg(plant_->pose(), pose_msg_.pose);
-    pose_pub_.publish(pose_msg_);
-    if (!wrench_paused_.load()) {
-      wrench_msg_.header.stamp = now;
-      wrench_to_msg(plant_->sensed_wrench(), wrench_msg_.wrench);
-      wrench_pub_.publish(wrench_msg_);
+  void publish_loop() {
+    while (!stop_.load()) {
+      sem_wait(&state_ready_);
+      if (!state_out_.update()) continue;
+      const SimState& s = state_out_.front();
+      const ros::Time now = ros::Time::now();
+      pose_msg_.header.stamp = now;
+      pose_to_msg(s.pose_base, pose_msg_.pose);
+      pose_pub_.publish(pose_msg_);
+      if (!wrench_paused_.load()) {
+        wrench_msg_.header.stamp = now;
+        wrench_to_msg(s.sensed_sensor, wrench_msg_.wrench);
+        wrench_pub_.publish(wrench_msg_);
+      }
+      hand_msg_.header.stamp = now;
+      wrench_to_msg(s.hand_base, hand_msg_.wrench);
+      hand_pub_.publish(hand_msg_);
+      if (s.status_due) publish_status(s);
     }
-    hand_msg_.header.stamp = now;
-    wrench_to_msg(hand, hand_msg_.wrench);
-    hand_pub_.publish(hand_msg_);
   }
 
-  void publish_status(const Wrench& hand, bool hand_on) {
-    const Vec3 x = plant_->pose().position;
+  void publish_status(const SimState& st) {
+    const Vec3 x = st.pose_base.position;
+    const Wrench& hand = st.hand_base;
+    const bool hand_on = st.hand_on;
     char buf[512];
     std::snprintf(buf, sizeof buf,
-                  "{\"t\":%.4f,\"plant\":\"%s\",\"hand_enabled\":%s,\"wrench_paused\":%s,\"goal\":[%.4f,%.4f,%.4f],"
+                  "{\"t\":%.4f,\"plant\":\"%s\",\"operator\":\"%s\",\"hand_enabled\":%s,\"wrench_paused\":%s,\"goal\":[%.4f,%.4f,%.4f],"
                   "\"goal_index\":%d,\"position\":[%.4f,%.4f,%.4f],\"distance_to_goal\":%.4f,\"hand_force\":[%.3f,%.3f,%.3f]}",
-                  plant_->time(), plant_name_.c_str(), hand_on ? "true" : "false",
+                  st.t, plant_name_.c_str(), operator_model_.c_str(), hand_on ? "true" : "false",
                   wrench_paused_.load() ? "true" : "false", goal_base_.x(), goal_base_.y(), goal_base_.z(), goal_index_,
                   x.x(), x.y(), x.z(), (goal_base_ - x).norm(), hand.force.x(), hand.force.y(), hand.force.z());
     status_msg_.data = buf;
@@ -249,6 +324,11 @@ class SimNode {
   std::string plant_name_;
   std::unique_ptr<sim::Plant> plant_;
   HandConfig hand_{};
+  std::string operator_model_;
+#ifdef SHARC_ROS_HAVE_OPERATOR
+  std::unique_ptr<sim::Operator> operator_;
+  double operator_give_up_s_ = 60.0;
+#endif
   Vec3 goal_base_{Vec3::Zero()};
   int goal_index_ = -1;
   double physics_rate_ = 1000.0;
@@ -261,8 +341,10 @@ class SimNode {
   TripleBuffer<CommandSample> command_in_;
   std::atomic<bool> wrench_paused_{false};
   std::atomic<int> operator_request_{-1};
+  TripleBuffer<SimState> state_out_;
+  sem_t state_ready_{};
   std::atomic<bool> stop_{false};
-  std::thread thread_;
+  std::thread thread_, publish_thread_;
 
   ros::Subscriber command_sub_;
   ros::Publisher pose_pub_, wrench_pub_, hand_pub_, status_pub_;

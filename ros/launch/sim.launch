@@ -1,0 +1,36 @@
+<!-- The whole loop on one machine: sharc_sim_node (simulated iiwa + simulated operator) behind
+     iiwa_stack's topics, and sharc_node controlling it. docs/ROS.md explains the arguments. -->
+<launch>
+  <arg name="plant" default="mujoco"/>                  <!-- mujoco | ideal -->
+  <!-- Where the simulated operator heads: an index into targets.candidates, or [x, y, z] [m]. -->
+  <arg name="operator_target" default="0"/>
+  <!-- Seconds after the first command before the hand grabs the handle; < 0: only on the
+       ~operator_enabled service. -->
+  <arg name="operator_start_delay" default="3.0"/>
+  <arg name="config" default="$(find sharc)/config/default.yaml"/>
+  <arg name="overlay" default="$(find sharc)/config/sim.yaml"/>
+  <arg name="model" default="$(find sharc)/config/rule_model.json"/>
+  <arg name="rviz" default="false"/>
+  <arg name="record" default="false"/>
+  <arg name="bag_prefix" default="sharc_sim"/>
+
+  <node pkg="sharc" type="sharc_sim_node" name="sharc_sim" output="screen" required="true">
+    <param name="config" value="$(arg config)"/>
+    <param name="overlay" value="$(arg overlay)"/>
+    <param name="plant" value="$(arg plant)"/>
+    <!-- rosparam, not param: the value is YAML (an integer or a list). -->
+    <rosparam param="operator_target" subst_value="true">$(arg operator_target)</rosparam>
+    <param name="operator_start_delay" value="$(arg operator_start_delay)"/>
+    <param name="physics_rate" value="1000.0"/>
+    <param name="state_rate" value="200.0"/>
+  </node>
+
+  <include file="$(find sharc)/launch/sharc.launch">
+    <arg name="config" value="$(arg config)"/>
+    <arg name="overlay" value="$(arg overlay)"/>
+    <arg name="model" value="$(arg model)"/>
+    <arg name="rviz" value="$(arg rviz)"/>
+    <arg name="record" value="$(arg record)"/>
+    <arg name="bag_prefix" value="$(arg bag_prefix)"/>
+  </include>
+</launch>

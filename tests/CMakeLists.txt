@@ -43,3 +43,9 @@ endif()
 
 add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSRC=${PROJECT_SOURCE_DIR}
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
+
+if(SHARC_BUILD_TOOLS)
+  # sharc latency --json: the percentile keys exist, are positive and ordered (shape only, not speed).
+  add_test(NAME cli_latency COMMAND ${CMAKE_COMMAND} -DSHARC=$<TARGET_FILE:sharc>
+           -P ${PROJECT_SOURCE_DIR}/bench/check_latency_json.cmake)
+endif()

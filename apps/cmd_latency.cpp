@@ -1,0 +1,227 @@
+//! `sharc latency`: the distribution of Controller::update() times in a closed loop (ideal robot: the
+//! measured pose is the command) with a varying operator force, the real-time figure behind
+//! docs/PERFORMANCE.md. Each update() is timed alone with std::chrono::steady_clock (clock_gettime via
+//! the vDSO); the operator model runs outside the timed interval.
+#include "commands.hpp"
+#include "common.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <numbers>
+#include <random>
+#include <vector>
+
+namespace sharc::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// A 3-25-4 tanh network with random weights: the same size, so the same cost, as the paper's classifier.
+// Its decisions mean nothing; it is only used when no trained model is available.
+MlpModel builtin_random_model() {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  MlpModel m;
+  const auto layer = [&](int out, int in, Activation a) {
+    DenseLayer l;
+    l.weights.resize(out, in);
+    l.bias.resize(out);
+    const double limit = std::sqrt(6.0 / (in + out));  // Glorot-uniform
+    for (int r = 0; r < out; ++r) {
+      for (int c = 0; c < in; ++c) l.weights(r, c) = limit * u(rng);
+      l.bias[r] = 0.1 * u(rng);
+    }
+    l.activation = a;
+    return l;
+  };
+  m.layers = {layer(25, 3, Activation::Tanh), layer(4, 25, Activation::Linear)};
+  m.input_mean = Vec3(5.0, 1.5, 0.03);
+  m.input_std = Vec3(4.0, 1.0, 0.04);
+  m.class_names = {"accompany", "opposite", "coinciding", "coinciding_deviation"};
+  return m;
+}
+
+// `n` candidate targets spread over the default workspace, base frame [m].
+std::vector<Vec3> spread_targets(int n) {
+  std::vector<Vec3> t;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2.0 * std::numbers::pi * i / n;
+    t.emplace_back(0.5 + 0.22 * std::cos(a), 0.45 * std::sin(a), 0.3 + 0.1 * (i % 3));
+  }
+  return t;
+}
+
+// An operator who pushes toward a random candidate for 0.5-2.5 s, sometimes against the motion, and lets
+// go now and then (0.25-0.6 s, which also ends the controller's start-up and release holds); with a
+// slowly turning direction, 9-11 Hz tremor and sensor noise. Hands off for the first 0.5 s (taring).
+class Operator {
+ public:
+  Operator(std::vector<Vec3> targets, std::uint64_t seed) : targets_(std::move(targets)), rng_(seed) {}
+
+  Vec3 force(double t_s, const Vec3& x_m) {
+    if (t_s >= phase_end_s_) next_phase(t_s);
+    Vec3 f = Vec3::Zero();
+    if (phase_ != Phase::Release) {
+      Vec3 dir = targets_.empty() ? Vec3(1.0, 0.0, 0.0) : Vec3(targets_[target_] - x_m);
+      if (phase_ == Phase::Oppose) dir = -dir;
+      if (dir.norm() > 1e-9) dir.normalize();
+      const double wobble = 0.3 * std::sin(2.0 * std::numbers::pi * 0.7 * t_s);
+      f = magnitude_n_ * (dir + Vec3(wobble, -0.5 * wobble, 0.2 * wobble));
+    }
+    f += Vec3(0.4 * std::sin(2.0 * std::numbers::pi * 9.0 * t_s), 0.3 * std::cos(2.0 * std::numbers::pi * 11.0 * t_s),
+              0.0);
+    return f + 0.2 * Vec3(normal_(rng_), normal_(rng_), normal_(rng_));
+  }
+
+ private:
+  enum class Phase { Push, Oppose, Release };
+  void next_phase(double t_s) {
+    const double u = uniform_(rng_);
+    phase_ = u < 0.6 ? Phase::Push : u < 0.8 ? Phase::Oppose : Phase::Release;
+    if (!targets_.empty()) target_ = static_cast<std::size_t>(uniform_(rng_) * static_cast<double>(targets_.size()));
+    target_ = std::min(target_, targets_.empty() ? 0 : targets_.size() - 1);
+    magnitude_n_ = 4.0 + 21.0 * uniform_(rng_);
+    phase_end_s_ = t_s + (phase_ == Phase::Release ? 0.25 + 0.35 * uniform_(rng_) : 0.5 + 2.0 * uniform_(rng_));
+  }
+  std::vector<Vec3> targets_;
+  std::mt19937_64 rng_;
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  Phase phase_ = Phase::Release;
+  std::size_t target_ = 0;
+  double magnitude_n_ = 0.0;
+  double phase_end_s_ = 0.5;
+};
+
+// Nearest-rank percentile of sorted samples, p in (0, 1].
+std::int64_t percentile(const std::vector<std::int64_t>& sorted, double p) {
+  const auto rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(sorted.size())));
+  return sorted[std::clamp<std::size_t>(rank, 1, sorted.size()) - 1];
+}
+
+// Median cost of reading the clock twice back to back: included in every sample above.
+std::int64_t clock_overhead_ns() {
+  std::vector<std::int64_t> d(10001);
+  for (auto& v : d) {
+    const auto a = Clock::now();
+    const auto b = Clock::now();
+    v = std::chrono::duration_cast<std::chrono::nanoseconds>(b - a).count();
+  }
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
+
+void add_latency(CLI::App& app, Run& run) {
+  struct Options {
+    std::string config, model;
+    int targets = 8;
+    long steps = 1000000;
+    long warmup = 1000;
+    bool json = false;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand("latency", "time Controller::update() in a closed loop; print p50/p99/p99.9/max");
+  cmd->add_option("--config", opt->config, "YAML configuration (default: config/default.yaml)");
+  cmd->add_option("--model", opt->model,
+                  "classifier model JSON (default: models/default.json; if absent, a built-in random-weight "
+                  "3-25-4 model of the same size)");
+  cmd->add_option("--targets", opt->targets, "candidate targets (replace the configuration's)")
+      ->check(CLI::Range(0, 1024));
+  cmd->add_option("--steps", opt->steps, "timed control cycles (1 kHz)")->check(CLI::Range(1L, 1000000000L));
+  cmd->add_option("--warmup", opt->warmup, "untimed cycles first")->check(CLI::Range(0L, 1000000000L));
+  cmd->add_flag("--json", opt->json, "print one JSON object instead of the table");
+  cmd->callback([&run, opt] {
+    run = [opt] {
+      const auto doc = io::load_yaml(or_default(opt->config, "config/default.yaml"));
+      ControllerConfig config = io::controller_config(doc);
+      config.targets.candidates = spread_targets(opt->targets);
+      config.targets.max_candidates =
+          std::max<std::size_t>(config.targets.max_candidates, config.targets.candidates.size());
+
+      const std::filesystem::path model_path = or_default(opt->model, "models/default.json");
+      MlpModel model;
+      std::string model_label;
+      bool builtin = false;
+      if (!opt->model.empty() || std::filesystem::exists(model_path)) {
+        model = io::load_model(model_path).model;
+        model_label = model_path.string();
+      } else {
+        model = builtin_random_model();
+        model_label = "built-in 3-25-4 random-weight model (" + model_path.string() + " not found)";
+        builtin = true;
+      }
+      Controller controller(config, std::move(model));
+
+      Operator op(config.targets.candidates, 1);
+      Input in;
+      in.dt = config.period;
+      in.pose_measured.position = 0.5 * (config.safety.workspace_min + config.safety.workspace_max);
+      Output out;
+      std::vector<std::int64_t> ns(static_cast<std::size_t>(opt->steps));
+      std::uint64_t ok = 0;
+      const long total = opt->warmup + opt->steps;
+      for (long i = 0; i < total; ++i) {
+        in.wrench_sensor.force = op.force(static_cast<double>(i) * config.period, in.pose_measured.position);
+        const auto t0 = Clock::now();
+        const Status s = controller.update(in, out);
+        const auto t1 = Clock::now();
+        in.pose_measured = out.pose_command;  // ideal robot
+        if (i < opt->warmup) continue;
+        ns[static_cast<std::size_t>(i - opt->warmup)] = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
+        ok += s == Status::Ok;
+      }
+      double sum = 0.0;
+      for (const auto v : ns) sum += static_cast<double>(v);
+      std::sort(ns.begin(), ns.end());
+      const double ok_fraction = static_cast<double>(ok) / static_cast<double>(ns.size());
+
+      nlohmann::json j;
+      j["p50_ns"] = percentile(ns, 0.50);
+      j["p99_ns"] = percentile(ns, 0.99);
+      j["p999_ns"] = percentile(ns, 0.999);
+      j["max_ns"] = ns.back();
+      j["min_ns"] = ns.front();
+      j["mean_ns"] = sum / static_cast<double>(ns.size());
+      j["clock_overhead_ns"] = clock_overhead_ns();
+      j["steps"] = opt->steps;
+      j["warmup_steps"] = opt->warmup;
+      j["targets"] = opt->targets;
+      j["ok_fraction"] = ok_fraction;
+      j["targets_selected"] = out.counters.targets_selected;
+      j["targets_reached"] = out.counters.targets_reached;
+      j["model"] = model_label;
+      j["model_builtin_random"] = builtin;
+      if (opt->json) {
+        std::cout << j.dump() << "\n";
+        return 0;
+      }
+      std::cout << "sharc latency: Controller::update() with " << opt->targets << " candidate targets, " << opt->steps
+                << " timed cycles at " << 1.0 / config.period << " Hz (closed loop, ideal robot, varying force)\n"
+                << "model: " << model_label << "\n";
+      if (builtin) std::cout << "       timing is representative (same size); the controller's decisions are not\n";
+      std::cout << std::fixed << std::setprecision(0) << "  p50    " << std::setw(9) << j["p50_ns"].get<double>()
+                << " ns\n  p99    " << std::setw(9) << j["p99_ns"].get<double>() << " ns\n  p99.9  " << std::setw(9)
+                << j["p999_ns"].get<double>() << " ns\n  max    " << std::setw(9) << j["max_ns"].get<double>()
+                << " ns\n  mean   " << std::setw(9) << j["mean_ns"].get<double>() << " ns\n"
+                << "clock read overhead included in each sample: ~" << j["clock_overhead_ns"].get<double>()
+                << " ns; cycles in normal operation (status ok): " << std::setprecision(1) << 100.0 * ok_fraction
+                << " %; targets selected " << out.counters.targets_selected << ", reached "
+                << out.counters.targets_reached << "\n";
+      return 0;
+    };
+  });
+}
+
+const Registrar registrar(60, add_latency);
+}  // namespace
+
+}  // namespace sharc::cli

@@ -45,6 +45,12 @@ add_test(NAME install_consumer COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY
          -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer.cmake)
 
 if(SHARC_BUILD_TOOLS)
+  # generate -> train -> evaluate -> cv on a tiny dataset, and the learning commands' error paths.
+  add_test(NAME cli_learn COMMAND ${CMAKE_COMMAND} -DSHARC=$<TARGET_FILE:sharc>
+           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_learn -P ${CMAKE_CURRENT_SOURCE_DIR}/test_learn_cli.cmake)
+endif()
+
+if(SHARC_BUILD_TOOLS)
   # sharc latency --json: the percentile keys exist, are positive and ordered (shape only, not speed).
   add_test(NAME cli_latency COMMAND ${CMAKE_COMMAND} -DSHARC=$<TARGET_FILE:sharc>
            -P ${PROJECT_SOURCE_DIR}/bench/check_latency_json.cmake)

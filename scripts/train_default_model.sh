@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Reproduces models/default.json, the shipped intention classifier, from simulated users only (never
+# from the lab recordings), and evaluates it on a disjoint group of simulated users.
+#
+#   scripts/train_default_model.sh            # builds bin/sharc in build/ if needed; ~15 s on 2 cores
+#   SHARC=build-x/bin/sharc SEED=1 scripts/train_default_model.sh
+#
+# Protocol (paper Sec. 4; docs/LEARNING.md): the robot moves toward random waypoints under the real
+# controller while each simulated user acts out every Table 1 class.
+#   round 1: users 0-19, the robot always heads for its waypoint (no classifier in the loop)
+#   round 2: users 20-39 with the round-1 classifier in the loop, so the data also holds what the
+#            controller sees once it reacts to the operator (e.g. Opposite -> passive, the robot yields)
+#   train:   3-25-4 MLP on both rounds
+#   test:    users 1000-1009, once without and once with the final classifier in the loop
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+SEED="${SEED:-1}"
+WORK="${WORK:-build/default-model}"
+SHARC="${SHARC:-build/bin/sharc}"
+if [ ! -x "$SHARC" ]; then
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null
+  cmake --build build -j"$(nproc)" --target sharc
+  SHARC=build/bin/sharc
+fi
+mkdir -p "$WORK"
+
+"$SHARC" generate --users 20 --first-user 0 --seed "$SEED" --samples 40000 --out "$WORK/train_open.csv"
+"$SHARC" train --data "$WORK/train_open.csv" --out "$WORK/round1.json" --seed "$SEED"
+"$SHARC" generate --users 20 --first-user 20 --seed "$SEED" --samples 40000 --model "$WORK/round1.json" \
+  --out "$WORK/train_loop.csv"
+"$SHARC" train --data "$WORK/train_open.csv" --data "$WORK/train_loop.csv" --out models/default.json --seed "$SEED"
+
+"$SHARC" generate --users 10 --first-user 1000 --seed "$SEED" --samples 10000 --out "$WORK/test_open.csv"
+"$SHARC" generate --users 10 --first-user 1000 --seed "$SEED" --samples 10000 --model models/default.json \
+  --out "$WORK/test_loop.csv"
+echo
+echo "== held-out users 1000-1009, robot heading for its waypoints (no classifier in the loop)"
+"$SHARC" evaluate --model models/default.json --data "$WORK/test_open.csv"
+echo
+echo "== held-out users 1000-1009, models/default.json in the loop"
+"$SHARC" evaluate --model models/default.json --data "$WORK/test_loop.csv"

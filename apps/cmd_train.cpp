@@ -50,7 +50,7 @@ std::string utc_date() {
 
 struct TrainCommand {
   std::vector<std::string> data;
-  std::string out, hidden = "25", activation = "tanh";
+  std::string out, hidden = "25", activation = "tanh", note;
   learn::TrainOptions train;
   bool quiet = false;
 
@@ -104,6 +104,7 @@ struct TrainCommand {
                        {"train_accuracy", result.train_accuracy},
                        {"validation_accuracy", std::isnan(result.validation_accuracy) ? nlohmann::json(nullptr)
                                                                                       : nlohmann::json(result.validation_accuracy)}};
+    if (!note.empty()) prov["note"] = note;
     prov["date"] = utc_date();
     prov["sharc_version"] = "0.1.0";
     io::save_model(out, result.model, prov);
@@ -136,6 +137,7 @@ void add_train(CLI::App& app, Run& run) {
   cmd->add_option("--patience", opt->train.patience, "epochs without improvement before stopping (default 20)")
       ->check(CLI::Range(1, 100000));
   cmd->add_flag("--balanced", opt->train.balance_classes, "weight classes inversely to their frequency");
+  cmd->add_option("--note", opt->note, "free text recorded in the model's provenance (e.g. how the data was made)");
   cmd->add_flag("--quiet", opt->quiet, "no progress bar");
   cmd->callback([&run, opt] { run = [opt] { return opt->run(); }; });
 }

@@ -29,7 +29,8 @@ mkdir -p "$WORK"
 "$SHARC" train --data "$WORK/train_open.csv" --out "$WORK/round1.json" --seed "$SEED"
 "$SHARC" generate --users 20 --first-user 20 --seed "$SEED" --samples 40000 --model "$WORK/round1.json" \
   --out "$WORK/train_loop.csv"
-"$SHARC" train --data "$WORK/train_open.csv" --data "$WORK/train_loop.csv" --out models/default.json --seed "$SEED"
+"$SHARC" train --data "$WORK/train_open.csv" --data "$WORK/train_loop.csv" --out models/default.json --seed "$SEED" \
+  --note "scripts/train_default_model.sh (SEED=$SEED): simulated users 0-39, see docs/LEARNING.md"
 
 "$SHARC" generate --users 10 --first-user 1000 --seed "$SEED" --samples 10000 --out "$WORK/test_open.csv"
 "$SHARC" generate --users 10 --first-user 1000 --seed "$SEED" --samples 10000 --model models/default.json \

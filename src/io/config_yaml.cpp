@@ -3,9 +3,13 @@
 #include "io/error.hpp"
 #include "sharc/config_error.hpp"
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
+#include <system_error>
 
 namespace sharc::io {
 
@@ -19,6 +23,14 @@ void fail_at(const ConfigDocument& doc, const YAML::Node& node, const std::strin
 }
 
 ConfigDocument parse_yaml(const std::string& text, const std::string& name) {
+  // YAML excludes NUL from its character set, and yaml-cpp is inconsistent with it: "force_limit: 1\0 40"
+  // reads as 1. Refuse it where it is.
+  if (const auto nul = text.find('\0'); nul != std::string::npos) {
+    const auto line_start = text.rfind('\n', nul);
+    const long line = 1 + static_cast<long>(std::count(text.begin(), text.begin() + static_cast<long>(nul), '\n'));
+    const long column = static_cast<long>(nul - (line_start == std::string::npos ? 0 : line_start + 1)) + 1;
+    throw InputError(name, line, column, "NUL byte in text");
+  }
   ConfigDocument doc{name, {}};
   try {
     doc.root = YAML::Load(text);
@@ -32,10 +44,14 @@ ConfigDocument parse_yaml(const std::string& text, const std::string& name) {
 }
 
 ConfigDocument load_yaml(const std::filesystem::path& path) {
+  // A directory opens and reads as empty on Linux, which would silently give the defaults.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path.string(), 0, 0, "is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), 0, 0, "cannot open for reading");
   std::ostringstream ss;
   ss << in.rdbuf();
+  if (in.bad()) throw InputError(path.string(), 0, 0, "read error");
   return parse_yaml(ss.str(), path.string());
 }
 
@@ -81,9 +97,25 @@ Vec3 get_vec3(const ConfigDocument& doc, const YAML::Node& node, const std::stri
   return v;
 }
 
+namespace {
+// YAML requires unique keys, but yaml-cpp keeps duplicates and node[key] returns the first: a file
+// saying `force_limit: 100` and later `force_limit: 1000` would silently get 100. Refuse it.
+void check_unique_keys(const ConfigDocument& doc, const YAML::Node& map, const std::string& path) {
+  std::map<std::string, long> first_line;  // a map, not a scan: a hostile file may hold many keys
+  for (const auto& kv : map) {
+    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string();
+    const auto [it, inserted] = first_line.emplace(key, line_of(kv.first));
+    if (!inserted)
+      fail_at(doc, kv.first, (path.empty() ? "" : path + ".") + key + ": duplicate key (first at line " +
+                                 std::to_string(it->second) + ")");
+  }
+}
+}  // namespace
+
 void check_keys(const ConfigDocument& doc, const YAML::Node& map, const std::string& path,
                 std::initializer_list<const char*> allowed) {
   if (!map.IsMap()) fail_at(doc, map, path + ": expected a mapping");
+  check_unique_keys(doc, map, path);
   for (const auto& kv : map) {
     const std::string key = kv.first.Scalar();
     bool ok = false;
@@ -151,8 +183,12 @@ YAML::Node locate(const YAML::Node& root, const std::string& field) {
     if (field[end] == '[') {
       const std::size_t close = field.find(']', end);
       if (close == std::string::npos) break;
-      const std::size_t idx = std::stoul(field.substr(end + 1, close - end - 1));
-      if (!cur.IsSequence() || idx >= cur.size()) return last_valid;
+      // The path can carry user text (a class name such as "x[abc]"): parse without throwing.
+      std::size_t idx = 0;
+      const char* first = field.data() + end + 1;
+      const char* last = field.data() + close;
+      const auto [ptr, ec] = std::from_chars(first, last, idx);
+      if (ec != std::errc() || ptr != last || !cur.IsSequence() || idx >= cur.size()) return last_valid;
       cur = cur[idx];
       last_valid = cur;
       pos = close + 1;
@@ -168,6 +204,7 @@ YAML::Node locate(const YAML::Node& root, const std::string& field) {
 
 ControllerConfig controller_config(const ConfigDocument& doc) {
   const YAML::Node& root = doc.root;
+  check_unique_keys(doc, root, "");
   for (const auto& kv : root) {
     const std::string key = kv.first.Scalar();
     bool known = false;
@@ -218,6 +255,7 @@ ControllerConfig controller_config(const ConfigDocument& doc) {
     r.read("posterior_time_constant", c.intention.posterior_time_constant);
     if (const YAML::Node b = n["behaviours"]) {
       if (!b.IsMap()) fail_at(doc, b, "intention.behaviours: expected a mapping class name -> behaviour");
+      check_unique_keys(doc, b, "intention.behaviours");
       c.intention.class_behaviours.clear();
       for (const auto& kv : b) {
         const std::string cls = kv.first.Scalar();

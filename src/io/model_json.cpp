@@ -3,10 +3,12 @@
 #include "io/atomic_file.hpp"
 #include "io/error.hpp"
 #include "sharc/config_error.hpp"
+#include "sharc/features.hpp"
 
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <system_error>
 
 namespace sharc::io {
 
@@ -116,14 +118,23 @@ ModelFile parse_model(const std::string& text, const std::string& name) {
     const std::string what = e.what();
     r.fail(field, what.substr(what.find(": ") + 2));
   }
+  // Every consumer feeds the model to the controller, which provides exactly these features; saying so
+  // here names the file (the controller's own check cannot).
+  if (m.num_inputs() != kNumFeatures)
+    r.fail("layers[0].weights", "the model reads " + std::to_string(m.num_inputs()) + " inputs; sharc models read " +
+                                    std::to_string(kNumFeatures) + " (force_norm, angle, distance)");
   return out;
 }
 
 ModelFile load_model(const std::filesystem::path& path) {
+  // A directory opens and reads as empty on Linux: say what it is instead.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path.string(), 0, 0, "is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), 0, 0, "cannot open for reading");
   std::ostringstream ss;
   ss << in.rdbuf();
+  if (in.bad()) throw InputError(path.string(), 0, 0, "read error");
   return parse_model(ss.str(), path.string());
 }
 

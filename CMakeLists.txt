@@ -122,3 +122,8 @@ endif()
 if(SHARC_BUILD_ROS)
   add_subdirectory(ros)
 endif()
+
+option(SHARC_BUILD_FUZZERS "Build the libFuzzer targets of the file parsers (clang only; scripts/fuzz.sh)" OFF)
+if(SHARC_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
+endif()

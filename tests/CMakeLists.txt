@@ -55,3 +55,9 @@ if(SHARC_BUILD_TOOLS)
   add_test(NAME cli_latency COMMAND ${CMAKE_COMMAND} -DSHARC=$<TARGET_FILE:sharc>
            -P ${PROJECT_SOURCE_DIR}/bench/check_latency_json.cmake)
 endif()
+
+# Hostile files through the CLI: exit code 2, a located message, no output left behind (issue 6).
+if(SHARC_BUILD_TOOLS)
+  add_test(NAME cli_hostile COMMAND ${CMAKE_COMMAND} -DSHARC=$<TARGET_FILE:sharc> -DSRC=${PROJECT_SOURCE_DIR}
+           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_hostile -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_hostile.cmake)
+endif()

@@ -1,0 +1,3 @@
+a: &v [1, 2, 3]
+admittance:
+  mass: *v

@@ -1,0 +1,5 @@
+sim:
+  anything: [1, 2]
+ros:
+  rate: 100
+learn: {}

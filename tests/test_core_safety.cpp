@@ -1,0 +1,852 @@
+// Safety behaviour of the controller (issue 6): non-finite input, stale sensor data, overload, the
+// start-up check, the speed/acceleration/workspace envelope, saturation without chatter, and a
+// randomised property test over a million cycles. Every check is on what leaves update(): that is
+// what a robot would execute.
+#include "rule_model.hpp"
+
+#include <sharc/controller.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace sharc;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Relative tolerance on the limits: the envelope is computed in floating point.
+constexpr double kRelTol = 1e-9;
+
+// Defaults of the library except: no taring and no low-pass unless a test asks for them, so step
+// counts can be worked out by hand. The safety section keeps its defaults (0.25 m/s, 3 m/s^2, 140 N,
+// 0.1 s stale timeout, release below 2 N for 0.2 s, workspace box z in [0.10, 1.20] m).
+ControllerConfig base_config() {
+  ControllerConfig c;
+  c.wrench.tare_samples = 0;
+  c.wrench.lowpass_cutoff = 0.0;
+  c.wrench.force_deadband = 0.0;
+  c.shared.enabled = false;  // pure admittance: free-motion speed = F / D
+  return c;
+}
+
+const Vec3 kStart_m{0.0, 0.0, 0.5};
+
+bool output_finite(const Output& o) {
+  bool ok = all_finite(o.pose_command) && o.twist_command.linear.allFinite() &&
+            o.twist_command.angular.allFinite() && o.acceleration_command.allFinite() &&
+            o.force_base.allFinite() && o.x_target.allFinite() && std::isfinite(o.features.force_norm) &&
+            std::isfinite(o.features.distance) && std::isfinite(o.features.angle);
+  for (std::size_t k = 0; k < o.num_classes; ++k) ok = ok && std::isfinite(o.posteriors[k]);
+  for (const auto& c : o.candidates)
+    for (std::size_t k = 0; k < o.num_classes; ++k) ok = ok && std::isfinite(c.classification.posteriors[k]);
+  return ok;
+}
+
+// Time step the controller integrated over: an invalid dt is replaced by the nominal period.
+double effective_dt(const ControllerConfig& c, const Input& in, Status s) {
+  return s == Status::InvalidInput ? c.period : in.dt;
+}
+
+// Checks every output against the envelope: finite, |v| <= v_max, |dv/dt| <= a_max, inside the box,
+// position continuous (moves at most |v| dt), the same for the rotation, and a unit orientation.
+class Monitor {
+ public:
+  struct Counts {
+    long nonfinite = 0, velocity = 0, acceleration = 0, workspace = 0, jump = 0, angular = 0;
+    long nonfinite_recovered = 0;
+    [[nodiscard]] long total() const {
+      return nonfinite + velocity + acceleration + workspace + jump + angular + nonfinite_recovered;
+    }
+  };
+
+  explicit Monitor(const ControllerConfig& c) : c_(c) {}
+
+  void check(const Input& in, const Output& o, long step) {
+    const SafetyConfig& s = c_.safety;
+    if (!output_finite(o)) {
+      note(counts_.nonfinite, step, "non-finite output");
+      return;  // nothing below is meaningful
+    }
+    if (o.status == Status::NonFiniteRecovered) note(counts_.nonfinite_recovered, step, "NonFiniteRecovered");
+    const bool initialised = have_prev_ || o.status != Status::InvalidInput;
+    if (!initialised) return;  // before the first valid input nothing moves
+    const double dt = effective_dt(c_, in, o.status);
+    const Vec3& v = o.twist_command.linear;
+    const Vec3& w = o.twist_command.angular;
+    const Vec3& p = o.pose_command.position;
+    const Vec3 v_prev = have_prev_ ? v_prev_ : Vec3::Zero();
+    const Vec3 w_prev = have_prev_ ? w_prev_ : Vec3::Zero();
+    max_accel_ = std::max(max_accel_, (v - v_prev).norm() / dt);
+    if (v.norm() > s.max_velocity * (1 + kRelTol)) note(counts_.velocity, step, "|v| = " + num(v.norm()));
+    if ((v - v_prev).norm() > s.max_acceleration * dt * (1 + kRelTol))
+      note(counts_.acceleration, step,
+           "|a| = " + num((v - v_prev).norm() / dt) + " m/s^2 at dt = " + num(dt) + " s, previous dt = " +
+               num(dt_prev_) + " s, p = " + vec(p) + ", v_prev = " + vec(v_prev));
+    if ((p.array() < s.workspace_min.array()).any() || (p.array() > s.workspace_max.array()).any())
+      note(counts_.workspace, step, "p = " + vec(p) + " outside the workspace");
+    if (have_prev_ && (p - p_prev_).norm() > v.norm() * dt * (1 + kRelTol) + 1e-15)
+      note(counts_.jump, step, "position moved " + num((p - p_prev_).norm()) + " m at |v| dt = " +
+                                   num(v.norm() * dt) + " m");
+    if (w.norm() > s.max_angular_velocity * (1 + kRelTol) ||
+        (w - w_prev).norm() > s.max_angular_acceleration * dt * (1 + kRelTol) ||
+        std::abs(o.pose_command.orientation.norm() - 1.0) > 1e-9)
+      note(counts_.angular, step, "rotation limit, |w| = " + num(w.norm()));
+    have_prev_ = true;
+    v_prev_ = v;
+    w_prev_ = w;
+    p_prev_ = p;
+    dt_prev_ = dt;
+  }
+
+  [[nodiscard]] const Counts& counts() const { return counts_; }
+  [[nodiscard]] const std::string& first() const { return first_; }
+  [[nodiscard]] double max_accel() const { return max_accel_; }
+
+ private:
+  static std::string num(double x) {
+    std::ostringstream s;
+    s.precision(6);
+    s << x;
+    return s.str();
+  }
+  static std::string vec(const Vec3& v) { return "(" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + ")"; }
+  void note(long& counter, long step, const std::string& what) {
+    if (++counter == 1) first_ += "step " + std::to_string(step) + ": " + what + "\n";
+  }
+
+  ControllerConfig c_;
+  Counts counts_{};
+  std::string first_;
+  bool have_prev_ = false;
+  Vec3 v_prev_{Vec3::Zero()}, w_prev_{Vec3::Zero()}, p_prev_{Vec3::Zero()};
+  double dt_prev_ = 0.0;
+  double max_accel_ = 0.0;
+};
+
+// An ideal robot holding the handle: the measured pose is the last command; the test supplies the
+// sensor reading.
+struct Rig {
+  ControllerConfig config;
+  Controller controller;
+  Input input{};
+  Output output{};
+  Monitor monitor;
+  long steps = 0;
+
+  explicit Rig(const ControllerConfig& c, std::optional<MlpModel> model = std::nullopt,
+               const Vec3& start = kStart_m)
+      : config(c), controller(c, std::move(model)), monitor(c) {
+    input.pose_measured.position = start;
+    input.dt = c.period;
+  }
+  Status step() {
+    const Status s = controller.update(input, output);
+    monitor.check(input, output, steps++);
+    if (output_finite(output) && s != Status::InvalidInput) input.pose_measured = output.pose_command;
+    return s;
+  }
+  Status step(const Vec3& force_sensor_N) {
+    input.wrench_sensor.force = force_sensor_N;
+    return step();
+  }
+  // Runs with zero force until the start-up check has released the controller.
+  void settle() {
+    for (int i = 0; i < 10000 && step(Vec3::Zero()) != Status::Ok; ++i) {
+    }
+    ASSERT_EQ(output.status, Status::Ok);
+  }
+  // Pushes with `force` for `seconds`.
+  void push(const Vec3& force_N, double seconds) {
+    const int n = static_cast<int>(std::lround(seconds / config.period));
+    for (int i = 0; i < n; ++i) step(force_N);
+  }
+  [[nodiscard]] const Vec3& v() const { return output.twist_command.linear; }
+  [[nodiscard]] const Vec3& p() const { return output.pose_command.position; }
+};
+
+void expect_no_violations(const Monitor& m) {
+  EXPECT_EQ(m.counts().total(), 0) << m.first();
+}
+
+// Sign changes of one acceleration component, ignoring values below `threshold` (rounding noise).
+int sign_changes(const std::vector<double>& a, double threshold) {
+  int changes = 0, last = 0;
+  for (double x : a) {
+    const int s = x > threshold ? 1 : (x < -threshold ? -1 : 0);
+    if (s != 0 && last != 0 && s != last) ++changes;
+    if (s != 0) last = s;
+  }
+  return changes;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Never NaN: every kind of non-finite or out-of-range input is rejected, counted and held.
+
+struct BadInput {
+  const char* name;
+  std::function<void(Input&)> corrupt;
+};
+
+class CoreSafetyInvalidInput : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(CoreSafetyInvalidInput, RejectsCountsAndDeceleratesMonotonicallyToRest) {
+  Rig rig(base_config(), test::rule_model());
+  rig.settle();
+  rig.push(Vec3(50.0, 0.0, 0.0), 0.5);  // free motion at F / D ~ 0.196 m/s along +x
+  const double v0_mps = rig.v().x();
+  ASSERT_GT(v0_mps, 0.15);
+  const auto invalid_before = rig.output.counters.invalid_inputs;
+
+  const double dv_max = rig.config.safety.max_acceleration * rig.config.period;
+  const int cycles_to_rest = static_cast<int>(std::ceil(v0_mps / dv_max));
+  double v_prev = v0_mps;
+  for (int i = 0; i < cycles_to_rest + 100; ++i) {
+    Input bad = rig.input;
+    bad.wrench_sensor.force = Vec3(50.0, 0.0, 0.0);  // still pushing: must be ignored
+    GetParam().corrupt(bad);
+    const Status s = rig.controller.update(bad, rig.output);
+    rig.monitor.check(bad, rig.output, rig.steps++);
+    ASSERT_EQ(s, Status::InvalidInput) << "cycle " << i;
+    EXPECT_EQ(rig.output.mode, Mode::Hold);
+    EXPECT_EQ(rig.output.counters.invalid_inputs, invalid_before + static_cast<std::uint64_t>(i) + 1);
+    ASSERT_TRUE(output_finite(rig.output)) << "cycle " << i;
+    // Monotonic deceleration along the original direction, never faster than the limit.
+    const double v = rig.v().x();
+    EXPECT_LE(v, v_prev) << "cycle " << i;
+    EXPECT_GE(v, 0.0) << "cycle " << i;
+    EXPECT_LE(v_prev - v, dv_max * (1 + kRelTol)) << "cycle " << i;
+    EXPECT_EQ(rig.v().y(), 0.0);
+    EXPECT_EQ(rig.v().z(), 0.0);
+    v_prev = v;
+  }
+  EXPECT_EQ(rig.v().norm(), 0.0) << "at rest after " << cycles_to_rest << " cycles";
+  expect_no_violations(rig.monitor);
+
+  // Valid input again: the controller resumes (no latch on invalid input) and moves within limits.
+  rig.push(Vec3(50.0, 0.0, 0.0), 0.2);
+  EXPECT_EQ(rig.output.status, Status::Ok);
+  EXPECT_GT(rig.v().x(), 0.1);
+  expect_no_violations(rig.monitor);
+}
+
+const BadInput kBadInputs[] = {
+    {"ForceNaN", [](Input& in) { in.wrench_sensor.force.y() = kNaN; }},
+    {"ForcePlusInf", [](Input& in) { in.wrench_sensor.force.x() = kInf; }},
+    {"ForceMinusInf", [](Input& in) { in.wrench_sensor.force.z() = -kInf; }},
+    {"TorqueNaN", [](Input& in) { in.wrench_sensor.torque.x() = kNaN; }},
+    {"TorqueInf", [](Input& in) { in.wrench_sensor.torque.z() = kInf; }},
+    {"PositionNaN", [](Input& in) { in.pose_measured.position.x() = kNaN; }},
+    {"PositionInf", [](Input& in) { in.pose_measured.position.z() = -kInf; }},
+    {"OrientationNaN", [](Input& in) { in.pose_measured.orientation.w() = kNaN; }},
+    {"OrientationZero", [](Input& in) { in.pose_measured.orientation.coeffs().setZero(); }},
+    {"OrientationFarFromUnit", [](Input& in) { in.pose_measured.orientation.coeffs() *= 2.0; }},
+    {"DtNaN", [](Input& in) { in.dt = kNaN; }},
+    {"DtInf", [](Input& in) { in.dt = kInf; }},
+    {"DtZero", [](Input& in) { in.dt = 0.0; }},
+    {"DtNegative", [](Input& in) { in.dt = -0.001; }},
+    {"DtAboveMaxDt", [](Input& in) { in.dt = 0.1000001; }},
+    {"SampleAgeNaN", [](Input& in) { in.sample_age = kNaN; }},
+    {"SampleAgeInf", [](Input& in) { in.sample_age = kInf; }},
+    {"SampleAgeNegative", [](Input& in) { in.sample_age = -1e-6; }},
+    {"EverythingNaN",
+     [](Input& in) {
+       in.dt = kNaN;
+       in.sample_age = kNaN;
+       in.wrench_sensor.force.setConstant(kNaN);
+       in.wrench_sensor.torque.setConstant(kNaN);
+       in.pose_measured.position.setConstant(kNaN);
+       in.pose_measured.orientation.coeffs().setConstant(kNaN);
+     }},
+};
+
+INSTANTIATE_TEST_SUITE_P(AllFields, CoreSafetyInvalidInput, ::testing::ValuesIn(kBadInputs),
+                         [](const auto& param_info) { return std::string(param_info.param.name); });
+
+TEST(CoreSafetyNonFinite, InvalidInputBeforeTheFirstValidOneDoesNotInitialise) {
+  Rig rig(base_config());
+  Input bad = rig.input;
+  bad.pose_measured.position.x() = kNaN;
+  for (int i = 0; i < 10; ++i) {
+    EXPECT_EQ(rig.controller.update(bad, rig.output), Status::InvalidInput);
+    EXPECT_TRUE(output_finite(rig.output));
+    EXPECT_EQ(rig.output.twist_command.linear.norm(), 0.0);
+  }
+  EXPECT_EQ(rig.output.counters.invalid_inputs, 10u);
+  // The first valid input initialises the command at the measured pose, not at the origin.
+  rig.step(Vec3::Zero());
+  EXPECT_TRUE(rig.p().isApprox(kStart_m)) << rig.p().transpose();
+}
+
+TEST(CoreSafetyNonFinite, NonFiniteBurstsWhileMovingNeverReachTheOutput) {
+  // Alternating bursts of garbage and valid pushes: the envelope holds across every transition.
+  Rig rig(base_config(), test::rule_model());
+  rig.settle();
+  std::mt19937_64 rng(7);
+  for (int burst = 0; burst < 200; ++burst) {
+    rig.push(Vec3(80.0 * std::cos(burst), 60.0 * std::sin(burst), 20.0), 0.05);
+    const int len = 1 + static_cast<int>(rng() % 30);
+    for (int i = 0; i < len; ++i) {
+      rig.input.wrench_sensor.force = Vec3(kNaN, 1.0, kInf);
+      rig.step();
+    }
+  }
+  expect_no_violations(rig.monitor);
+  EXPECT_GT(rig.output.counters.invalid_inputs, 200u);
+  EXPECT_EQ(rig.output.counters.nonfinite_recoveries, 0u);
+}
+
+// Finite but absurd magnitudes are not "invalid input", yet nothing they cause may break the envelope.
+TEST(CoreSafetyNonFinite, HugeFiniteTorqueWithRotationEnabledKeepsTheEnvelope) {
+  ControllerConfig c = base_config();
+  c.admittance.rotation_enabled = {true, true, true};
+  Rig rig(c);
+  rig.settle();
+  rig.push(Vec3(50.0, 0.0, 0.0), 0.5);
+  ASSERT_GT(rig.v().norm(), 0.15);
+  // |tau|^2 overflows: the torque deadband then computes inf / inf.
+  rig.input.wrench_sensor.torque = Vec3(1e200, 0.0, 0.0);
+  for (int i = 0; i < 10; ++i) rig.step(Vec3(50.0, 0.0, 0.0));
+  // Known core bug (see docs/SAFETY.md): |tau|^2 overflows, deadband() returns inf/inf = NaN, the
+  // rotational admittance goes NaN and the NonFiniteRecovered path zeroes the linear velocity in one
+  // cycle.
+  EXPECT_EQ(rig.monitor.counts().total(), 0) << "core bug: huge finite torque -> " << rig.monitor.first();
+}
+
+TEST(CoreSafetyNonFinite, AbsurdCandidatePositionIsRefusedOrKeepsTheEnvelope) {
+  Rig rig(base_config());
+  rig.controller.set_shared_enabled(true);
+  rig.settle();
+  rig.push(Vec3(50.0, 0.0, 0.0), 0.5);
+  const Vec3 absurd[] = {Vec3(1.7e308, 1.7e308, 0.0)};
+  if (rig.controller.set_candidates(absurd)) {
+    ASSERT_TRUE(rig.controller.select_target(0));
+    for (int i = 0; i < 10; ++i) rig.step(Vec3(50.0, 0.0, 0.0));
+    // Known core bug: e_p overflows to inf in the motion generator, clamp_norm computes inf * 0 = NaN
+    // and the NonFiniteRecovered path zeroes the velocity in one cycle.
+    EXPECT_EQ(rig.monitor.counts().total(), 0) << "core bug: absurd candidate -> " << rig.monitor.first();
+    return;
+  }
+  rig.push(Vec3(50.0, 0.0, 0.0), 0.1);
+  expect_no_violations(rig.monitor);
+}
+
+TEST(CoreSafetyNonFinite, ModelWithExtremeFiniteParametersNeverEmitsNonFinitePosteriors) {
+  // MlpModel::validate() accepts any finite weights and any positive input_std; a model file can carry
+  // weights of 1e300 and a standard deviation of 1e-10. The logits then overflow to +-inf.
+  MlpModel m = test::rule_model();
+  m.layers[0].weights(0, 0) = 1e300;
+  m.layers[0].weights(1, 0) = -1e300;
+  m.input_std = Eigen::Vector3d::Constant(1e-10);
+  ControllerConfig c = base_config();
+  c.shared.enabled = true;
+  Rig rig(c, m);
+  rig.settle();
+  const Vec3 targets[] = {Vec3(0.3, 0.0, 0.5), Vec3(-0.3, 0.0, 0.5)};
+  ASSERT_TRUE(rig.controller.set_candidates(targets));
+  rig.push(Vec3(10.0, 0.0, 0.0), 0.1);
+  // Known core bug: MlpClassifier::classify() computes exp(logit - max_logit) with both infinite,
+  // inf - inf = NaN, and the posterior low-pass then keeps the NaN.
+  EXPECT_TRUE(output_finite(rig.output)) << "core bug: posteriors " << rig.output.posteriors[0] << ", "
+                                         << rig.output.posteriors[1];
+  EXPECT_EQ(rig.monitor.counts().nonfinite, 0) << rig.monitor.first();
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Stale sensor data.
+
+TEST(CoreSafetyStale, PastTheTimeoutHoldsAndCountsOneEvent) {
+  Rig rig(base_config());
+  rig.settle();
+  rig.push(Vec3(50.0, 0.0, 0.0), 0.5);
+  ASSERT_GT(rig.v().x(), 0.15);
+  rig.input.sample_age = rig.config.safety.stale_timeout + 1e-6;
+  double v_prev = rig.v().x();
+  for (int i = 0; i < 500; ++i) {
+    ASSERT_EQ(rig.step(Vec3(50.0, 0.0, 0.0)), Status::StaleSensor) << "cycle " << i;
+    EXPECT_EQ(rig.output.mode, Mode::Hold);
+    EXPECT_LE(rig.v().x(), v_prev);
+    v_prev = rig.v().x();
+  }
+  EXPECT_EQ(rig.v().norm(), 0.0);
+  EXPECT_EQ(rig.output.counters.stale_events, 1u);  // one transition, however long it lasts
+  EXPECT_EQ(rig.output.force_base.norm(), 0.0);      // the operator force is ignored while holding
+  expect_no_violations(rig.monitor);
+}
+
+TEST(CoreSafetyStale, ExactlyAtTheTimeoutIsStillFresh) {
+  Rig rig(base_config());
+  rig.settle();
+  rig.input.sample_age = rig.config.safety.stale_timeout;
+  EXPECT_EQ(rig.step(Vec3(10.0, 0.0, 0.0)), Status::Ok);
+  rig.input.sample_age = std::nextafter(rig.config.safety.stale_timeout, 1.0);
+  EXPECT_EQ(rig.step(Vec3(10.0, 0.0, 0.0)), Status::StaleSensor);
+}
+
+TEST(CoreSafetyStale, ResumesOnlyAfterFreshDataAndLowForceForTheReleaseTime) {
+  Rig rig(base_config());
+  rig.settle();
+  rig.input.sample_age = 0.5;
+  rig.push(Vec3::Zero(), 0.1);
+  ASSERT_EQ(rig.output.status, Status::StaleSensor);
+  const Vec3 p_hold = rig.p();
+
+  // Fresh data, but the operator still pushes above release_force: stays latched, does not move.
+  rig.input.sample_age = 0.0;
+  for (int i = 0; i < 1000; ++i) ASSERT_EQ(rig.step(Vec3(0.0, 30.0, 0.0)), Status::StaleSensor) << i;
+  EXPECT_EQ(rig.p(), p_hold);
+
+  // Force just above release_force never releases either.
+  for (int i = 0; i < 1000; ++i) ASSERT_EQ(rig.step(Vec3(0.0, 2.01, 0.0)), Status::StaleSensor) << i;
+
+  // Below release_force: released after release_time (0.2 s = 200 cycles), not earlier.
+  const int release_cycles =
+      static_cast<int>(std::lround(rig.config.safety.release_time / rig.config.period));
+  for (int i = 0; i < release_cycles - 1; ++i)
+    ASSERT_EQ(rig.step(Vec3(0.0, 1.0, 0.0)), Status::StaleSensor) << "released early, cycle " << i;
+  EXPECT_EQ(rig.step(Vec3(0.0, 1.0, 0.0)), Status::Ok);
+  EXPECT_LT((rig.p() - p_hold).norm(), 1e-6);  // released from rest: only the 1 N push acts, no jump
+  rig.push(Vec3(0.0, 40.0, 0.0), 0.2);
+  EXPECT_EQ(rig.output.status, Status::Ok);
+  EXPECT_GT(rig.v().y(), 0.1);
+  expect_no_violations(rig.monitor);
+}
+
+TEST(CoreSafetyStale, AStaleSampleDuringReleaseRestartsTheReleaseTimer) {
+  Rig rig(base_config());
+  rig.settle();
+  rig.input.sample_age = 0.5;
+  rig.step(Vec3::Zero());
+  rig.input.sample_age = 0.0;
+  rig.push(Vec3::Zero(), 0.15);  // 150 of the 200 release cycles
+  rig.input.sample_age = 0.5;
+  EXPECT_EQ(rig.step(Vec3::Zero()), Status::StaleSensor);
+  EXPECT_EQ(rig.output.counters.stale_events, 1u);  // never left StaleSensor: still one event
+  rig.input.sample_age = 0.0;
+  rig.push(Vec3::Zero(), 0.15);  // not enough on its own
+  EXPECT_EQ(rig.output.status, Status::StaleSensor);
+  rig.push(Vec3::Zero(), 0.05);
+  EXPECT_EQ(rig.output.status, Status::Ok);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Overload and the start-up check.
+
+TEST(CoreSafetyOverload, ForceAboveTheLimitStopsAndIsCounted) {
+  Rig rig(base_config());
+  rig.settle();
+  // Ramp the force through the limit: the stop comes at the first cycle above 140 N.
+  double force_N = 100.0;
+  while (rig.step(Vec3(force_N, 0.0, 0.0)) == Status::Ok) force_N += 0.5;
+  EXPECT_EQ(rig.output.status, Status::ProtectiveStop);
+  EXPECT_GT(force_N, rig.config.safety.force_limit);
+  EXPECT_LE(force_N, rig.config.safety.force_limit + 0.5);
+  EXPECT_EQ(rig.output.counters.protective_stops, 1u);
+
+  // Held however hard the operator keeps pushing, and while the force falls but stays above release.
+  for (double f : {1000.0, 150.0, 50.0, 3.0}) {
+    for (int i = 0; i < 300; ++i) ASSERT_EQ(rig.step(Vec3(f, 0.0, 0.0)), Status::ProtectiveStop) << f;
+  }
+  EXPECT_EQ(rig.v().norm(), 0.0);
+  EXPECT_EQ(rig.output.counters.protective_stops, 1u);
+  // Released after release_time below release_force.
+  rig.push(Vec3::Zero(), rig.config.safety.release_time);
+  EXPECT_EQ(rig.output.status, Status::Ok);
+  // A second overload is a second event.
+  rig.step(Vec3(0.0, 0.0, -150.0));
+  EXPECT_EQ(rig.output.status, Status::ProtectiveStop);
+  EXPECT_EQ(rig.output.counters.protective_stops, 2u);
+  expect_no_violations(rig.monitor);
+}
+
+TEST(CoreSafetyOverload, ForceExactlyAtTheLimitDoesNotStop) {
+  Rig rig(base_config());
+  rig.settle();
+  EXPECT_EQ(rig.step(Vec3(rig.config.safety.force_limit, 0.0, 0.0)), Status::Ok);
+  EXPECT_EQ(rig.output.counters.protective_stops, 0u);
+}
+
+TEST(CoreSafetyOverload, NearlyUnitMeasuredOrientationDoesNotWeakenTheForceLimit) {
+  // update() accepts an orientation whose norm is within 0.1 of 1. Such a quaternion must not change
+  // the magnitude of the force compared with the limit.
+  Rig rig(base_config());
+  const Quat q(Eigen::AngleAxisd(std::numbers::pi / 2, Vec3::UnitZ()));
+  rig.input.pose_measured.orientation = q;
+  rig.input.pose_measured.orientation.coeffs() *= 0.92;
+  for (int i = 0; i < 1000 && rig.controller.update(rig.input, rig.output) != Status::Ok; ++i) {
+  }
+  ASSERT_EQ(rig.output.status, Status::Ok);
+  const Status s = rig.controller.update(
+      [&] {
+        Input in = rig.input;
+        in.wrench_sensor.force = Vec3(160.0, 0.0, 0.0);  // 160 N > 140 N
+        return in;
+      }(),
+      rig.output);
+  // Known core bug: the orientation reaches WrenchPreprocessor::update() unnormalised, and
+  // toRotationMatrix() of a non-unit quaternion is not a rotation.
+  EXPECT_EQ(s, Status::ProtectiveStop) << "core bug: 160 N read as " << rig.output.force_base.norm()
+                                       << " N through a quaternion of norm 0.92 (status " << to_string(s) << ")";
+}
+
+TEST(CoreSafetyStartup, RefusesToActivateWhileAResidualForceRemainsAfterTaring) {
+  ControllerConfig c = base_config();
+  c.wrench.tare_samples = 100;
+  Rig rig(c);
+  const Vec3 bias_N(4.0, -3.0, 7.0);  // sensor offset: removed by taring
+  // The cycle that takes the last of the 100 samples already reports the start-up check.
+  for (int i = 0; i < 99; ++i) ASSERT_EQ(rig.step(bias_N), Status::Taring) << i;
+  EXPECT_EQ(rig.step(bias_N), Status::AwaitingRelease);
+  EXPECT_EQ(rig.v().norm(), 0.0);
+
+  // The operator already leans on the handle once taring is over: 10 N remain after the bias.
+  const Vec3 leaning_N = bias_N + Vec3(0.0, 10.0, 0.0);
+  for (int i = 0; i < 2000; ++i) ASSERT_EQ(rig.step(leaning_N), Status::AwaitingRelease) << i;
+  EXPECT_EQ(rig.v().norm(), 0.0);
+  EXPECT_TRUE(rig.p().isApprox(kStart_m));
+
+  // Let go: the bias alone remains, the controller activates after release_time (200 cycles).
+  for (int i = 0; i < 199; ++i) ASSERT_EQ(rig.step(bias_N), Status::AwaitingRelease) << i;
+  EXPECT_EQ(rig.step(bias_N), Status::Ok);
+  rig.push(bias_N + Vec3(0.0, 40.0, 0.0), 0.3);
+  EXPECT_GT(rig.v().y(), 0.1);  // the bias is compensated: moves by the operator's 40 N only
+  EXPECT_NEAR(rig.output.force_base.y(), 40.0, 1e-9);
+  EXPECT_EQ(rig.output.counters.protective_stops, 0u);
+  expect_no_violations(rig.monitor);
+}
+
+TEST(CoreSafetyStartup, WithoutTaringAResidualForceAlsoBlocksActivation) {
+  Rig rig(base_config());
+  for (int i = 0; i < 1000; ++i) ASSERT_EQ(rig.step(Vec3(0.0, 0.0, -5.0)), Status::AwaitingRelease) << i;
+  EXPECT_EQ(rig.v().norm(), 0.0);
+}
+
+TEST(CoreSafetyStartup, RequestTareHoldsUntilTheNewBiasIsKnown) {
+  ControllerConfig c = base_config();
+  c.wrench.tare_samples = 100;
+  Rig rig(c);
+  rig.settle();
+  rig.push(Vec3(40.0, 0.0, 0.0), 0.3);  // ~0.157 m/s: 53 cycles to rest at 3 m/s^2
+  rig.controller.request_tare();
+  double v_prev = rig.v().norm();
+  for (int i = 0; i < 99; ++i) {
+    ASSERT_EQ(rig.step(Vec3(40.0, 0.0, 0.0)), Status::Taring) << i;  // the push is not obeyed
+    EXPECT_LE(rig.v().norm(), v_prev);
+    v_prev = rig.v().norm();
+  }
+  EXPECT_EQ(rig.v().norm(), 0.0);  // decelerated to rest while taring
+  expect_no_violations(rig.monitor);
+}
+
+
+// ---------------------------------------------------------------------------------------------------
+// Limits hold and saturation does not chatter.
+
+struct Trace {
+  std::vector<double> ax, ay, az;
+  void add(const Output& o) {
+    ax.push_back(o.acceleration_command.x());
+    ay.push_back(o.acceleration_command.y());
+    az.push_back(o.acceleration_command.z());
+  }
+};
+
+// Threshold for counting a sign change: far below any real manoeuvre (3 m/s^2), far above rounding.
+constexpr double kChatter_mps2 = 1e-6;
+
+TEST(CoreSafetyLimits, PushingHardAgainstTheSpeedLimitIsSmooth) {
+  ControllerConfig c = base_config();
+  c.wrench.lowpass_cutoff = 15.0;
+  Rig rig(c, std::nullopt, Vec3(-0.8, 0.0, 0.5));
+  rig.settle();
+  Trace trace;
+  for (int i = 0; i < 5000; ++i) {  // 5 s at 120 N: F / D = 0.47 m/s asked, 0.25 m/s allowed
+    rig.step(Vec3(120.0, 20.0, 0.0));
+    trace.add(rig.output);
+    if (rig.p().x() > 0.4) break;  // stay clear of the wall: this test is about the speed limit
+  }
+  EXPECT_NEAR(rig.v().norm(), c.safety.max_velocity, 1e-12);
+  EXPECT_GT(rig.output.counters.saturated_cycles, 1000u);
+  EXPECT_LE(sign_changes(trace.ax, kChatter_mps2), 1);
+  EXPECT_LE(sign_changes(trace.ay, kChatter_mps2), 1);
+  // Saturated: the command is constant, not dithering around the limit.
+  EXPECT_LT(rig.output.acceleration_command.norm(), kChatter_mps2);
+  expect_no_violations(rig.monitor);
+}
+
+TEST(CoreSafetyLimits, PushingIntoAWorkspaceWallStopsAtItWithoutChatter) {
+  ControllerConfig c = base_config();
+  c.wrench.lowpass_cutoff = 15.0;
+  Rig rig(c, std::nullopt, Vec3(0.6, 0.0, 0.5));
+  rig.settle();
+  Trace trace;
+  for (int i = 0; i < 5000; ++i) {  // 5 s pushing 120 N into the x_max wall at 0.85 m
+    rig.step(Vec3(120.0, 0.0, 0.0));
+    trace.add(rig.output);
+  }
+  EXPECT_LE(rig.p().x(), c.safety.workspace_max.x());
+  EXPECT_GT(rig.p().x(), c.safety.workspace_max.x() - 1e-3);  // it does get there
+  EXPECT_EQ(rig.v().norm(), 0.0);
+  // Accelerate, brake, rest: at most one sign change, none once at the wall.
+  EXPECT_LE(sign_changes(trace.ax, kChatter_mps2), 1);
+  const std::vector<double> last_second(trace.ax.end() - 1000, trace.ax.end());
+  for (double a : last_second) EXPECT_EQ(a, 0.0);
+  // Braking at the wall never exceeds the acceleration limit (fixed period here).
+  EXPECT_LE(rig.monitor.max_accel(), c.safety.max_acceleration * (1 + kRelTol));
+  expect_no_violations(rig.monitor);
+}
+
+TEST(CoreSafetyLimits, PushingDiagonallyIntoACornerIsSmooth) {
+  Rig rig(base_config(), std::nullopt, Vec3(0.6, -0.6, 0.3));
+  rig.settle();
+  Trace trace;
+  for (int i = 0; i < 6000; ++i) {
+    rig.step(Vec3(90.0, -70.0, -50.0));
+    trace.add(rig.output);
+  }
+  const SafetyConfig& s = rig.config.safety;
+  EXPECT_NEAR(rig.p().x(), s.workspace_max.x(), 1e-3);
+  EXPECT_NEAR(rig.p().y(), s.workspace_min.y(), 1e-3);
+  EXPECT_NEAR(rig.p().z(), s.workspace_min.z(), 1e-3);
+  EXPECT_EQ(rig.v().norm(), 0.0);
+  // Each axis: accelerate, perhaps re-accelerate when another axis stops, brake. Bounded, no dither.
+  EXPECT_LE(sign_changes(trace.ax, kChatter_mps2), 3);
+  EXPECT_LE(sign_changes(trace.ay, kChatter_mps2), 3);
+  EXPECT_LE(sign_changes(trace.az, kChatter_mps2), 3);
+  expect_no_violations(rig.monitor);
+}
+
+TEST(CoreSafetyLimits, SlidingAlongAWallAtTheSpeedLimitIsSmooth) {
+  Rig rig(base_config(), std::nullopt, Vec3(0.84, -0.5, 0.5));
+  rig.settle();
+  Trace trace;
+  for (int i = 0; i < 3000; ++i) {  // pressed into x_max while pushed along +y
+    rig.step(Vec3(60.0, 110.0, 0.0));
+    trace.add(rig.output);
+    if (rig.p().y() > 0.6) break;
+  }
+  EXPECT_EQ(rig.v().x(), 0.0);
+  EXPECT_NEAR(rig.v().y(), rig.config.safety.max_velocity, 1e-12);
+  EXPECT_LE(sign_changes(trace.ax, kChatter_mps2), 1);
+  EXPECT_LE(sign_changes(trace.ay, kChatter_mps2), 1);
+  expect_no_violations(rig.monitor);
+}
+
+TEST(CoreSafetyLimits, AutonomousMotionToATargetBeyondTheWallStopsWithoutChatter) {
+  ControllerConfig c = base_config();
+  c.shared.enabled = true;
+  c.targets.predict = false;
+  Rig rig(c, std::nullopt, Vec3(0.5, 0.0, 0.5));
+  rig.settle();
+  const Vec3 beyond[] = {Vec3(1.3, 0.0, 0.5)};  // 0.45 m past x_max
+  ASSERT_TRUE(rig.controller.set_candidates(beyond));
+  ASSERT_TRUE(rig.controller.select_target(0));
+  Trace trace;
+  for (int i = 0; i < 6000; ++i) {
+    rig.step(Vec3::Zero());
+    trace.add(rig.output);
+  }
+  EXPECT_EQ(rig.output.mode, Mode::Active);
+  EXPECT_NEAR(rig.p().x(), c.safety.workspace_max.x(), 1e-3);
+  EXPECT_EQ(rig.v().norm(), 0.0);
+  // Accelerate, a small settling of the admittance onto the generator's speed limit, brake: a handful
+  // of sign changes (a dithering limiter gives one per cycle), and none once at the wall.
+  EXPECT_LE(sign_changes(trace.ax, kChatter_mps2), 3);
+  const std::vector<double> last_second(trace.ax.end() - 1000, trace.ax.end());
+  for (double a : last_second) EXPECT_EQ(a, 0.0);
+  expect_no_violations(rig.monitor);
+}
+
+TEST(CoreSafetyLimits, BrakingForAWallKeepsTheAccelerationLimitWhenDtShrinks) {
+  // The wall braking curve is computed with the current dt. Approach at 2 ms cycles, then the loop
+  // catches up with 0.5 ms cycles inside the braking zone (the last ~1.8 cm before the wall).
+  Rig rig(base_config(), std::nullopt, Vec3(0.6, 0.0, 0.5));
+  rig.settle();
+  rig.input.dt = 0.002;
+  while (rig.p().x() < rig.config.safety.workspace_max.x() - 0.01) rig.step(Vec3(120.0, 0.0, 0.0));
+  ASSERT_GT(rig.v().x(), 0.1);  // braking, not yet stopped
+  rig.input.dt = 0.0005;
+  for (int i = 0; i < 400; ++i) rig.step(Vec3(120.0, 0.0, 0.0));
+  EXPECT_EQ(rig.v().norm(), 0.0);
+  // Known core bug: limit_translation() takes the braking demanded by braking_speed(d, a, dt) as
+  // mandatory; with a smaller dt than the one the previous cycle braked for, that exceeds a_max dt.
+  EXPECT_EQ(rig.monitor.counts().acceleration, 0)
+      << "core bug: max |a| = " << rig.monitor.max_accel() << " m/s^2; " << rig.monitor.first();
+}
+
+TEST(CoreSafetyLimits, StartingOutsideTheWorkspaceDoesNotJump) {
+  // The robot is handed over below the box (z = 0.05 m < z_min = 0.10 m). Refusing (InvalidInput, not
+  // initialised) is fine; any command it does issue must start at the measured pose and move within
+  // the speed limit, never leap to the wall.
+  const Vec3 start_m(0.0, 0.0, 0.05);
+  Rig rig(base_config(), std::nullopt, start_m);
+  for (int i = 0; i < 10; ++i) {
+    const Status s = rig.step(Vec3::Zero());
+    if (s == Status::InvalidInput) continue;
+    const double jump_m = (rig.p() - start_m).norm();
+    const double allowed_m = rig.config.safety.max_velocity * rig.config.period * (i + 1);
+    // Known core bug: initialise() accepts the pose and update() clamps the integrated position into
+    // the box, so the first pose_command leaps 5 cm to the wall with zero velocity.
+    EXPECT_LE(jump_m, allowed_m) << "core bug: cycle " << i << " command jumped " << jump_m << " m (status "
+                                 << to_string(s) << ")";
+  }
+}
+
+
+// ---------------------------------------------------------------------------------------------------
+// Property test at scale.
+
+// One randomised session: a controller with a random configuration driven by random forces, bursts of
+// garbage, spikes, stale data, random target sets, mode toggles and random time steps.
+struct SessionOptions {
+  bool jitter_dt = true;   //!< random dt within (0, max_dt]; false: dt = period
+  long steps = 20000;
+};
+
+Monitor run_session(std::uint64_t seed, const SessionOptions& opt, Counters& counters_out) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * u01(rng); };
+  auto chance = [&](double p) { return u01(rng) < p; };
+
+  ControllerConfig c;
+  c.wrench.tare_samples = chance(0.5) ? 0 : 20;
+  c.wrench.lowpass_cutoff = chance(0.5) ? 0.0 : uniform(2.0, 50.0);
+  c.wrench.force_deadband = chance(0.3) ? 0.0 : uniform(0.1, 3.0);
+  c.admittance.rotation_enabled = {chance(0.5), chance(0.5), chance(0.5)};
+  c.admittance.damping = Vec3::Constant(uniform(40.0, 400.0));
+  c.safety.release_time = chance(0.3) ? 0.0 : uniform(0.01, 0.3);
+  c.shared.enabled = chance(0.7);
+  c.shared.transition_time = chance(0.2) ? 0.0 : uniform(0.05, 0.5);
+  c.targets.decision_time = uniform(0.0, 0.2);
+  const bool with_model = chance(0.8);
+
+  const SafetyConfig& s = c.safety;
+  auto random_point = [&](double margin) {
+    Vec3 p;
+    for (int i = 0; i < 3; ++i) p[i] = uniform(s.workspace_min[i] - margin, s.workspace_max[i] + margin);
+    return p;
+  };
+  Controller controller(c, with_model ? std::optional<MlpModel>(test::rule_model()) : std::nullopt);
+  Monitor monitor(c);
+  Input in;
+  Output out;
+  in.pose_measured.position = random_point(-0.05);
+
+  Vec3 force = Vec3::Zero(), torque = Vec3::Zero();
+  int garbage_left = 0, stale_left = 0;
+  for (long k = 0; k < opt.steps; ++k) {
+    // The operator: a piecewise-constant push with noise; occasionally an overload spike.
+    if (chance(0.002)) force = Vec3(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)).normalized() * uniform(0, 130);
+    if (chance(0.002)) torque = Vec3(uniform(-5, 5), uniform(-5, 5), uniform(-5, 5));
+    if (chance(0.001)) force = Vec3::Zero();
+    Input step_in = in;
+    step_in.wrench_sensor.force = force + Vec3(uniform(-2, 2), uniform(-2, 2), uniform(-2, 2));
+    step_in.wrench_sensor.torque = torque;
+    if (chance(0.0005)) step_in.wrench_sensor.force *= uniform(1.2, 20.0);  // spike, often > 140 N
+    step_in.dt = opt.jitter_dt ? (chance(0.95) ? uniform(0.5, 2.0) * c.period : uniform(1e-6, s.max_dt))
+                               : c.period;
+    step_in.sample_age = uniform(0.0, 0.01);
+
+    // Faults.
+    if (garbage_left == 0 && chance(0.001)) garbage_left = 1 + static_cast<int>(rng() % 20);
+    if (stale_left == 0 && chance(0.0005)) stale_left = 1 + static_cast<int>(rng() % 300);
+    if (garbage_left > 0) {
+      --garbage_left;
+      const double bad = chance(0.5) ? kNaN : (chance(0.5) ? kInf : -kInf);
+      switch (rng() % 7) {
+        case 0: step_in.wrench_sensor.force[static_cast<int>(rng() % 3)] = bad; break;
+        case 1: step_in.wrench_sensor.torque[static_cast<int>(rng() % 3)] = bad; break;
+        case 2: step_in.pose_measured.position[static_cast<int>(rng() % 3)] = bad; break;
+        case 3: step_in.pose_measured.orientation.coeffs()[static_cast<int>(rng() % 4)] = bad; break;
+        case 4: step_in.dt = chance(0.5) ? bad : (chance(0.5) ? 0.0 : -c.period); break;
+        case 5: step_in.dt = s.max_dt * uniform(1.0001, 100.0); break;
+        default: step_in.sample_age = chance(0.5) ? bad : -1.0; break;
+      }
+    }
+    if (stale_left > 0) {
+      --stale_left;
+      step_in.sample_age = uniform(s.stale_timeout * 1.0001, 10.0);
+    }
+
+    // The application: target sets, selections, mode toggles, re-taring.
+    if (chance(0.0005)) {
+      std::vector<Vec3> targets(rng() % 7);
+      for (auto& t : targets) t = random_point(0.2);  // some outside the workspace box
+      controller.set_candidates(targets);
+    }
+    if (chance(0.0005)) controller.select_target(static_cast<int>(rng() % 8) - 1);
+    if (chance(0.0003)) controller.clear_target();
+    if (chance(0.0002)) controller.set_shared_enabled(!controller.shared_enabled());
+    if (chance(0.00005)) controller.request_tare();
+
+    controller.update(step_in, out);
+    monitor.check(step_in, out, k);
+    // An ideal robot follows the command.
+    if (output_finite(out) && out.status != Status::InvalidInput) in.pose_measured = out.pose_command;
+  }
+  counters_out = out.counters;
+  return monitor;
+}
+
+void run_property(std::uint64_t seed0, int sessions, const SessionOptions& opt) {
+  Monitor::Counts sum{};
+  std::string first;
+  Counters totals{};
+  for (int i = 0; i < sessions; ++i) {
+    Counters counters{};
+    const Monitor m = run_session(seed0 + static_cast<std::uint64_t>(i), opt, counters);
+    const auto& n = m.counts();
+    sum.nonfinite += n.nonfinite;
+    sum.velocity += n.velocity;
+    sum.acceleration += n.acceleration;
+    sum.workspace += n.workspace;
+    sum.jump += n.jump;
+    sum.angular += n.angular;
+    sum.nonfinite_recovered += n.nonfinite_recovered;
+    if (first.empty() && n.total() != 0) first = "seed " + std::to_string(seed0 + i) + ": " + m.first();
+    totals.invalid_inputs += counters.invalid_inputs;
+    totals.stale_events += counters.stale_events;
+    totals.protective_stops += counters.protective_stops;
+    totals.targets_selected += counters.targets_selected;
+    totals.saturated_cycles += counters.saturated_cycles;
+  }
+  // Each category on its own, so a failure says which limit broke.
+  EXPECT_EQ(sum.nonfinite, 0) << first;
+  EXPECT_EQ(sum.velocity, 0) << first;
+  EXPECT_EQ(sum.workspace, 0) << first;
+  EXPECT_EQ(sum.jump, 0) << first;
+  EXPECT_EQ(sum.angular, 0) << first;
+  EXPECT_EQ(sum.nonfinite_recovered, 0) << first;
+  EXPECT_EQ(sum.acceleration, 0) << first;
+  // The run must actually have exercised the faults and the features it claims to.
+  EXPECT_GT(totals.invalid_inputs, 1000u);
+  EXPECT_GT(totals.stale_events, 100u);
+  EXPECT_GT(totals.protective_stops, 50u);
+  EXPECT_GT(totals.targets_selected, 50u);
+  EXPECT_GT(totals.saturated_cycles, 10000u);
+}
+
+TEST(CoreSafetyProperty, MillionCyclesAtTheNominalPeriodNeverBreakTheEnvelope) {
+  SessionOptions opt;
+  opt.jitter_dt = false;
+  run_property(1000, 50, opt);  // 50 sessions x 20 000 cycles
+}
+
+TEST(CoreSafetyProperty, MillionCyclesWithRandomDtNeverBreakTheEnvelope) {
+  SessionOptions opt;
+  opt.jitter_dt = true;
+  run_property(2000, 50, opt);
+}
+
+}  // namespace

@@ -7,6 +7,8 @@
   3. pausing the sim's wrench stream trips the watchdog within its timeout (plus one cycle and the
      transport), after which the commanded pose holds still; letting go and resuming recovers;
   4. after the recovery the operator pushes again and the robot reaches the target.
+  5. the run-time interfaces: ~set_shared switches to passive and back, ~candidates replaces the
+     candidate targets.
 Prints the measured figures as one JSON line ("figures: {...}") and exits non-zero on a failure."""
 
 import argparse
@@ -17,7 +19,7 @@ import threading
 import time
 
 import rospy
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import Pose, PoseArray, PoseStamped
 from std_msgs.msg import String
 from std_srvs.srv import SetBool
 
@@ -180,6 +182,23 @@ def main():
                 seen.append(f"{t - t0:+.2f} {'/'.join(map(str, key))}")
                 last = key
     print("transitions:\n  " + "\n  ".join(seen), flush=True)
+
+    # 5. Passive mode and back, over the service; new candidates over the topic.
+    service("/sharc/set_shared", False)
+    s.wait_for("passive mode", lambda st, sim: not st["shared"] and st["mode"] == "passive", 5.0)
+    service("/sharc/set_shared", True)
+    s.wait_for("shared mode again", lambda st, sim: st["shared"] and st["mode"] != "passive", 5.0)
+    pub = rospy.Publisher("/sharc/candidates", PoseArray, queue_size=1, latch=True)
+    msg = PoseArray()
+    msg.header.frame_id = "iiwa_link_0"
+    for xyz in ((0.45, 0.1, 0.35), (0.45, -0.1, 0.35)):
+        p = Pose()
+        p.position.x, p.position.y, p.position.z = xyz
+        p.orientation.w = 1.0
+        msg.poses.append(p)
+    pub.publish(msg)
+    s.wait_for("two new candidates", lambda st, sim: len(st["candidates"]) == 2 and
+               abs(st["candidates"][1]["position"][1] + 0.1) < 1e-9, 5.0)
 
     # The rate over the whole session, too.
     by_stamp, by_arrival = rates(s.commands_between(t0, time.monotonic()))

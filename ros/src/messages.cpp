@@ -206,8 +206,8 @@ void write_status_json(const CycleSnapshot& snap, const std::vector<std::string>
     j.raw("}");
   }
   j.raw("]");
-  j.key("rejected_candidate_sets");
-  j.integer(static_cast<long long>(snap.rejected_candidate_sets));
+  j.key("rejected_requests");
+  j.integer(static_cast<long long>(snap.rejected_requests));
   const Counters& k = snap.counters;
   j.key("counters");
   j.raw("{");

@@ -12,6 +12,7 @@
 //! timeout the core holds (Status::StaleSensor: decelerates to rest and keeps the pose) and ~status
 //! reports "watchdog": true.
 
+#include "control_cycle.hpp"
 #include "io/config_yaml.hpp"
 #include "io/error.hpp"
 #include "io/model_json.hpp"
@@ -47,8 +48,7 @@
 namespace sharc::ros1 {
 namespace {
 
-constexpr int kNoRequest = INT_MIN;
-constexpr double kNeverAge = 1e9;  //!< "age" of a sample that never arrived [s] (finite: the core checks)
+constexpr double kNeverAge = ControlCycle::kNeverAge;
 
 class SharcNode {
  public:
@@ -58,7 +58,7 @@ class SharcNode {
         period_s_(config.period),
         watchdog_s_(watchdog_timeout(config)),
         max_candidates_(config.targets.max_candidates),
-        controller_(config, model),
+        cycle_(config, model),
         markers_(ros_cfg.frame_id, 3.0 / ros_cfg.marker_rate) {
     if (model) class_names_ = model->class_names;
     class_label_ = join_names(class_names_);
@@ -84,10 +84,9 @@ class SharcNode {
     command_msg_.header.frame_id = ros_cfg.frame_id;
     force_msg_.header.frame_id = ros_cfg.frame_id;
     status_msg_.data.reserve(16384);
-    snapshot_.shared_enabled = controller_.shared_enabled();
 
     ROS_INFO("sharc_node: %.1f Hz, watchdog %.3f s, %zu candidates, %s; state %s + %s -> command %s",
-             ros_cfg.rate, watchdog_s_, controller_.candidates().size(),
+             ros_cfg.rate, watchdog_s_, cycle_.controller().candidates().size(),
              model ? "intention model loaded" : "NO model (targets only via ~select_target)",
              pose_sub_.getTopic().c_str(), wrench_sub_.getTopic().c_str(), command_pub_.getTopic().c_str());
   }
@@ -114,18 +113,18 @@ class SharcNode {
  private:
   // ---- ROS callbacks (the spinner thread: sole producer of each buffer) ---------------------------
   void on_pose(const geometry_msgs::PoseStamped::ConstPtr& msg) {
-    PoseSample& s = pose_in_.back();
+    PoseSample& s = cycle_.pose_in.back();
     s.pose_base = pose_from_msg(msg->pose);
     s.received_ns = monotonic_ns();
     s.valid = true;
-    pose_in_.commit();
+    cycle_.pose_in.commit();
   }
   void on_wrench(const geometry_msgs::WrenchStamped::ConstPtr& msg) {
-    WrenchSample& s = wrench_in_.back();
+    WrenchSample& s = cycle_.wrench_in.back();
     s.wrench_sensor = wrench_from_msg(msg->wrench);
     s.received_ns = monotonic_ns();
     s.valid = true;
-    wrench_in_.commit();
+    cycle_.wrench_in.commit();
   }
   void on_candidates(const geometry_msgs::PoseArray::ConstPtr& msg) {
     if (!msg->header.frame_id.empty() && msg->header.frame_id != ros_cfg_.frame_id) {
@@ -134,11 +133,11 @@ class SharcNode {
       return;
     }
     std::string why;
-    if (!candidates_from_msg(*msg, max_candidates_, candidates_in_.back(), why)) {
+    if (!candidates_from_msg(*msg, max_candidates_, cycle_.candidates_in.back(), why)) {
       ROS_WARN("~candidates refused: %s", why.c_str());
       return;
     }
-    candidates_in_.commit();
+    cycle_.candidates_in.commit();
     ROS_INFO("~candidates: %zu targets", msg->poses.size());
   }
   void on_select(const std_msgs::Int32::ConstPtr& msg) {
@@ -146,16 +145,16 @@ class SharcNode {
       ROS_WARN("~select_target: %d is not a candidate index (-1 clears)", msg->data);
       return;
     }
-    select_request_.store(msg->data);
+    cycle_.select_request.store(msg->data);
   }
   bool on_set_shared(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res) {
-    shared_request_.store(req.data ? 1 : 0);
+    cycle_.shared_request.store(req.data ? 1 : 0);
     res.success = true;
     res.message = req.data ? "shared mode requested" : "passive mode requested";
     return true;
   }
   bool on_tare(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
-    tare_request_.store(true);
+    cycle_.tare_request.store(true);
     res.success = true;
     res.message = "taring over the next wrench.tare_samples samples (holding meanwhile)";
     return true;
@@ -177,59 +176,18 @@ class SharcNode {
       }
     }
     PeriodicClock clock(period_s_);
-    Input input{};
-    Output output{};
-    CycleSnapshot& snap = snapshot_;
+    LoopStats stats{};
     std::int64_t last_ns = monotonic_ns();
     clock.start();
     while (!stop_.load(std::memory_order_relaxed)) {
-      snap.loop.missed_deadlines += clock.wait();
+      stats.missed_deadlines += clock.wait();
       const std::int64_t now_ns = monotonic_ns();
-      snap.loop.dt_ns = now_ns - last_ns;
-      snap.loop.lateness_ns = clock.lateness_ns();
-      if (snap.loop.lateness_ns > snap.loop.max_lateness_ns) snap.loop.max_lateness_ns = snap.loop.lateness_ns;
+      stats.dt_ns = now_ns - last_ns;
       last_ns = now_ns;
-      ++snap.cycle;
-      snap.stamp_wall_ns = wall_ns();
-
-      apply_requests();
-      pose_in_.update();
-      wrench_in_.update();
-      const PoseSample& pose = pose_in_.front();
-      const WrenchSample& wrench = wrench_in_.front();
-      snap.pose_age_s = pose.valid ? ns_to_s(now_ns - pose.received_ns) : kNeverAge;
-      snap.wrench_age_s = wrench.valid ? ns_to_s(now_ns - wrench.received_ns) : kNeverAge;
-      snap.watchdog = snap.pose_age_s > watchdog_s_ || snap.wrench_age_s > watchdog_s_;
-      snap.have_state = pose.valid;
-      if (pose.valid) {
-        input.dt = ns_to_s(snap.loop.dt_ns);
-        input.pose_measured = pose.pose_base;
-        input.wrench_sensor = wrench.valid ? wrench.wrench_sensor : Wrench{};
-        // One age for both streams: a stale pose is as unsafe to act on as a stale wrench.
-        input.sample_age = std::max(snap.pose_age_s, snap.wrench_age_s);
-        controller_.update(input, output);
-        copy_output(output, snap);
-      }
-      snap.shared_enabled = controller_.shared_enabled();
-      outbox_.write(snap);
+      stats.lateness_ns = clock.lateness_ns();
+      stats.max_lateness_ns = std::max(stats.max_lateness_ns, stats.lateness_ns);
+      outbox_.write(cycle_.step(now_ns, wall_ns(), stats));
       sem_post(&published_);  // async-signal-safe, never blocks
-    }
-  }
-
-  void apply_requests() noexcept {
-    if (const int s = shared_request_.exchange(-1); s >= 0) controller_.set_shared_enabled(s == 1);
-    if (tare_request_.exchange(false)) controller_.request_tare();
-    if (const int sel = select_request_.exchange(kNoRequest); sel != kNoRequest) {
-      if (sel < 0) {
-        controller_.clear_target();
-      } else if (!controller_.select_target(sel)) {
-        ++snapshot_.rejected_candidate_sets;
-      }
-    }
-    if (candidates_in_.update()) {
-      const CandidateList& c = candidates_in_.front();
-      if (!controller_.set_candidates(std::span<const Vec3>(c.positions_base.data(), c.count)))
-        ++snapshot_.rejected_candidate_sets;
     }
   }
 
@@ -305,7 +263,8 @@ class SharcNode {
     if (s.watchdog && (first || !p.watchdog)) {
       const double age = std::max(s.wrench_age_s, s.pose_age_s);
       if (age >= kNeverAge)
-        ROS_WARN("watchdog: no %s received yet: not commanding / holding", s.have_state ? "wrench" : "pose");
+        ROS_INFO("waiting for the first %s (watchdog: %s)", s.have_state ? "wrench" : "pose",
+                 s.have_state ? "holding the pose" : "not commanding");
       else
         ROS_WARN("watchdog: newest sample %.3f s old (timeout %.3f s): holding the pose", age, watchdog_s_);
     }
@@ -318,18 +277,10 @@ class SharcNode {
   double period_s_;
   double watchdog_s_;
   std::size_t max_candidates_;
-  Controller controller_;  // used by the control loop only, after construction
+  ControlCycle cycle_;  // its step() and the Controller inside: the control loop thread only
   std::vector<std::string> class_names_;
   std::string class_label_;
 
-  TripleBuffer<PoseSample> pose_in_;
-  TripleBuffer<WrenchSample> wrench_in_;
-  TripleBuffer<CandidateList> candidates_in_;
-  std::atomic<int> shared_request_{-1};
-  std::atomic<bool> tare_request_{false};
-  std::atomic<int> select_request_{kNoRequest};
-
-  CycleSnapshot snapshot_{};  // the loop's own, persistent across cycles
   TripleBuffer<CycleSnapshot> outbox_;
   sem_t published_{};
   std::atomic<bool> stop_{false};

@@ -74,7 +74,7 @@ struct CycleSnapshot {
   int last_reached_target = -1;      //!< sticky: the last candidate reached, -1 before any
   int features_target = -1;
   bool saturated = false;
-  std::uint64_t rejected_candidate_sets = 0;
+  std::uint64_t rejected_requests = 0;  //!< candidate sets or selections the core refused
   std::array<CandidateSnapshot, kMaxCandidates> candidates{};
   std::size_t num_candidates = 0;
   Counters counters{};

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <random>
 #include <vector>
 
@@ -158,4 +159,18 @@ TEST(MlpFast, CopiedClassifierGivesTheSameAnswers) {
   { MlpClassifier moved = std::move(a); }
   b.classify(x, pb.data());
   EXPECT_EQ(pa, pb);
+}
+
+TEST(MlpFast, EveryVectorWidthMatchesReference) {
+  // SHARC_MLP_SIMD caps the kernel chosen at construction: 2 (SSE2/NEON), 4 (AVX2), 8 (AVX-512); a
+  // CPU without the wider ones silently runs the widest it has, which is then checked twice.
+  std::mt19937_64 rng(6);
+  const MlpModel paper = random_model(rng, {3, 25, 4}, Activation::Tanh, 2.0);
+  const MlpModel deep = random_model(rng, {3, 17, 9, 8}, Activation::Sigmoid, 1.5);
+  for (const char* width : {"2", "4", "8"}) {
+    ::setenv("SHARC_MLP_SIMD", width, 1);
+    EXPECT_LE(max_difference(paper, rng, 2000, 3.0), 1e-12) << "width " << width;
+    EXPECT_LE(max_difference(deep, rng, 500, 3.0), 1e-12) << "width " << width;
+  }
+  ::unsetenv("SHARC_MLP_SIMD");
 }

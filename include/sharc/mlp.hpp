@@ -1,9 +1,10 @@
 #pragma once
 //! Multi-layer perceptron inference for the intention classifier (Sec. 4: 3-25-4 by default). Layer
 //! sizes come from the model; all buffers are sized when the classifier is built, so `classify()`
-//! never allocates. classify() runs on a packed copy of the weights (rows padded to blocks of four,
-//! column-major, bias first) with a vectorisable exp/tanh accurate to a few ulp: it runs once per
-//! candidate target every control cycle, so it dominates update().
+//! never allocates. classify() runs on a packed copy of the weights (column-major, rows padded to the
+//! vector width, bias first) with a vectorised exp/tanh accurate to a few ulp, on the widest vectors
+//! the CPU has (SSE2/NEON, AVX2, AVX-512): it runs once per candidate target every control cycle, so
+//! it dominates update().
 
 #include "sharc/types.hpp"
 
@@ -43,6 +44,18 @@ struct MlpModel {
   void validate() const;
 };
 
+namespace detail {
+//! Where one layer lives in MlpClassifier's packed weights: bias (rows_padded values), then each
+//! input's column of rows_padded weights; padding rows are zero.
+struct MlpPackedLayer {
+  std::size_t offset = 0;
+  std::size_t rows = 0;
+  std::size_t rows_padded = 0;  //!< rows rounded up to the kernel's vector width
+  std::size_t cols = 0;
+  Activation activation = Activation::Linear;
+};
+}  // namespace detail
+
 class MlpClassifier {
  public:
   explicit MlpClassifier(MlpModel model);
@@ -56,19 +69,12 @@ class MlpClassifier {
   [[nodiscard]] std::size_t num_classes() const noexcept { return model_.num_classes(); }
 
  private:
-  //! Where one layer lives in `packed_`: bias (rows_padded values), then each input's column.
-  struct PackedLayer {
-    std::size_t offset = 0;
-    std::size_t rows = 0;
-    std::size_t rows_padded = 0;  //!< rows rounded up to a multiple of 4; padding weights are zero
-    std::size_t cols = 0;
-    Activation activation = Activation::Linear;
-  };
   void pack();
 
   MlpModel model_;
+  int simd_width_ = 2;  //!< doubles per vector of the kernel chosen for this CPU (2, 4 or 8)
   std::vector<double> packed_;
-  std::vector<PackedLayer> layers_;
+  std::vector<detail::MlpPackedLayer> layers_;
   std::vector<double> buffer_a_;  //!< layer activations, ping-ponged (widest padded layer)
   std::vector<double> buffer_b_;
 };

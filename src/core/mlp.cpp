@@ -6,11 +6,8 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
-
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 
 namespace sharc {
 
@@ -82,22 +79,241 @@ void MlpModel::validate() const {
     throw ConfigError("model.feature_names", "must name every input or be absent");
 }
 
+// The helpers below pass 32- and 64-byte vectors by value; all of them are inlined into the kernels
+// compiled for AVX2 / AVX-512, so the calling convention GCC warns about is never used. (GCC reports
+// it when the translation unit ends, hence no matching pop.)
+#if defined(__GNUC__)  // GCC and Clang
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+
+namespace {
+
+// Vectors of W doubles (GCC and Clang vector extensions): elementwise arithmetic, scalar operands
+// broadcast. Plain C++ leaves the activation scalar, and std::exp / std::tanh are opaque library calls
+// that the compiler cannot vectorise. W = 2 is SSE2 / NEON; W = 4 and 8 are compiled for AVX2 and
+// AVX-512 below and chosen at run time.
+// (Spelled out per width: GCC drops a vector_size attribute that depends on a template parameter.)
+template <int W>
+struct Vectors;
+template <>
+struct Vectors<2> {
+  using D = double __attribute__((vector_size(16)));
+  using U = std::uint64_t __attribute__((vector_size(16)));
+};
+template <>
+struct Vectors<4> {
+  using D = double __attribute__((vector_size(32)));
+  using U = std::uint64_t __attribute__((vector_size(32)));
+};
+template <>
+struct Vectors<8> {
+  using D = double __attribute__((vector_size(64)));
+  using U = std::uint64_t __attribute__((vector_size(64)));
+};
+template <int W>
+using Vd = typename Vectors<W>::D;
+template <int W>
+using Vu = typename Vectors<W>::U;
+static_assert(sizeof(Vd<2>) == 16 && sizeof(Vd<4>) == 32 && sizeof(Vd<8>) == 64 && sizeof(Vu<8>) == 64);
+
+constexpr std::size_t kMaxWidth = 8;  // rows are padded for the widest kernel
+
+template <int W>
+[[gnu::always_inline]] inline Vd<W> splat(double x) noexcept {
+  return Vd<W>{} + x;
+}
+template <int W>
+[[gnu::always_inline]] inline Vd<W> load(const double* p) noexcept {
+  Vd<W> v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+template <int W>
+[[gnu::always_inline]] inline void store(double* p, Vd<W> v) noexcept {
+  std::memcpy(p, &v, sizeof v);
+}
+
+// Clamps to [lo, hi]; a NaN compares false and passes through, so it propagates as with std::tanh.
+template <int W>
+[[gnu::always_inline]] inline Vd<W> clamp(Vd<W> x, double lo, double hi) noexcept {
+  x = x < lo ? splat<W>(lo) : x;
+  return x > hi ? splat<W>(hi) : x;
+}
+
+// exp(x) for x in [-708, 708] (callers clamp). x = n ln2 + r with |r| <= ln2/2, ln2 in two parts so
+// that n ln2 is exact (Cody-Waite); exp(r) by a degree-10 Chebyshev fit (4e-16 relative, measured);
+// 2^n written straight into the exponent bits. Error: a few ulp.
+template <int W>
+[[gnu::always_inline]] inline Vd<W> exp_bounded(Vd<W> x) noexcept {
+  constexpr double kLog2e = 0x1.71547652b82fep0;
+  constexpr double kLn2Hi = 0x1.62e42fefa3800p-1;  // trailing zero bits: n * kLn2Hi is exact
+  constexpr double kLn2Lo = 0x1.ef35793c76730p-45;
+  constexpr double kRound = 0x1.8p52;  // adding it rounds to an integer kept in the low mantissa bits
+  const Vd<W> shifted = x * kLog2e + kRound;
+  const Vd<W> n = shifted - kRound;
+  const Vd<W> r = (x - n * kLn2Hi) - n * kLn2Lo;
+  Vd<W> p = r * 0x1.28a2c0a7209fbp-22 + 0x1.72faf024b693bp-19;
+  p = p * r + 0x1.a019a66a75dd4p-16;
+  p = p * r + 0x1.a01978c6baf81p-13;
+  p = p * r + 0x1.6c16c17f43a58p-10;
+  p = p * r + 0x1.1111112dd67c5p-7;
+  p = p * r + 0x1.55555555520afp-5;
+  p = p * r + 0x1.555555554b757p-3;
+  p = p * r + 0x1.0000000000005p-1;
+  p = p * r + 0x1.000000000001ep+0;
+  p = p * r + 1.0;
+  // The low 12 bits of `shifted` hold n (two's complement); n + 1023 is the biased exponent of 2^n.
+  const Vu<W> biased = (std::bit_cast<Vu<W>>(shifted) + 1023u) << 52;
+  return p * std::bit_cast<Vd<W>>(biased);
+}
+
+// tanh(x) = (e^2x - 1) / (e^2x + 1). |tanh(x)| rounds to 1 beyond |x| = 19.1, so clamping at 20 changes
+// nothing; near 0 the absolute error stays at a few 1e-17.
+template <int W>
+[[gnu::always_inline]] inline Vd<W> tanh_fast(Vd<W> x) noexcept {
+  const Vd<W> e = exp_bounded<W>(2.0 * clamp<W>(x, -20.0, 20.0));
+  return (e - 1.0) / (e + 1.0);
+}
+
+template <int W, Activation A>
+[[gnu::always_inline]] inline Vd<W> activate(Vd<W> v) noexcept {
+  if constexpr (A == Activation::Tanh) return tanh_fast<W>(v);
+  if constexpr (A == Activation::Relu) return v < 0.0 ? splat<W>(0.0) : v;
+  if constexpr (A == Activation::Sigmoid) return 1.0 / (1.0 + exp_bounded<W>(clamp<W>(-v, -708.0, 708.0)));
+  return v;
+}
+
+// out = activation(W in + b) for one packed layer, W rows at a time. Four accumulators over the
+// inputs so that a long row (the output layer reads 25 inputs) is four short dependency chains.
+template <int W, Activation A>
+[[gnu::always_inline]] inline void dense(const double* w, std::size_t rows_padded, std::size_t cols,
+                                         const double* in, double* out) noexcept {
+  for (std::size_t r0 = 0; r0 < rows_padded; r0 += W) {
+    const double* column = w + rows_padded + r0;
+    Vd<W> a0 = load<W>(w + r0), a1 = splat<W>(0.0), a2 = splat<W>(0.0), a3 = splat<W>(0.0);
+    std::size_t c = 0;
+    for (; c + 4 <= cols; c += 4, column += 4 * rows_padded) {
+      a0 += load<W>(column) * in[c];
+      a1 += load<W>(column + rows_padded) * in[c + 1];
+      a2 += load<W>(column + 2 * rows_padded) * in[c + 2];
+      a3 += load<W>(column + 3 * rows_padded) * in[c + 3];
+    }
+    for (; c < cols; ++c, column += rows_padded) a0 += load<W>(column) * in[c];
+    store<W>(out + r0, activate<W, A>((a0 + a1) + (a2 + a3)));
+  }
+}
+
+// The same for a layer of exactly three inputs, unrolled: the first layer of every model the controller
+// accepts (force_norm, angle, distance).
+template <int W, Activation A>
+[[gnu::always_inline]] inline void dense3(const double* w, std::size_t rows_padded, const double* in,
+                                          double* out) noexcept {
+  const double x0 = in[0], x1 = in[1], x2 = in[2];
+  const double* c0 = w + rows_padded;
+  const double* c1 = c0 + rows_padded;
+  const double* c2 = c1 + rows_padded;
+  for (std::size_t r = 0; r < rows_padded; r += W) {
+    const Vd<W> z = load<W>(w + r) + load<W>(c0 + r) * x0 + load<W>(c1 + r) * x1 + load<W>(c2 + r) * x2;
+    store<W>(out + r, activate<W, A>(z));
+  }
+}
+
+template <int W, Activation A>
+[[gnu::always_inline]] inline void layer_forward(const detail::MlpPackedLayer& layer, const double* w,
+                                                 const double* in, double* out) noexcept {
+  if (layer.cols == 3) {
+    dense3<W, A>(w, layer.rows_padded, in, out);
+  } else {
+    dense<W, A>(w, layer.rows_padded, layer.cols, in, out);
+  }
+}
+
+// The whole forward pass and the softmax, for one vector width.
+template <int W>
+[[gnu::always_inline]] inline void forward(const detail::MlpPackedLayer* layers, std::size_t num_layers,
+                                           const double* packed, const double* mean, const double* stddev,
+                                           const double* input, double* in, double* out,
+                                           double* posteriors) noexcept {
+  for (std::size_t i = 0; i < layers[0].cols; ++i) in[i] = (input[i] - mean[i]) / stddev[i];
+  for (std::size_t l = 0; l < num_layers; ++l) {
+    const detail::MlpPackedLayer& layer = layers[l];
+    const double* w = packed + layer.offset;
+    switch (layer.activation) {
+      case Activation::Tanh: layer_forward<W, Activation::Tanh>(layer, w, in, out); break;
+      case Activation::Relu: layer_forward<W, Activation::Relu>(layer, w, in, out); break;
+      case Activation::Sigmoid: layer_forward<W, Activation::Sigmoid>(layer, w, in, out); break;
+      case Activation::Linear: layer_forward<W, Activation::Linear>(layer, w, in, out); break;
+    }
+    std::swap(in, out);
+  }
+  // Softmax of the logits, shifted by their maximum so exp() cannot overflow; differences below -708
+  // (a posterior below 1e-307) are clamped there. The logits' padding (rows_padded > n) is ignored.
+  const std::size_t n = layers[num_layers - 1].rows;
+  double max_logit = in[0];
+  for (std::size_t k = 1; k < n; ++k) max_logit = in[k] > max_logit ? in[k] : max_logit;
+  double e[kMaxClasses + kMaxWidth];
+  for (std::size_t k = 0; k < n; k += W) store<W>(e + k, exp_bounded<W>(clamp<W>(load<W>(in + k) - max_logit, -708.0, 0.0)));
+  double sum = 0.0;
+  for (std::size_t k = 0; k < n; ++k) sum += e[k];
+  for (std::size_t k = 0; k < n; ++k) posteriors[k] = e[k] / sum;
+}
+
+using ForwardFn = void (*)(const detail::MlpPackedLayer*, std::size_t, const double*, const double*, const double*,
+                           const double*, double*, double*, double*) noexcept;
+
+void forward_w2(const detail::MlpPackedLayer* l, std::size_t n, const double* w, const double* m, const double* s,
+                const double* x, double* a, double* b, double* p) noexcept {
+  forward<2>(l, n, w, m, s, x, a, b, p);
+}
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define SHARC_MLP_X86_KERNELS 1
+[[gnu::target("avx2,fma")]] void forward_w4(const detail::MlpPackedLayer* l, std::size_t n, const double* w,
+                                            const double* m, const double* s, const double* x, double* a,
+                                            double* b, double* p) noexcept {
+  forward<4>(l, n, w, m, s, x, a, b, p);
+}
+[[gnu::target("avx512f,avx512dq")]] void forward_w8(const detail::MlpPackedLayer* l, std::size_t n,
+                                                    const double* w, const double* m, const double* s,
+                                                    const double* x, double* a, double* b, double* p) noexcept {
+  forward<8>(l, n, w, m, s, x, a, b, p);
+}
+#endif
+
+// The widest kernel this CPU runs (SHARC_MLP_SIMD=2|4|8 caps it, for comparisons).
+int choose_width() noexcept {
+  int width = 2;
+#ifdef SHARC_MLP_X86_KERNELS
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) width = 4;
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq")) width = 8;
+#endif
+  if (const char* cap = std::getenv("SHARC_MLP_SIMD")) {
+    const int c = std::atoi(cap);
+    if (c == 2 || c == 4 || c == 8) width = std::min(width, c);
+  }
+  return width;
+}
+
+}  // namespace
+
 MlpClassifier::MlpClassifier(MlpModel model) : model_(std::move(model)) {
   model_.validate();
+  simd_width_ = choose_width();
   pack();
 }
 
 void MlpClassifier::pack() {
-  constexpr std::size_t kBlock = 4;
+  const auto lanes = static_cast<std::size_t>(simd_width_);
   std::size_t size = 0;
   std::size_t width = static_cast<std::size_t>(model_.layers.front().weights.cols());
   layers_.clear();
   for (std::size_t l = 0; l < model_.layers.size(); ++l) {
     const auto& layer = model_.layers[l];
-    PackedLayer p;
+    detail::MlpPackedLayer p;
     p.offset = size;
     p.rows = static_cast<std::size_t>(layer.weights.rows());
-    p.rows_padded = (p.rows + kBlock - 1) / kBlock * kBlock;
+    p.rows_padded = (p.rows + lanes - 1) / lanes * lanes;
     p.cols = static_cast<std::size_t>(layer.weights.cols());
     // The last layer's outputs are logits whatever the file says: softmax is applied to them.
     p.activation = l + 1 == model_.layers.size() ? Activation::Linear : layer.activation;
@@ -108,7 +324,7 @@ void MlpClassifier::pack() {
   packed_.assign(size, 0.0);
   for (std::size_t l = 0; l < layers_.size(); ++l) {
     const auto& layer = model_.layers[l];
-    const PackedLayer& p = layers_[l];
+    const detail::MlpPackedLayer& p = layers_[l];
     double* w = packed_.data() + p.offset;
     for (std::size_t r = 0; r < p.rows; ++r) {
       w[r] = layer.bias[static_cast<Eigen::Index>(r)];
@@ -116,165 +332,19 @@ void MlpClassifier::pack() {
         w[(c + 1) * p.rows_padded + r] = layer.weights(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c));
     }
   }
-  buffer_a_.assign(width, 0.0);
-  buffer_b_.assign(width, 0.0);
+  // The softmax reads whole vectors of logits: room for one beyond the widest layer.
+  buffer_a_.assign(width + kMaxWidth, 0.0);
+  buffer_b_.assign(width + kMaxWidth, 0.0);
 }
-
-namespace {
-
-constexpr std::size_t kBlock = 4;
-
-// Two doubles in one SSE2 / NEON register (GCC and Clang vector extensions; plain C++ would leave
-// the activation scalar, and std::exp / std::tanh are opaque library calls the compiler cannot
-// vectorise). Elementwise arithmetic; scalar operands are broadcast.
-using V2d = double __attribute__((vector_size(16)));
-using V2u = std::uint64_t __attribute__((vector_size(16)));
-
-inline V2d load2(const double* p) noexcept {
-  V2d v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-inline void store2(double* p, V2d v) noexcept { std::memcpy(p, &v, sizeof v); }
-
-// Clamps to [lo, hi]; a NaN passes through (and so propagates as it did with std::tanh). SSE2's
-// max/min return their second operand when either is NaN, which is exactly this.
-inline V2d clamp(V2d x, double lo, double hi) noexcept {
-#if defined(__SSE2__)
-  return _mm_min_pd(_mm_set1_pd(hi), _mm_max_pd(_mm_set1_pd(lo), x));
-#else
-  x = x < lo ? V2d{lo, lo} : x;
-  return x > hi ? V2d{hi, hi} : x;
-#endif
-}
-
-// exp(x) for x in [-708, 708] (callers clamp). x = n ln2 + r with |r| <= ln2/2, ln2 in two parts so
-// that n ln2 is exact (Cody-Waite); exp(r) by its Taylor series to degree 12 (truncation below 2e-16
-// relative); 2^n written straight into the exponent bits. Error: a few ulp.
-inline V2d exp_bounded(V2d x) noexcept {
-  constexpr double kLog2e = 0x1.71547652b82fep0;
-  constexpr double kLn2Hi = 0x1.62e42fefa3800p-1;  // trailing zero bits: n * kLn2Hi is exact
-  constexpr double kLn2Lo = 0x1.ef35793c76730p-45;
-  constexpr double kRound = 0x1.8p52;  // adding it rounds to an integer kept in the low mantissa bits
-  const V2d shifted = x * kLog2e + kRound;
-  const V2d n = shifted - kRound;
-  const V2d r = (x - n * kLn2Hi) - n * kLn2Lo;
-  V2d p = r * (1.0 / 479001600.0) + 1.0 / 39916800.0;  // 1/12!, 1/11!, ...
-  p = p * r + 1.0 / 3628800.0;
-  p = p * r + 1.0 / 362880.0;
-  p = p * r + 1.0 / 40320.0;
-  p = p * r + 1.0 / 5040.0;
-  p = p * r + 1.0 / 720.0;
-  p = p * r + 1.0 / 120.0;
-  p = p * r + 1.0 / 24.0;
-  p = p * r + 1.0 / 6.0;
-  p = p * r + 0.5;
-  p = p * r + 1.0;
-  p = p * r + 1.0;
-  // The low 12 bits of `shifted` hold n (two's complement); n + 1023 is the biased exponent of 2^n.
-  const V2u biased = (std::bit_cast<V2u>(shifted) + 1023u) << 52;
-  return p * std::bit_cast<V2d>(biased);
-}
-
-// tanh(x) = (e^2x - 1) / (e^2x + 1). |tanh(x)| rounds to 1 beyond |x| = 19.1, so clamping at 20 changes
-// nothing; near 0 the absolute error stays at a few 1e-17.
-inline V2d tanh_fast(V2d x) noexcept {
-  const V2d e = exp_bounded(2.0 * clamp(x, -20.0, 20.0));
-  return (e - 1.0) / (e + 1.0);
-}
-
-template <Activation A>
-inline V2d activate(V2d v) noexcept {
-  if constexpr (A == Activation::Tanh) return tanh_fast(v);
-  if constexpr (A == Activation::Relu) return v < 0.0 ? V2d{0.0, 0.0} : v;
-  if constexpr (A == Activation::Sigmoid) return 1.0 / (1.0 + exp_bounded(clamp(-v, -708.0, 708.0)));
-  return v;
-}
-
-// out = activation(W in + b) for one packed layer, four rows at a time. Even and odd inputs go to
-// separate accumulators so a long row (the output layer reads 25 inputs) is two dependency chains,
-// not one.
-template <Activation A>
-void dense(const double* w, std::size_t rows_padded, std::size_t cols, const double* in, double* out) noexcept {
-  for (std::size_t r0 = 0; r0 < rows_padded; r0 += kBlock) {
-    V2d lo = load2(w + r0), hi = load2(w + r0 + 2);
-    V2d lo_odd = {0.0, 0.0}, hi_odd = {0.0, 0.0};
-    const double* column = w + rows_padded + r0;
-    std::size_t c = 0;
-    for (; c + 1 < cols; c += 2, column += 2 * rows_padded) {
-      lo += load2(column) * in[c];
-      hi += load2(column + 2) * in[c];
-      lo_odd += load2(column + rows_padded) * in[c + 1];
-      hi_odd += load2(column + rows_padded + 2) * in[c + 1];
-    }
-    if (c < cols) {
-      lo += load2(column) * in[c];
-      hi += load2(column + 2) * in[c];
-    }
-    store2(out + r0, activate<A>(lo + lo_odd));
-    store2(out + r0 + 2, activate<A>(hi + hi_odd));
-  }
-}
-
-// The same for a layer of exactly three inputs, unrolled: the first layer of every model the controller
-// accepts (force_norm, angle, distance).
-template <Activation A>
-void dense3(const double* w, std::size_t rows_padded, const double* in, double* out) noexcept {
-  const double x0 = in[0], x1 = in[1], x2 = in[2];
-  const double* c0 = w + rows_padded;
-  const double* c1 = c0 + rows_padded;
-  const double* c2 = c1 + rows_padded;
-  for (std::size_t r = 0; r < rows_padded; r += 2) {
-    const V2d z = load2(w + r) + load2(c0 + r) * x0 + load2(c1 + r) * x1 + load2(c2 + r) * x2;
-    store2(out + r, activate<A>(z));
-  }
-}
-
-// Softmax of n logits (n <= kMaxClasses), shifted by their maximum so exp() cannot overflow;
-// differences below -708 (a posterior below 1e-307) are clamped there.
-void softmax(const double* logits, std::size_t n, double* posteriors) noexcept {
-  double max_logit = logits[0];
-  for (std::size_t k = 1; k < n; ++k) max_logit = logits[k] > max_logit ? logits[k] : max_logit;
-  double e[kMaxClasses + 1] = {};
-  for (std::size_t k = 0; k < n; k += 2) {
-    const V2d d = V2d{logits[k], k + 1 < n ? logits[k + 1] : max_logit} - max_logit;
-    store2(e + k, exp_bounded(clamp(d, -708.0, 0.0)));
-  }
-  double sum = 0.0;
-  for (std::size_t k = 0; k < n; ++k) sum += e[k];
-  for (std::size_t k = 0; k < n; ++k) posteriors[k] = e[k] / sum;
-}
-
-}  // namespace
 
 void MlpClassifier::classify(const double* input, double* posteriors) noexcept {
-  double* in = buffer_a_.data();
-  double* out = buffer_b_.data();
-  const std::size_t n_in = layers_.front().cols;
-  const double* mean = model_.input_mean.data();
-  const double* stddev = model_.input_std.data();
-  for (std::size_t i = 0; i < n_in; ++i) in[i] = (input[i] - mean[i]) / stddev[i];
-  for (const PackedLayer& layer : layers_) {
-    const double* w = packed_.data() + layer.offset;
-    const std::size_t rp = layer.rows_padded;
-    if (layer.cols == 3) {
-      switch (layer.activation) {
-        case Activation::Tanh: dense3<Activation::Tanh>(w, rp, in, out); break;
-        case Activation::Relu: dense3<Activation::Relu>(w, rp, in, out); break;
-        case Activation::Sigmoid: dense3<Activation::Sigmoid>(w, rp, in, out); break;
-        case Activation::Linear: dense3<Activation::Linear>(w, rp, in, out); break;
-      }
-    } else {
-      switch (layer.activation) {
-        case Activation::Tanh: dense<Activation::Tanh>(w, rp, layer.cols, in, out); break;
-        case Activation::Relu: dense<Activation::Relu>(w, rp, layer.cols, in, out); break;
-        case Activation::Sigmoid: dense<Activation::Sigmoid>(w, rp, layer.cols, in, out); break;
-        case Activation::Linear: dense<Activation::Linear>(w, rp, layer.cols, in, out); break;
-      }
-    }
-    std::swap(in, out);
-  }
-  softmax(in, layers_.back().rows, posteriors);
+  ForwardFn f = forward_w2;
+#ifdef SHARC_MLP_X86_KERNELS
+  if (simd_width_ == 8) f = forward_w8;
+  if (simd_width_ == 4) f = forward_w4;
+#endif
+  f(layers_.data(), layers_.size(), packed_.data(), model_.input_mean.data(), model_.input_std.data(), input,
+    buffer_a_.data(), buffer_b_.data(), posteriors);
 }
 
 }  // namespace sharc

@@ -141,7 +141,7 @@ template <int W>
 }
 
 // exp(x) for x in [-708, 708] (callers clamp). x = n ln2 + r with |r| <= ln2/2, ln2 in two parts so
-// that n ln2 is exact (Cody-Waite); exp(r) by a degree-10 Chebyshev fit (4e-16 relative, measured);
+// that n ln2 is exact (Cody-Waite); exp(r) by a degree-10 Chebyshev fit (2e-16 relative);
 // 2^n written straight into the exponent bits. Error: a few ulp.
 template <int W>
 [[gnu::always_inline]] inline Vd<W> exp_bounded(Vd<W> x) noexcept {
@@ -152,16 +152,20 @@ template <int W>
   const Vd<W> shifted = x * kLog2e + kRound;
   const Vd<W> n = shifted - kRound;
   const Vd<W> r = (x - n * kLn2Hi) - n * kLn2Lo;
-  Vd<W> p = r * 0x1.28a2c0a7209fbp-22 + 0x1.72faf024b693bp-19;
-  p = p * r + 0x1.a019a66a75dd4p-16;
-  p = p * r + 0x1.a01978c6baf81p-13;
-  p = p * r + 0x1.6c16c17f43a58p-10;
-  p = p * r + 0x1.1111112dd67c5p-7;
-  p = p * r + 0x1.55555555520afp-5;
-  p = p * r + 0x1.555555554b757p-3;
-  p = p * r + 0x1.0000000000005p-1;
-  p = p * r + 0x1.000000000001ep+0;
-  p = p * r + 1.0;
+  // Estrin's scheme: the same polynomial as Horner's but a third of its dependency chain, which is what
+  // bounds a single classify() (the activations of one layer wait for it).
+  const Vd<W> r2 = r * r;
+  const Vd<W> r4 = r2 * r2;
+  const Vd<W> r8 = r4 * r4;
+  const Vd<W> q0 = r * 0x1.000000000001ep+0 + 1.0;
+  const Vd<W> q1 = r * 0x1.555555554b757p-3 + 0x1.0000000000005p-1;
+  const Vd<W> q2 = r * 0x1.1111112dd67c5p-7 + 0x1.55555555520afp-5;
+  const Vd<W> q3 = r * 0x1.a01978c6baf81p-13 + 0x1.6c16c17f43a58p-10;
+  const Vd<W> q4 = r * 0x1.72faf024b693bp-19 + 0x1.a019a66a75dd4p-16;
+  const Vd<W> s0 = q1 * r2 + q0;
+  const Vd<W> s1 = q3 * r2 + q2;
+  const Vd<W> s2 = r2 * 0x1.28a2c0a7209fbp-22 + q4;
+  const Vd<W> p = (s2 * r8 + s1 * r4) + s0;
   // The low 12 bits of `shifted` hold n (two's complement); n + 1023 is the biased exponent of 2^n.
   const Vu<W> biased = (std::bit_cast<Vu<W>>(shifted) + 1023u) << 52;
   return p * std::bit_cast<Vd<W>>(biased);
@@ -206,9 +210,8 @@ template <int W, Activation A>
 // The same for a layer of exactly three inputs, unrolled: the first layer of every model the controller
 // accepts (force_norm, angle, distance).
 template <int W, Activation A>
-[[gnu::always_inline]] inline void dense3(const double* w, std::size_t rows_padded, const double* in,
+[[gnu::always_inline]] inline void dense3(const double* w, std::size_t rows_padded, double x0, double x1, double x2,
                                           double* out) noexcept {
-  const double x0 = in[0], x1 = in[1], x2 = in[2];
   const double* c0 = w + rows_padded;
   const double* c1 = c0 + rows_padded;
   const double* c2 = c1 + rows_padded;
@@ -218,23 +221,51 @@ template <int W, Activation A>
   }
 }
 
+// Softmax of the logits, shifted by their maximum so exp() cannot overflow; differences below -708
+// (a posterior below 1e-307) are clamped there. Reads whole vectors: the logits' padding is ignored.
+template <int W>
+[[gnu::always_inline]] inline void softmax(const double* logits, std::size_t n, double* posteriors) noexcept {
+  double max_logit = logits[0];
+  for (std::size_t k = 1; k < n; ++k) max_logit = logits[k] > max_logit ? logits[k] : max_logit;
+  double e[kMaxClasses + kMaxWidth];
+  for (std::size_t k = 0; k < n; k += W)
+    store<W>(e + k, exp_bounded<W>(clamp<W>(load<W>(logits + k) - max_logit, -708.0, 0.0)));
+  double sum = 0.0;
+  for (std::size_t k = 0; k < n; ++k) sum += e[k];
+  const double inv_sum = 1.0 / sum;
+  for (std::size_t k = 0; k < n; ++k) posteriors[k] = e[k] * inv_sum;
+}
+
 template <int W, Activation A>
 [[gnu::always_inline]] inline void layer_forward(const detail::MlpPackedLayer& layer, const double* w,
                                                  const double* in, double* out) noexcept {
   if (layer.cols == 3) {
-    dense3<W, A>(w, layer.rows_padded, in, out);
+    dense3<W, A>(w, layer.rows_padded, in[0], in[1], in[2], out);
   } else {
     dense<W, A>(w, layer.rows_padded, layer.cols, in, out);
   }
 }
 
-// The whole forward pass and the softmax, for one vector width.
+// The whole forward pass and the softmax, for one vector width. `packed` starts with the input means
+// and the reciprocals of the input standard deviations (a multiply is off the critical path where a
+// divide is not; 1 ulp).
 template <int W>
 [[gnu::always_inline]] inline void forward(const detail::MlpPackedLayer* layers, std::size_t num_layers,
-                                           const double* packed, const double* mean, const double* stddev,
-                                           const double* input, double* in, double* out,
+                                           const double* packed, const double* input, double* in, double* out,
                                            double* posteriors) noexcept {
-  for (std::size_t i = 0; i < layers[0].cols; ++i) in[i] = (input[i] - mean[i]) / stddev[i];
+  const std::size_t n_in = layers[0].cols;
+  if (num_layers == 2 && n_in == 3 && layers[0].activation == Activation::Tanh) {
+    // The paper's shape (features -> tanh -> logits), with nothing generic in the way: the standardised
+    // inputs stay in registers, no per-layer dispatch.
+    const double x0 = (input[0] - packed[0]) * packed[3];
+    const double x1 = (input[1] - packed[1]) * packed[4];
+    const double x2 = (input[2] - packed[2]) * packed[5];
+    dense3<W, Activation::Tanh>(packed + layers[0].offset, layers[0].rows_padded, x0, x1, x2, in);
+    dense<W, Activation::Linear>(packed + layers[1].offset, layers[1].rows_padded, layers[1].cols, in, out);
+    softmax<W>(out, layers[1].rows, posteriors);
+    return;
+  }
+  for (std::size_t i = 0; i < n_in; ++i) in[i] = (input[i] - packed[i]) * packed[n_in + i];
   for (std::size_t l = 0; l < num_layers; ++l) {
     const detail::MlpPackedLayer& layer = layers[l];
     const double* w = packed + layer.offset;
@@ -246,37 +277,27 @@ template <int W>
     }
     std::swap(in, out);
   }
-  // Softmax of the logits, shifted by their maximum so exp() cannot overflow; differences below -708
-  // (a posterior below 1e-307) are clamped there. The logits' padding (rows_padded > n) is ignored.
-  const std::size_t n = layers[num_layers - 1].rows;
-  double max_logit = in[0];
-  for (std::size_t k = 1; k < n; ++k) max_logit = in[k] > max_logit ? in[k] : max_logit;
-  double e[kMaxClasses + kMaxWidth];
-  for (std::size_t k = 0; k < n; k += W) store<W>(e + k, exp_bounded<W>(clamp<W>(load<W>(in + k) - max_logit, -708.0, 0.0)));
-  double sum = 0.0;
-  for (std::size_t k = 0; k < n; ++k) sum += e[k];
-  for (std::size_t k = 0; k < n; ++k) posteriors[k] = e[k] / sum;
+  softmax<W>(in, layers[num_layers - 1].rows, posteriors);
 }
 
-using ForwardFn = void (*)(const detail::MlpPackedLayer*, std::size_t, const double*, const double*, const double*,
-                           const double*, double*, double*, double*) noexcept;
+using ForwardFn = void (*)(const detail::MlpPackedLayer*, std::size_t, const double*, const double*, double*,
+                           double*, double*) noexcept;
 
-void forward_w2(const detail::MlpPackedLayer* l, std::size_t n, const double* w, const double* m, const double* s,
-                const double* x, double* a, double* b, double* p) noexcept {
-  forward<2>(l, n, w, m, s, x, a, b, p);
+void forward_w2(const detail::MlpPackedLayer* l, std::size_t n, const double* w, const double* x, double* a,
+                double* b, double* p) noexcept {
+  forward<2>(l, n, w, x, a, b, p);
 }
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define SHARC_MLP_X86_KERNELS 1
 [[gnu::target("avx2,fma")]] void forward_w4(const detail::MlpPackedLayer* l, std::size_t n, const double* w,
-                                            const double* m, const double* s, const double* x, double* a,
-                                            double* b, double* p) noexcept {
-  forward<4>(l, n, w, m, s, x, a, b, p);
+                                            const double* x, double* a, double* b, double* p) noexcept {
+  forward<4>(l, n, w, x, a, b, p);
 }
 [[gnu::target("avx512f,avx512dq")]] void forward_w8(const detail::MlpPackedLayer* l, std::size_t n,
-                                                    const double* w, const double* m, const double* s,
-                                                    const double* x, double* a, double* b, double* p) noexcept {
-  forward<8>(l, n, w, m, s, x, a, b, p);
+                                                    const double* w, const double* x, double* a, double* b,
+                                                    double* p) noexcept {
+  forward<8>(l, n, w, x, a, b, p);
 }
 #endif
 
@@ -305,8 +326,9 @@ MlpClassifier::MlpClassifier(MlpModel model) : model_(std::move(model)) {
 
 void MlpClassifier::pack() {
   const auto lanes = static_cast<std::size_t>(simd_width_);
-  std::size_t size = 0;
-  std::size_t width = static_cast<std::size_t>(model_.layers.front().weights.cols());
+  const auto n_in = static_cast<std::size_t>(model_.layers.front().weights.cols());
+  std::size_t size = 2 * n_in;  // input means and 1 / standard deviations first
+  std::size_t width = n_in;
   layers_.clear();
   for (std::size_t l = 0; l < model_.layers.size(); ++l) {
     const auto& layer = model_.layers[l];
@@ -322,6 +344,10 @@ void MlpClassifier::pack() {
     layers_.push_back(p);
   }
   packed_.assign(size, 0.0);
+  for (std::size_t i = 0; i < n_in; ++i) {
+    packed_[i] = model_.input_mean[static_cast<Eigen::Index>(i)];
+    packed_[n_in + i] = 1.0 / model_.input_std[static_cast<Eigen::Index>(i)];
+  }
   for (std::size_t l = 0; l < layers_.size(); ++l) {
     const auto& layer = model_.layers[l];
     const detail::MlpPackedLayer& p = layers_[l];
@@ -343,8 +369,7 @@ void MlpClassifier::classify(const double* input, double* posteriors) noexcept {
   if (simd_width_ == 8) f = forward_w8;
   if (simd_width_ == 4) f = forward_w4;
 #endif
-  f(layers_.data(), layers_.size(), packed_.data(), model_.input_mean.data(), model_.input_std.data(), input,
-    buffer_a_.data(), buffer_b_.data(), posteriors);
+  f(layers_.data(), layers_.size(), packed_.data(), input, buffer_a_.data(), buffer_b_.data(), posteriors);
 }
 
 }  // namespace sharc

@@ -26,6 +26,7 @@ void add_case_study(CLI::App& app, Run& run) {
     int trials = 0, users = 0;
     long seed = -1;
     bool json = false;
+    bool faults = false;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -39,6 +40,8 @@ void add_case_study(CLI::App& app, Run& run) {
       ->check(CLI::IsMember({"mujoco", "ideal"}));
   cmd->add_option("--out", opt->out, "directory for logs, summary.json and figures");
   cmd->add_flag("--json", opt->json, "print summary.json instead of the table");
+  cmd->add_flag("--faults", opt->faults,
+                "inject sensor dropouts, NaN bursts, bias drift and force spikes (summary.json gets `faults`)");
   cmd->callback([&run, opt] {
     run = [opt] {
       const auto doc = io::load_yaml(or_default(opt->config, "config/default.yaml"));
@@ -48,6 +51,7 @@ void add_case_study(CLI::App& app, Run& run) {
       if (opt->trials > 0) cs.config.trials = opt->trials;
       if (opt->users > 0) cs.config.users = opt->users;
       if (opt->seed >= 0) cs.config.seed = static_cast<unsigned>(opt->seed);
+      if (opt->faults) cs.config.faults.enabled = true;
       cs.model = io::load_model(or_default(opt->model, "models/default.json")).model;
       const bool mujoco = opt->plant == "mujoco";
       cs.plant = [mujoco](unsigned seed) -> std::unique_ptr<sim::Plant> {
@@ -73,7 +77,7 @@ void add_case_study(CLI::App& app, Run& run) {
 
       nlohmann::json summary = sim::summary_json(result);
       summary["config"] = {{"plant", opt->plant}, {"users", cs.config.users}, {"trials", cs.config.trials},
-                           {"seed", cs.config.seed}};
+                           {"seed", cs.config.seed}, {"faults", cs.config.faults.enabled}};
       io::write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");
       const std::string table = sim::format_table(result);
       io::write_file_atomically(dir / "table.txt", table);

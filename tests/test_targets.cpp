@@ -120,3 +120,22 @@ TEST(TargetPrediction, CandidatesCanBeReplacedAtRunTimeWithinCapacity) {
   const std::vector<Vec3> bad{Vec3(std::nan(""), 0, 0)};
   EXPECT_FALSE(controller.set_candidates(bad));
 }
+
+TEST(TargetPrediction, AfterReachingATargetANewDecisionWaitsForTheOperatorToLetGo) {
+  ControllerConfig cfg = test::test_config();
+  cfg.targets.candidates = {Vec3(0.3, 0, 0), Vec3(0.3, 0.3, 0)};
+  Controller controller(cfg, test::rule_model());
+  test::Loop loop(controller);
+  const Vec3 a(0.3, 0, 0), b(0.3, 0.3, 0);
+  loop.run(30000, [&](const Output& o) { return Vec3(10.0 * (a - o.pose_command.position).normalized()); },
+           [](const Output& o) { return o.reached_target == 0; });
+  ASSERT_EQ(loop.output.reached_target, 0);
+  // Still pushing, now toward B: settling forces at a target do not start a new motion.
+  loop.run(3000, [&](const Output& o) { return Vec3(10.0 * (b - o.pose_command.position).normalized()); });
+  EXPECT_EQ(loop.output.selected_target, -1);
+  // Letting go once re-arms the prediction; the same push then selects B.
+  loop.run(5, [](const Output&) { return Vec3::Zero(); });
+  loop.run(5000, [&](const Output& o) { return Vec3(10.0 * (b - o.pose_command.position).normalized()); },
+           [](const Output& o) { return o.selected_target >= 0; });
+  EXPECT_EQ(loop.output.selected_target, 1);
+}

@@ -47,8 +47,10 @@ class TargetPredictor {
   int update(double dt, const Vec3& x_c, const Vec3& force_base, IntentionEstimator& intention,
              bool allow_selection) noexcept;
 
-  //! Starts a new decision from `x_c` (no selection), forgetting earlier rejections.
-  void restart(const Vec3& x_c) noexcept;
+  //! Starts a new decision from `x_c` (no selection), forgetting earlier rejections. With
+  //! `after_release`, nothing is selected before the operator has let go once (force zero): after a
+  //! target is reached, the small forces of settling there are not the start of a new motion.
+  void restart(const Vec3& x_c, bool after_release = false) noexcept;
   //! Starts a new decision after the operator opposed the selected target: that target stays out of
   //! this decision, so the robot does not pull toward it again while the operator corrects.
   void reject_selected(const Vec3& x_c) noexcept;
@@ -56,6 +58,8 @@ class TargetPredictor {
   bool select(int index) noexcept;
 
   [[nodiscard]] int selected() const noexcept { return selected_; }
+  //! False while a restart waits for the operator to let go.
+  [[nodiscard]] bool armed() const noexcept { return armed_; }
   [[nodiscard]] const Vec3& decision_start() const noexcept { return decision_start_; }
   [[nodiscard]] std::span<const CandidateState> candidates() const noexcept { return candidates_; }
   [[nodiscard]] const TargetConfig& config() const noexcept { return config_; }
@@ -65,6 +69,7 @@ class TargetPredictor {
   std::vector<CandidateState> candidates_;
   Vec3 decision_start_{Vec3::Zero()};
   int selected_ = -1;
+  bool armed_ = true;
   int unique_candidate_ = -1;
   double unique_time_ = 0.0;
 };

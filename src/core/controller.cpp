@@ -195,7 +195,7 @@ Status Controller::update(const Input& input, Output& output) noexcept {
       if ((x_c - target).norm() < config_.targets.reach_tolerance) {
         reached_target_ = targets_.selected();
         ++counters_.targets_reached;
-        targets_.restart(x_c);
+        targets_.restart(x_c, /*after_release=*/true);
         passive_after_restart_ = false;
       } else {
         intention_.classify(dt, compute_features(w_op.force, x_c, executed_path_), executed_);

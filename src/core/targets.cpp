@@ -41,8 +41,9 @@ bool TargetPredictor::set_candidates(std::span<const Vec3> positions, const Vec3
   return true;
 }
 
-void TargetPredictor::restart(const Vec3& x_c) noexcept {
+void TargetPredictor::restart(const Vec3& x_c, bool after_release) noexcept {
   decision_start_ = x_c;
+  armed_ = !after_release;
   selected_ = -1;
   unique_candidate_ = -1;
   unique_time_ = 0.0;
@@ -80,7 +81,10 @@ int TargetPredictor::update(double dt, const Vec3& x_c, const Vec3& force_base,
   const bool deciding = selected_ < 0;
   // Fig. 4(a): while the operator does not push, there is nothing to infer; the virtual trajectories
   // start wherever the robot is when the operator begins.
-  if (deciding && force_base.squaredNorm() == 0.0) decision_start_ = x_c;
+  if (deciding && force_base.squaredNorm() == 0.0) {
+    decision_start_ = x_c;
+    armed_ = true;
+  }
 
   int coinciding_count = 0;
   int coinciding_index = -1;
@@ -94,7 +98,7 @@ int TargetPredictor::update(double dt, const Vec3& x_c, const Vec3& force_base,
       coinciding_index = static_cast<int>(i);
     }
   }
-  if (!deciding || !config_.predict || !allow_selection) {
+  if (!deciding || !config_.predict || !allow_selection || !armed_) {
     unique_candidate_ = -1;
     unique_time_ = 0.0;
     return -1;

@@ -31,6 +31,10 @@ void CaseStudyConfig::validate() const {
   require(trials >= 1 && trials <= 100, "case_study.trials", "must be in [1, 100]");
   require(log_decimation >= 1, "case_study.log_decimation", "must be >= 1");
   require(fatigue_time_constant > 0.0, "case_study.fatigue_time_constant", "must be > 0 [s]");
+  require(hold_release_time > 0.0, "case_study.hold_release_time", "must be > 0 [s]");
+  require(faults.dropout_rate >= 0.0 && faults.nan_burst_rate >= 0.0 && faults.spike_rate >= 0.0 &&
+              faults.drift_rate >= 0.0,
+          "case_study.faults", "rates must be >= 0 [1/s]");
 }
 
 CaseStudyConfig case_study_config(const io::ConfigDocument& doc) {
@@ -108,6 +112,73 @@ struct ModeAccumulator {
 int as_int(Mode m) { return static_cast<int>(m); }
 int as_int(Behaviour b) { return static_cast<int>(b); }
 
+// Corrupts the sensor stream as configured; deterministic per trial seed.
+class FaultInjector {
+ public:
+  FaultInjector(const FaultConfig& config, unsigned seed) : config_(config), rng_(seed ^ 0x5eed5u) {}
+
+  //! Applies the active faults to this step's reading; `age` is the sample age handed to the controller.
+  void apply(double dt, Wrench& wrench, double& age, FaultCounts& counts) {
+    if (!config_.enabled) return;
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    auto starts = [&](double rate) { return u(rng_) < rate * dt; };
+    if (dropout_left_ <= 0.0 && starts(config_.dropout_rate)) {
+      dropout_left_ = config_.dropout_duration;
+      held_ = wrench;
+      held_age_ = 0.0;
+      ++counts.dropouts;
+      ++counts.injected;
+    }
+    if (nan_left_ <= 0 && starts(config_.nan_burst_rate)) {
+      nan_left_ = config_.nan_burst_samples;
+      ++counts.nan_bursts;
+      ++counts.injected;
+    }
+    if (spike_left_ <= 0.0 && starts(config_.spike_rate)) {
+      spike_left_ = config_.spike_duration;
+      std::normal_distribution<double> n(0.0, 1.0);
+      spike_dir_ = Vec3(n(rng_), n(rng_), n(rng_)).normalized();
+      ++counts.spikes;
+      ++counts.injected;
+    }
+    if (drift_left_ <= 0.0 && starts(config_.drift_rate)) {
+      drift_left_ = config_.drift_duration;
+      std::normal_distribution<double> n(0.0, 1.0);
+      drift_dir_ = Vec3(n(rng_), n(rng_), n(rng_)).normalized();
+      ++counts.drifts;
+      ++counts.injected;
+    }
+    if (drift_left_ > 0.0) {
+      drift_ += config_.drift_speed * dt * drift_dir_;
+      drift_left_ -= dt;
+    }
+    wrench.force += drift_;
+    if (spike_left_ > 0.0) {
+      wrench.force += config_.spike_force * spike_dir_;
+      spike_left_ -= dt;
+    }
+    if (dropout_left_ > 0.0) {  // the stream is frozen: the last sample, ever older
+      held_age_ += dt;
+      wrench = held_;
+      age = held_age_;
+      dropout_left_ -= dt;
+    }
+    if (nan_left_ > 0) {
+      wrench.force.x() = std::numeric_limits<double>::quiet_NaN();
+      --nan_left_;
+    }
+  }
+
+ private:
+  FaultConfig config_;
+  std::mt19937 rng_;
+  double dropout_left_ = 0.0, spike_left_ = 0.0, drift_left_ = 0.0;
+  int nan_left_ = 0;
+  Wrench held_{};
+  double held_age_ = 0.0;
+  Vec3 spike_dir_{Vec3::UnitX()}, drift_dir_{Vec3::UnitX()}, drift_{Vec3::Zero()};
+};
+
 struct TrialSpec {
   bool shared = true;
   int user = 0;
@@ -143,6 +214,7 @@ void run_trial(const CaseStudyRun& run, const TrialSpec& spec, ModeAccumulator& 
 
   Input in;
   Output out;
+  FaultInjector faults(cfg.faults, spec.seed);
   double t = 0.0;
   double fatigue = 0.0;
   const double fatigue_gain = dt / (cfg.fatigue_time_constant + dt);
@@ -162,6 +234,7 @@ void run_trial(const CaseStudyRun& run, const TrialSpec& spec, ModeAccumulator& 
     in.pose_measured = plant->pose();
     in.wrench_sensor = plant->sensed_wrench();
     in.sample_age = 0.0;
+    faults.apply(dt, in.wrench_sensor, in.sample_age, acc.result.faults);
     controller.update(in, out);
     plant->command(out.pose_command, out.twist_command);
     t += dt;
@@ -225,8 +298,19 @@ void run_trial(const CaseStudyRun& run, const TrialSpec& spec, ModeAccumulator& 
     int first_selection = -1;
     bool done = false;
     bool decision_logged = false;
+    double hold_time = 0.0;
     while (t - action_start < cfg.action_timeout) {
       const Wrench hand = step(true);
+      // A robot that stopped in a safety hold does not follow the hand: the operator notices, lets go
+      // (which releases the hold) and starts the reach again from where the robot is.
+      hold_time = out.status != Status::Ok ? hold_time + dt : 0.0;
+      if (hold_time >= cfg.hold_release_time) {
+        op->release(t);
+        for (int i = 0; i < static_cast<int>(0.5 / dt); ++i) step(true);
+        op->set_goal(t, goal, plant->pose());
+        hold_time = 0.0;
+        continue;
+      }
       if (first_push < 0.0 && hand.force.norm() > 1.0) first_push = t;
       if (first_selection < 0 && out.selected_target >= 0) {
         first_selection = out.selected_target;
@@ -366,11 +450,34 @@ nlohmann::json summary_json(const CaseStudyResult& r) {
     j["limit_violations"] = m.limit_violations;
     j["nonfinite_outputs"] = m.nonfinite_outputs;
     j["safe_stops"] = m.safe_stops;
+    j["faults"] = {{"injected", m.faults.injected},
+                   {"dropouts", m.faults.dropouts},
+                   {"nan_bursts", m.faults.nan_bursts},
+                   {"spikes", m.faults.spikes},
+                   {"drifts", m.faults.drifts},
+                   {"limit_violations", m.limit_violations},
+                   {"nonfinite_outputs", m.nonfinite_outputs},
+                   {"safe_stops", m.safe_stops},
+                   {"tasks_completed", m.tasks_completed}};
     return j;
   };
   nlohmann::json j;
   j["shared"] = mode(r.shared);
   j["passive"] = mode(r.passive);
+  if (r.shared.faults.injected + r.passive.faults.injected > 0) {
+    const ModeResult* modes[] = {&r.shared, &r.passive};
+    nlohmann::json f = {{"injected", 0}, {"limit_violations", 0}, {"nonfinite_outputs", 0}, {"safe_stops", 0},
+                        {"tasks_completed", 0}, {"tasks_attempted", 0}};
+    for (const ModeResult* m : modes) {
+      f["injected"] = f["injected"].get<std::uint64_t>() + m->faults.injected;
+      f["limit_violations"] = f["limit_violations"].get<std::uint64_t>() + m->limit_violations;
+      f["nonfinite_outputs"] = f["nonfinite_outputs"].get<std::uint64_t>() + m->nonfinite_outputs;
+      f["safe_stops"] = f["safe_stops"].get<std::uint64_t>() + m->safe_stops;
+      f["tasks_completed"] = f["tasks_completed"].get<int>() + m->tasks_completed;
+      f["tasks_attempted"] = f["tasks_attempted"].get<int>() + m->tasks_attempted;
+    }
+    j["faults"] = f;
+  }
   j["shared"]["target_prediction_accuracy"] =
       r.shared.predictions ? static_cast<double>(r.shared.predictions_correct) / r.shared.predictions : 0.0;
   j["shared"]["target_predictions"] = r.shared.predictions;

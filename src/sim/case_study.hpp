@@ -39,6 +39,28 @@ using OperatorFactory = std::function<std::unique_ptr<GoalOperator>(int user, un
 //! Builds a fresh plant for one trial.
 using PlantFactory = std::function<std::unique_ptr<Plant>(unsigned seed)>;
 
+//! Sensor faults injected between the simulated sensor and the controller (`sharc case-study --faults`).
+//! Events arrive as Poisson processes; rates are per second of simulated time.
+struct FaultConfig {
+  bool enabled = false;
+  double dropout_rate = 0.05;      //!< the wrench stream stops (the last sample ages) [1/s]
+  double dropout_duration = 0.3;   //!< [s], longer than safety.stale_timeout
+  double nan_burst_rate = 0.1;     //!< NaN readings [1/s]
+  int nan_burst_samples = 20;      //!< consecutive NaN samples per burst
+  double spike_rate = 0.03;        //!< force spikes (a knock on the sensor) [1/s]
+  double spike_force = 180.0;      //!< above the 140 N overload limit [N]
+  double spike_duration = 0.005;   //!< [s]
+  double drift_rate = 0.05;        //!< bias drift episodes [1/s]
+  double drift_speed = 1.0;        //!< of the force bias during an episode [N/s]
+  double drift_duration = 2.0;     //!< [s]
+};
+
+//! Counts of what a fault-injected run saw.
+struct FaultCounts {
+  std::uint64_t injected = 0;  //!< fault events started
+  std::uint64_t dropouts = 0, nan_bursts = 0, spikes = 0, drifts = 0;
+};
+
 struct CaseStudyConfig {
   std::vector<Vec3> objects{{0.45, 0.40, 0.25}, {0.62, 0.28, 0.25}, {0.70, 0.05, 0.25}};  //!< pick [m]
   std::vector<Vec3> places{{0.45, -0.40, 0.25}, {0.62, -0.28, 0.25}, {0.70, -0.05, 0.25}}; //!< place [m]
@@ -52,6 +74,9 @@ struct CaseStudyConfig {
   unsigned seed = 1;              //!< task orders and noise
   int log_decimation = 10;        //!< per-step logs keep every n-th 1 kHz step
   double fatigue_time_constant = 1.0;  //!< of the fatigue proxy [s]
+  //! An operator whose robot stays in a safety hold this long lets go, then starts the reach again [s].
+  double hold_release_time = 0.4;
+  FaultConfig faults{};
 
   void validate() const;
 };
@@ -82,6 +107,7 @@ struct ModeResult {
   std::uint64_t limit_violations = 0;   //!< commanded speed/acceleration/workspace beyond the limits
   std::uint64_t nonfinite_outputs = 0;
   std::uint64_t safe_stops = 0;         //!< protective stops + stale holds
+  FaultCounts faults{};
 };
 
 struct CaseStudyResult {

@@ -16,6 +16,7 @@ inline const std::vector<ReferencePair>& reference_pairs() {
   static const std::vector<ReferencePair> pairs{
       {"BM_MlpInference", "BM_OpenCvAnnPredict", "opencv_time_ratio"},
       {"BM_Train", "BM_OpenCvTrain", "opencv_time_ratio"},
+      {"BM_TrainFast", "BM_OpenCvTrain", "opencv_time_ratio"},
   };
   return pairs;
 }

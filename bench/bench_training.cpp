@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <array>
 #include <string>
+#include <utility>
 
 namespace sharc::bench {
 namespace {
@@ -26,11 +27,11 @@ const Split& data() {
 }
 
 #ifdef SHARC_BENCH_HAVE_OPENCV
-// OpenCV's default stopping rule is 1000 iterations or a relative error change below 0.01; 0.01 stops
-// RPROP long before its accuracy settles on this data, so the tolerance is tightened to 1e-5 (the
-// iteration cap is then what ends it).
+// Trained until OpenCV's own default rule says it has converged (1000 iterations or a relative error
+// change below 0.01). Tightening the tolerance buys no accuracy on this data (0.92 at 50, 400 and 1000
+// iterations) but many times the time; docs/PERFORMANCE.md lists the sweep.
 void BM_OpenCvTrain(benchmark::State& state) {
-  const opencv::TrainSettings settings{1000, 1e-5};
+  const opencv::TrainSettings settings{};
   double acc = 0.0;
   for (auto _ : state) {
     auto ann = opencv::train(data().train, settings);
@@ -39,7 +40,7 @@ void BM_OpenCvTrain(benchmark::State& state) {
     state.ResumeTiming();
   }
   state.counters["test_accuracy"] = acc;
-  state.SetLabel("RPROP, max " + std::to_string(settings.max_iterations) + " iterations");
+  state.SetLabel("RPROP, OpenCV's default stopping rule");
 }
 #endif
 
@@ -66,9 +67,18 @@ double accuracy(const MlpModel& model, const Dataset& d) {
   return static_cast<double>(correct) / static_cast<double>(d.size());
 }
 
-void BM_Train(benchmark::State& state) {
+// `fast`: large batches and a high step size, early stopping after 3 epochs without improvement: the
+// same network and the same accuracy as OpenCV's in a fraction of the epochs. Otherwise the trainer's
+// defaults, which are what `sharc train` uses.
+void train_benchmark(benchmark::State& state, bool fast) {
   const learn::Dataset train = to_learn(data().train);
-  learn::TrainOptions options;  // the trainer's defaults: what `sharc train` does
+  learn::TrainOptions options;
+  if (fast) {
+    options.batch_size = 512;
+    options.learning_rate = 3e-2;
+    options.max_epochs = 15;
+    options.patience = 3;
+  }
   double acc = 0.0;
   int epochs = 0;
   for (auto _ : state) {
@@ -80,8 +90,10 @@ void BM_Train(benchmark::State& state) {
   }
   state.counters["test_accuracy"] = acc;
   state.counters["epochs"] = epochs;
-  state.SetLabel("Adam, trainer defaults");
+  state.SetLabel(fast ? "Adam, batch 512, lr 0.03, patience 3" : "Adam, trainer defaults (sharc train)");
 }
+void BM_Train(benchmark::State& state) { train_benchmark(state, false); }
+void BM_TrainFast(benchmark::State& state) { train_benchmark(state, true); }
 #endif
 
 }  // namespace
@@ -95,11 +107,13 @@ void register_training() {
       ->Iterations(1);
 #endif
 #ifdef SHARC_BENCH_HAVE_TRAINER
-  benchmark::RegisterBenchmark("BM_Train", BM_Train)
-      ->Unit(benchmark::kMillisecond)
-      ->MeasureProcessCPUTime()
-      ->UseRealTime()
-      ->Iterations(1);
+  using Fn = void (*)(benchmark::State&);
+  for (const auto& [name, fn] : {std::pair<const char*, Fn>{"BM_Train", BM_Train}, {"BM_TrainFast", BM_TrainFast}})
+    benchmark::RegisterBenchmark(name, fn)
+        ->Unit(benchmark::kMillisecond)
+        ->MeasureProcessCPUTime()
+        ->UseRealTime()
+        ->Iterations(1);
 #endif
 }
 

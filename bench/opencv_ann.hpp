@@ -25,9 +25,11 @@ inline cv::Mat responses(const Dataset& d) {
   return m;
 }
 
+// OpenCV's own default stopping rule: 1000 iterations, or a relative change of the training error
+// below 0.01.
 struct TrainSettings {
   int max_iterations = 1000;
-  double epsilon = 1e-5;  // RPROP stops when the relative change of the training error falls below
+  double epsilon = 0.01;
 };
 
 // OpenCV's recommended setup: RPROP, symmetric sigmoid with its default alpha = 2/3, beta = 1.7159,

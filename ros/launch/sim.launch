@@ -10,6 +10,7 @@
   <arg name="config" default="$(find sharc)/config/default.yaml"/>
   <arg name="overlay" default="$(find sharc)/config/sim.yaml"/>
   <arg name="model" default="$(find sharc)/config/rule_model.json"/>
+  <arg name="sim_rt_priority" default="60"/>
   <arg name="rviz" default="false"/>
   <arg name="record" default="false"/>
   <arg name="bag_prefix" default="sharc_sim"/>
@@ -23,6 +24,8 @@
     <param name="operator_start_delay" value="$(arg operator_start_delay)"/>
     <param name="physics_rate" value="1000.0"/>
     <param name="state_rate" value="200.0"/>
+    <!-- SCHED_FIFO for the physics (a warning where not permitted), below sharc_node's 80. -->
+    <param name="rt_priority" value="$(arg sim_rt_priority)"/>
   </node>
 
   <include file="$(find sharc)/launch/sharc.launch">

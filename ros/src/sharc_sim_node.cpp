@@ -95,6 +95,8 @@ class SimNode {
     state_every_ = std::max(1, static_cast<int>(std::lround(physics_rate_ / state_rate)));
     status_every_ = std::max(1, static_cast<int>(std::lround(physics_rate_ / 10.0)));
     start_delay_s_ = pnh.param("operator_start_delay", 3.0);
+    rt_priority_ = pnh.param("rt_priority", 0);
+    if (rt_priority_ < 0 || rt_priority_ > 99) throw std::invalid_argument("~rt_priority: must be in [0, 99]");
 #ifdef SHARC_ROS_HAVE_OPERATOR
     pnh.param<std::string>("operator_model", operator_model_, "sharc");
 #else
@@ -228,7 +230,16 @@ class SimNode {
     return true;
   }
 
+  // A simulated robot that stalls looks like a sensor dropout to the controller: on a busy machine the
+  // physics and its publisher can run SCHED_FIFO (~rt_priority), below sharc_node's loop.
+  void realtime(int priority, const char* what) const {
+    if (priority <= 0) return;
+    const std::string err = make_thread_realtime(priority, false);
+    if (!err.empty()) ROS_WARN("sharc_sim_node: %s at normal priority: %s", what, err.c_str());
+  }
+
   void loop() {
+    realtime(rt_priority_, "physics thread");
     const double dt = 1.0 / physics_rate_;
     PeriodicClock clock(dt);
     clock.start();
@@ -285,6 +296,7 @@ class SimNode {
   }
 
   void publish_loop() {
+    realtime(rt_priority_ > 1 ? rt_priority_ - 1 : 0, "state publisher");
     while (!stop_.load()) {
       sem_wait(&state_ready_);
       if (!state_out_.update()) continue;
@@ -335,6 +347,7 @@ class SimNode {
   int state_every_ = 5;
   int status_every_ = 100;
   double start_delay_s_ = 3.0;
+  int rt_priority_ = 0;
   bool auto_started_ = false;
 
   CommandSample last_command_{};  // callback thread only

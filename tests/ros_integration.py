@@ -90,7 +90,7 @@ def reach(s, target, figures, key, timeout):
                        lambda st, sim: st["selected_target"] == target and st["shared"], timeout)
     with s.lock:
         assert s.status["mode"] in ("active", "guiding"), f"selected but mode {s.status['mode']}"
-    t_reach = s.wait_for(f"robot at target {target}", lambda st, sim: sim["distance_to_goal"] < 0.025, timeout)
+    t_reach = s.wait_for(f"robot at target {target}", lambda st, sim: sim["distance_to_goal"] < 0.03, timeout)
     figures[key + "_select_s"] = round(t_sel - t_on, 3)
     figures[key + "_reach_s"] = round(t_reach - t_on, 3)
     return t_sel

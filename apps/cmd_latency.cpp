@@ -7,7 +7,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <sched.h>
+#include <sys/mman.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -127,6 +132,8 @@ void add_latency(CLI::App& app, Run& run) {
     long steps = 1000000;
     long warmup = 1000;
     bool json = false;
+    int rt_priority = 0;
+    int cpu = -1;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("latency", "time Controller::update() in a closed loop; print p50/p99/p99.9/max");
@@ -139,6 +146,10 @@ void add_latency(CLI::App& app, Run& run) {
   cmd->add_option("--steps", opt->steps, "timed control cycles (1 kHz)")->check(CLI::Range(1L, 1000000000L));
   cmd->add_option("--warmup", opt->warmup, "untimed cycles first")->check(CLI::Range(0L, 1000000000L));
   cmd->add_flag("--json", opt->json, "print one JSON object instead of the table");
+  cmd->add_option("--rt-priority", opt->rt_priority,
+                  "run as a real-time thread would: SCHED_FIFO at this priority, memory locked (needs privileges)")
+      ->check(CLI::Range(1, 99));
+  cmd->add_option("--cpu", opt->cpu, "pin the loop to this CPU")->check(CLI::Range(0, 1023));
   cmd->callback([&run, opt] {
     run = [opt] {
       const auto doc = io::load_yaml(or_default(opt->config, "config/default.yaml"));
@@ -161,6 +172,22 @@ void add_latency(CLI::App& app, Run& run) {
       }
       Controller controller(config, std::move(model));
 
+      std::string rt_note;
+      if (opt->cpu >= 0) {
+        cpu_set_t set;
+        CPU_ZERO(&set);
+        CPU_SET(opt->cpu, &set);
+        if (sched_setaffinity(0, sizeof set, &set) != 0) rt_note += " (pinning to CPU failed: " + std::string(std::strerror(errno)) + ")";
+      }
+      if (opt->rt_priority > 0) {
+        // What a real-time control thread does: no page faults, no preemption by ordinary processes.
+        sched_param p{};
+        p.sched_priority = opt->rt_priority;
+        if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) rt_note += " (mlockall failed: " + std::string(std::strerror(errno)) + ")";
+        if (sched_setscheduler(0, SCHED_FIFO, &p) != 0)
+          rt_note += " (SCHED_FIFO failed: " + std::string(std::strerror(errno)) + ")";
+      }
+
       Operator op(config.targets.candidates, 1);
       Input in;
       in.dt = config.period;
@@ -180,15 +207,23 @@ void add_latency(CLI::App& app, Run& run) {
         ok += s == Status::Ok;
       }
       double sum = 0.0;
-      for (const auto v : ns) sum += static_cast<double>(v);
+      std::uint64_t over_10us = 0;
+      for (const auto v : ns) {
+        sum += static_cast<double>(v);
+        over_10us += v > 10000;
+      }
       std::sort(ns.begin(), ns.end());
       const double ok_fraction = static_cast<double>(ok) / static_cast<double>(ns.size());
 
       nlohmann::json j;
       j["p50_ns"] = percentile(ns, 0.50);
+      j["p90_ns"] = percentile(ns, 0.90);
       j["p99_ns"] = percentile(ns, 0.99);
       j["p999_ns"] = percentile(ns, 0.999);
+      j["p9999_ns"] = percentile(ns, 0.9999);
       j["max_ns"] = ns.back();
+      j["samples_over_10us"] = over_10us;
+      j["timed_seconds"] = sum * 1e-9;
       j["min_ns"] = ns.front();
       j["mean_ns"] = sum / static_cast<double>(ns.size());
       j["clock_overhead_ns"] = clock_overhead_ns();
@@ -200,6 +235,9 @@ void add_latency(CLI::App& app, Run& run) {
       j["targets_reached"] = out.counters.targets_reached;
       j["model"] = model_label;
       j["model_builtin_random"] = builtin;
+      j["rt_priority"] = opt->rt_priority;
+      j["cpu"] = opt->cpu;
+      if (!rt_note.empty()) j["rt_note"] = rt_note;
       if (opt->json) {
         std::cout << j.dump() << "\n";
         return 0;
@@ -208,10 +246,14 @@ void add_latency(CLI::App& app, Run& run) {
                 << " timed cycles at " << 1.0 / config.period << " Hz (closed loop, ideal robot, varying force)\n"
                 << "model: " << model_label << "\n";
       if (builtin) std::cout << "       timing is representative (same size); the controller's decisions are not\n";
+      if (opt->rt_priority > 0 || opt->cpu >= 0)
+        std::cout << "scheduling: SCHED_FIFO priority " << opt->rt_priority << ", cpu " << opt->cpu << rt_note << "\n";
       std::cout << std::fixed << std::setprecision(0) << "  p50    " << std::setw(9) << j["p50_ns"].get<double>()
                 << " ns\n  p99    " << std::setw(9) << j["p99_ns"].get<double>() << " ns\n  p99.9  " << std::setw(9)
                 << j["p999_ns"].get<double>() << " ns\n  max    " << std::setw(9) << j["max_ns"].get<double>()
                 << " ns\n  mean   " << std::setw(9) << j["mean_ns"].get<double>() << " ns\n"
+                << "samples above 10 us: " << over_10us << " in " << std::setprecision(3) << sum * 1e-9
+                << " s of timed updates\n" << std::setprecision(0)
                 << "clock read overhead included in each sample: ~" << j["clock_overhead_ns"].get<double>()
                 << " ns; cycles in normal operation (status ok): " << std::setprecision(1) << 100.0 * ok_fraction
                 << " %; targets selected " << out.counters.targets_selected << ", reached "

@@ -58,6 +58,12 @@ TEST(Controller, AccompanyAndCoincidingCarryOnToTheTarget) {
   loop.run(1, zero);
   EXPECT_EQ(loop.output.mode, Mode::Idle);  // reached: no target
   EXPECT_EQ(loop.output.selected_target, -1);
+  // The task ended at the tolerance, but the robot settles onto the target while nobody pushes...
+  loop.run(5000, zero);
+  EXPECT_LT((loop.output.pose_command.position - Vec3(0.3, 0.0, 0.0)).norm(), 1e-3);
+  // ...and a push ends the settling: X_t is the current position again.
+  loop.run(10, [](const Output&) { return Vec3(0.0, 10.5, 0.0); });
+  EXPECT_TRUE(loop.output.x_target.isApprox(loop.input.pose_measured.position, 1e-3));
 }
 
 TEST(Controller, OppositeMakesTheRobotPassive) {

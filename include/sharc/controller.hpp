@@ -135,6 +135,10 @@ class Controller {
   CompliantState state_{};
   DesiredMotion desired_command_{};  //!< blended X_d motion fed to the admittance
   Segment executed_path_{};
+  //! After a target is reached the robot settles onto it (X_t stays there) until the operator pushes:
+  //! the reach tolerance ends the task, not the motion.
+  bool settling_ = false;
+  Vec3 settle_target_{Vec3::Zero()};
   ClassificationState executed_{};
   Wrench operator_wrench_base_{};
   Vec3 x_target_{Vec3::Zero()};

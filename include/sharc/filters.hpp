@@ -29,20 +29,27 @@ namespace sharc {
   return v * ((n - width) / n);
 }
 
-//! Scales `v` down so that its norm is at most `limit` (limit >= 0).
+//! Scales `v` down so that its norm is at most `limit` (limit >= 0). Robust to overflow: a vector
+//! whose norm is not representable keeps its direction; a non-finite vector becomes zero.
 [[nodiscard]] inline Vec3 clamp_norm(const Vec3& v, double limit) noexcept {
-  const double n = v.norm();
-  if (n <= limit) return v;
-  return v * (limit / n);
+  const double scale = v.cwiseAbs().maxCoeff();
+  if (!(scale > 0.0)) return Vec3::Zero();   // zero, or NaN somewhere
+  if (!std::isfinite(scale)) return Vec3::Zero();
+  const Vec3 unit_ish = v / scale;           // components in [-1, 1]: its norm cannot overflow
+  const double n = unit_ish.norm();
+  if (n * scale <= limit) return v;
+  return unit_ish * (limit / n);
 }
 
-//! Largest speed toward a wall at distance `d` [m] from which a constant deceleration `a` [m/s^2],
-//! applied in steps of `dt` [s] (semi-implicit Euler), stops before reaching it. Obtained from the
-//! distance covered while braking from m a dt: a dt^2 m (m + 1) / 2 = d.
+//! Largest speed toward a wall at distance `d` [m] such that, after moving at it for `dt` [s], the
+//! robot can still stop before the wall decelerating at `a` [m/s^2]: v <= sqrt(2 a (d - v dt)), i.e.
+//! v = sqrt((a dt)^2 + 2 a d) - a dt. The state after every step then lies under the continuous braking
+//! curve sqrt(2 a d), so the braking any later step demands costs at most a times *its* dt, whatever
+//! the time steps do.
 [[nodiscard]] inline double braking_speed(double d, double a, double dt) noexcept {
   if (d <= 0.0) return 0.0;
   const double adt = a * dt;
-  return adt * (std::sqrt(0.25 + 2.0 * d / (adt * dt)) - 0.5);
+  return std::sqrt(adt * adt + 2.0 * a * d) - adt;
 }
 
 }  // namespace sharc

@@ -33,7 +33,7 @@ struct LimitedStep {
 //! Chooses the next velocity from the current position/velocity and the requested acceleration so that
 //! (1) the workspace box is never left: per axis the speed toward a wall is at most
 //! braking_speed(distance, a_max / sqrt(3), dt), so a deceleration within the acceleration limit always
-//! stops in time; (2) |v_next - v| <= a_max dt; (3) |v_next| <= v_max. Each step keeps the previous ones.
+//! stops in time, for any sequence of time steps; (2) |v_next - v| <= a_max dt; (3) |v_next| <= v_max. Each step keeps the previous ones.
 [[nodiscard]] LimitedStep limit_translation(const SafetyConfig& config, const Vec3& position,
                                             const Vec3& velocity, const Vec3& acceleration_requested,
                                             double dt) noexcept;

@@ -58,6 +58,7 @@ void Controller::initialise(const Pose& pose) noexcept {
   release_elapsed_ = 0.0;
   opposite_elapsed_ = 0.0;
   passive_after_restart_ = false;
+  settling_ = false;
   wrench_.reset();
   initialised_ = true;
 }
@@ -79,6 +80,7 @@ bool Controller::set_candidates(std::span<const Vec3> positions) noexcept {
 
 bool Controller::select_target(int index) noexcept {
   if (!targets_.select(index)) return false;
+  settling_ = false;
   executed_path_ = Segment{state_.position, targets_.candidates()[static_cast<std::size_t>(index)].position};
   executed_ = ClassificationState{};
   passive_after_restart_ = false;
@@ -89,6 +91,7 @@ bool Controller::select_target(int index) noexcept {
 
 void Controller::clear_target() noexcept {
   targets_.restart(state_.position);
+  settling_ = false;
   passive_after_restart_ = false;
 }
 
@@ -147,7 +150,8 @@ Status Controller::update(const Input& input, Output& output) noexcept {
     release_elapsed_ = 0.0;
     status = Status::StaleSensor;
   } else {
-    w_op = wrench_.update(dt, input.wrench_sensor, input.pose_measured.orientation);
+    // A slightly non-unit quaternion would scale the rotated force (and weaken the overload check).
+    w_op = wrench_.update(dt, input.wrench_sensor, input.pose_measured.orientation.normalized());
     if (wrench_.taring()) {
       status = Status::Taring;
     } else {
@@ -195,6 +199,8 @@ Status Controller::update(const Input& input, Output& output) noexcept {
       if ((x_c - target).norm() < config_.targets.reach_tolerance) {
         reached_target_ = targets_.selected();
         ++counters_.targets_reached;
+        settling_ = true;
+        settle_target_ = target;
         targets_.restart(x_c, /*after_release=*/true);
         passive_after_restart_ = false;
       } else {
@@ -235,7 +241,10 @@ Status Controller::update(const Input& input, Output& output) noexcept {
       case Mode::Guiding:  // X_cp: midpoint of the target and C_p, refreshed every cycle
         x_target_ = 0.5 * (target + closest_point(executed_path_, x_c).point);
         break;
-      default: x_target_ = x_c; break;  // no target: X_t = current position (Sec. 3)
+      default:  // no target: X_t = current position (Sec. 3), or the target just reached while settling
+        if (settling_ && (mode != Mode::Idle || w_op.force.squaredNorm() > 0.0)) settling_ = false;
+        x_target_ = settling_ ? settle_target_ : x_c;
+        break;
     }
 
     // 5. Motion generator (Eq. 3-5), with the Eq. 7 smoothing term on every mode switch.
@@ -262,9 +271,11 @@ Status Controller::update(const Input& input, Output& output) noexcept {
                                              acceleration_request, dt);
   state_.velocity = step.velocity;
   state_.acceleration = step.acceleration;
-  state_.position = (state_.position + step.velocity * dt)
-                        .cwiseMax(config_.safety.workspace_min)
-                        .cwiseMin(config_.safety.workspace_max);
+  // The braking keeps the box; this guard only stops rounding from carrying the robot further out
+  // than it already is (a robot started outside the box may move only inward, without a jump).
+  const Vec3 position_next = state_.position + step.velocity * dt;
+  state_.position = position_next.cwiseMax(config_.safety.workspace_min.cwiseMin(state_.position))
+                        .cwiseMin(config_.safety.workspace_max.cwiseMax(state_.position));
   const Vec3 alpha = clamp_norm(alpha_request, config_.safety.max_angular_acceleration);
   const Vec3 omega = clamp_norm(state_.angular_velocity + alpha * dt, config_.safety.max_angular_velocity);
   const bool rot_saturated = (omega - (state_.angular_velocity + alpha_request * dt)).squaredNorm() > 1e-24;
@@ -276,10 +287,18 @@ Status Controller::update(const Input& input, Output& output) noexcept {
   // Last line of defence: nothing non-finite ever leaves the controller.
   if (!(state_.position.allFinite() && state_.velocity.allFinite() && state_.acceleration.allFinite() &&
         all_finite(state_.orientation) && state_.angular_velocity.allFinite())) {
+    // Back to the last good state, then one hold step from it: decelerating within the limits keeps
+    // the command continuous (zeroing the velocity would be an unbounded acceleration).
     state_ = previous;
-    state_.velocity.setZero();
-    state_.acceleration.setZero();
-    state_.angular_velocity.setZero();
+    const LimitedStep hold = limit_translation(config_.safety, state_.position, state_.velocity,
+                                               -state_.velocity / dt, dt);
+    state_.velocity = hold.velocity;
+    state_.acceleration = hold.acceleration;
+    state_.position += hold.velocity * dt;
+    state_.angular_velocity =
+        state_.angular_velocity -
+        clamp_norm(state_.angular_velocity / dt, config_.safety.max_angular_acceleration) * dt;
+    state_.orientation = integrate_orientation(state_.orientation, state_.angular_velocity, dt);
     motion_.make_passive(state_.position);
     desired_command_ = motion_.desired();
     blender_.reset();

@@ -64,6 +64,16 @@ void IntentionEstimator::classify(double dt, const Features& features, Classific
   Posteriors raw{};
   classifier_->classify(input, raw.data());
   const std::size_t n = classifier_->num_classes();
+  // A model with extreme (finite) parameters can overflow to inf - inf = NaN: such a classification
+  // carries no information, and must not poison the filter.
+  for (std::size_t c = 0; c < n; ++c) {
+    if (!std::isfinite(raw[c])) {
+      if (!state.primed)
+        for (std::size_t k = 0; k < n; ++k) state.posteriors[k] = 1.0 / static_cast<double>(n);
+      state.behaviour = Behaviour::None;
+      return;
+    }
+  }
   const double k = (!state.primed || config_.posterior_time_constant <= 0.0)
                        ? 1.0
                        : dt / (config_.posterior_time_constant + dt);

@@ -7,6 +7,11 @@
 
 namespace sharc {
 
+namespace {
+// A candidate farther than this is a corrupt message, not a target [m].
+constexpr double kMaxCoordinate = 1000.0;
+}  // namespace
+
 void TargetConfig::validate() const {
   if (max_candidates < 1 || max_candidates > 1024)
     throw ConfigError("targets.max_candidates", "must be in [1, 1024]");
@@ -15,8 +20,8 @@ void TargetConfig::validate() const {
                                                 " entries, more than targets.max_candidates = " +
                                                 std::to_string(max_candidates));
   for (std::size_t i = 0; i < candidates.size(); ++i)
-    if (!candidates[i].allFinite())
-      throw ConfigError("targets.candidates[" + std::to_string(i) + "]", "must be finite [m]");
+    if (!candidates[i].allFinite() || candidates[i].cwiseAbs().maxCoeff() > kMaxCoordinate)
+      throw ConfigError("targets.candidates[" + std::to_string(i) + "]", "must be finite and within 1 km [m]");
   if (!(std::isfinite(decision_time) && decision_time >= 0.0))
     throw ConfigError("targets.decision_time", "must be >= 0 [s]");
   if (!(std::isfinite(reach_tolerance) && reach_tolerance > 0.0))
@@ -34,7 +39,7 @@ TargetPredictor::TargetPredictor(const TargetConfig& config) : config_(config) {
 bool TargetPredictor::set_candidates(std::span<const Vec3> positions, const Vec3& x_c) noexcept {
   if (positions.size() > config_.max_candidates) return false;
   for (const auto& p : positions)
-    if (!p.allFinite()) return false;
+    if (!p.allFinite() || p.cwiseAbs().maxCoeff() > kMaxCoordinate) return false;
   candidates_.resize(positions.size());  // within the reserved capacity: no allocation
   for (std::size_t i = 0; i < positions.size(); ++i) candidates_[i] = CandidateState{positions[i]};
   restart(x_c);

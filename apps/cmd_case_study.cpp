@@ -7,7 +7,7 @@
 #include "sim/case_study.hpp"
 #include "sim/case_study_report.hpp"
 #include "sim/mujoco_plant.hpp"
-#include "sim/reaching_operator.hpp"
+#include "sim/case_study_operator.hpp"
 
 #include <iostream>
 #include <memory>
@@ -15,10 +15,6 @@
 namespace sharc::cli {
 
 namespace {
-
-// Case-study users are drawn from their own population, disjoint from the users the default model
-// was trained on (those come from the dataset generator's seeds).
-constexpr unsigned kCaseStudyPopulation = 424242u;
 
 void add_case_study(CLI::App& app, Run& run) {
   struct Options {
@@ -64,9 +60,8 @@ void add_case_study(CLI::App& app, Run& run) {
         }
         return std::make_unique<sim::IdealPlant>(sensor);
       };
-      cs.make_operator = [](int user, unsigned seed) -> std::unique_ptr<sim::GoalOperator> {
-        return std::make_unique<sim::ReachingOperator>(sim::sample_reaching_user(user, kCaseStudyPopulation), seed);
-      };
+      // Held-out users: not those the default model was trained or tested on.
+      cs.make_operator = sim::case_study_operators(cs.config);
       const std::filesystem::path dir = opt->out;
       std::filesystem::create_directories(dir);
       cs.out_dir = dir;

@@ -3,7 +3,7 @@
 
 #include "sim/case_study.hpp"
 #include "sim/mujoco_plant.hpp"
-#include "sim/reaching_operator.hpp"
+#include "sim/case_study_operator.hpp"
 
 #include <gtest/gtest.h>
 
@@ -35,9 +35,7 @@ CaseStudyRun small_run(bool mujoco) {
     }
     return std::make_unique<IdealPlant>(sensor);
   };
-  run.make_operator = [](int user, unsigned seed) -> std::unique_ptr<GoalOperator> {
-    return std::make_unique<ReachingOperator>(sample_reaching_user(user, 99), seed);
-  };
+  run.make_operator = case_study_operators(run.config);
   return run;
 }
 
@@ -102,39 +100,10 @@ TEST(CaseStudy, SummaryJsonMatchesThePrintedTable) {
   EXPECT_TRUE(j["shared"].contains("target_prediction_accuracy"));
 }
 
-TEST(ReachingOperator, InPassiveAdmittanceTheHandBringsTheRobotToTheGoal) {
-  // A robot that moves as F / D (pure admittance, quasi-static): the hand must push about D * v.
-  ReachingOperator op(ReachingUser{}, 1);
-  Pose pose;
-  pose.position = Vec3(0.5, 0.0, 0.4);
-  const Vec3 goal(0.5, 0.3, 0.4);
-  op.set_goal(0.0, goal, pose);
-  Twist twist;
-  double t = 0.0, peak_force = 0.0;
-  const double dt = 0.001, damping = 255.0;
-  for (int i = 0; i < 15000; ++i) {
-    const Wrench w = op.hand_wrench(t, dt, pose, twist);
-    twist.linear = w.force / damping;
-    pose.position += twist.linear * dt;
-    t += dt;
-    peak_force = std::max(peak_force, w.force.norm());
-  }
-  EXPECT_LT((pose.position - goal).norm(), 0.01);
-  // 0.3 m at a mean 0.09 m/s, peak ~1.9x that: ~0.17 m/s needs ~40 N through 255 N s/m.
-  EXPECT_GT(peak_force, 25.0);
-  EXPECT_LT(peak_force, 70.0);
-}
-
-TEST(ReachingOperator, ReleasedHandExertsNothing) {
-  ReachingOperator op(ReachingUser{}, 1);
-  op.release(0.0);
-  EXPECT_EQ(op.hand_wrench(0.0, 0.001, Pose{}, Twist{}).force, Vec3::Zero());
-}
-
-TEST(ReachingOperator, PopulationsAreDisjointAndVaried) {
-  const ReachingUser a = sample_reaching_user(0, 1), b = sample_reaching_user(1, 1), c = sample_reaching_user(0, 2);
-  EXPECT_NE(a.hand_stiffness, b.hand_stiffness);
-  EXPECT_NE(a.hand_stiffness, c.hand_stiffness);
-  EXPECT_GT(a.mean_speed, 0.05);
-  EXPECT_LT(a.mean_speed, 0.15);
+TEST(CaseStudyOperator, UsersAreHeldOutFromTheDatasetGenerator) {
+  // The dataset generator's users are ids 0-39 (training) and 1000-1009 (test) of population seed 1.
+  const UserPopulation population;
+  const UserParams case_user = population.draw(1, kCaseStudyFirstUser);
+  for (std::uint64_t id : {0ull, 39ull, 1000ull, 1009ull})
+    EXPECT_NE(case_user.hand_stiffness, population.draw(1, id).hand_stiffness);
 }

@@ -174,3 +174,23 @@ TEST(MlpFast, EveryVectorWidthMatchesReference) {
   }
   ::unsetenv("SHARC_MLP_SIMD");
 }
+
+TEST(MlpFast, InfiniteLogitsStillGiveADistribution) {
+  // Finite but extreme weights overflow the logits to +-inf; the posteriors must stay finite (the
+  // reference formula gives inf - inf = NaN here).
+  MlpModel m = test::rule_model();
+  m.layers[0].weights(0, 0) = 1e300;
+  m.layers[0].weights(1, 0) = -1e300;
+  m.input_std = Eigen::Vector3d::Constant(1e-10);
+  MlpClassifier fast(m);
+  const double x[3] = {10.0, 0.5, 0.01};
+  Posteriors p{};
+  fast.classify(x, p.data());
+  double sum = 0.0;
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_TRUE(std::isfinite(p[k])) << k;
+    sum += p[k];
+  }
+  EXPECT_NEAR(sum, 1.0, 1e-12);
+  EXPECT_NEAR(p[0], 1.0, 1e-12);  // accompany's logit is +inf
+}

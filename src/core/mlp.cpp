@@ -223,13 +223,18 @@ template <int W, Activation A>
 
 // Softmax of the logits, shifted by their maximum so exp() cannot overflow; differences below -708
 // (a posterior below 1e-307) are clamped there. Reads whole vectors: the logits' padding is ignored.
+// Infinite logits (a model file may hold weights of 1e300) are clamped to +-1e300 first, so inf - inf
+// cannot turn the posteriors into NaN; a NaN logit still propagates.
 template <int W>
 [[gnu::always_inline]] inline void softmax(const double* logits, std::size_t n, double* posteriors) noexcept {
-  double max_logit = logits[0];
-  for (std::size_t k = 1; k < n; ++k) max_logit = logits[k] > max_logit ? logits[k] : max_logit;
+  n = std::min(n, kMaxClasses);  // validate() guarantees it; said here so the compiler sees the bound
+  double l[kMaxClasses + kMaxWidth];
+  for (std::size_t k = 0; k < n; k += W) store<W>(l + k, clamp<W>(load<W>(logits + k), -1e300, 1e300));
+  double max_logit = l[0];
+  for (std::size_t k = 1; k < n; ++k) max_logit = l[k] > max_logit ? l[k] : max_logit;
   double e[kMaxClasses + kMaxWidth];
   for (std::size_t k = 0; k < n; k += W)
-    store<W>(e + k, exp_bounded<W>(clamp<W>(load<W>(logits + k) - max_logit, -708.0, 0.0)));
+    store<W>(e + k, exp_bounded<W>(clamp<W>(load<W>(l + k) - max_logit, -708.0, 0.0)));
   double sum = 0.0;
   for (std::size_t k = 0; k < n; ++k) sum += e[k];
   const double inv_sum = 1.0 / sum;

@@ -32,7 +32,7 @@ if(SHARC_BUILD_TOOLS)
     endif()
   endforeach()
 
-  add_test(NAME cli_replay COMMAND ${CMAKE_COMMAND} -DSHARC=$<TARGET_FILE:sharc> -DMODEL_ARGS=--no-model
+  add_test(NAME cli_replay COMMAND ${CMAKE_COMMAND} -DSHARC=$<TARGET_FILE:sharc>
            -DSRC=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_replay
            -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_replay.cmake)
 endif()

@@ -3,7 +3,7 @@
 
 #include "io/atomic_file.hpp"
 #include "io/gnuplot.hpp"
-#include "io/progress.hpp"
+#include "learn/progress.hpp"
 #include "sim/case_study.hpp"
 #include "sim/case_study_report.hpp"
 #include "sim/mujoco_plant.hpp"
@@ -65,8 +65,8 @@ void add_case_study(CLI::App& app, Run& run) {
       const std::filesystem::path dir = opt->out;
       std::filesystem::create_directories(dir);
       cs.out_dir = dir;
-      io::ProgressBar bar("case study", cs.config.users * cs.config.trials * 2);
-      cs.progress = [&bar](int done, int) { bar.update(done); };
+      learn::ProgressBar bar("case study", static_cast<std::size_t>(cs.config.users * cs.config.trials * 2));
+      cs.progress = [&bar](int done, int) { bar.update(static_cast<std::size_t>(done)); };
       const sim::CaseStudyResult result = sim::run_case_study(cs);
       bar.finish();
 

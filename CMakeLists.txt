@@ -80,7 +80,7 @@ if(SHARC_BUILD_TOOLS)
 
   # Learning: datasets, training, metrics (src/learn).
   file(GLOB SHARC_LEARN_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/learn/*.cpp)
-  add_library(sharc_learn STATIC ${SHARC_LEARN_SOURCES} ${PROJECT_SOURCE_DIR}/src/learn/.keep.cpp)
+  add_library(sharc_learn STATIC ${SHARC_LEARN_SOURCES})
   target_link_libraries(sharc_learn PUBLIC sharc_io PRIVATE sharc_warnings)
 
   # Simulation: plants, the operator model, scenarios, the case study (src/sim).

@@ -1,2 +1,0 @@
-// Keeps the library non-empty while its directory has no sources yet.
-namespace sharc::detail { [[maybe_unused]] static const int learn_keep = 0; }

@@ -1,20 +1,21 @@
 // The whole simulated co-manipulation loop at 1 kHz: MuJoCo iiwa 14 (IK, joint servo, physics, F/T
-// sensor model) + the case study's reaching operator + the controller with its trained model. One
+// sensor model) + the case study's simulated operator + the controller with its trained model. One
 // iteration is one control period; sim_seconds_per_wall_second is the real-time factor.
 #include "bench_config.hpp"
 #include "bench_registry.hpp"
 
 #if defined(SHARC_BENCH_HAVE_TOOLS) && __has_include("sim/mujoco_plant.hpp") && \
-    __has_include("sim/reaching_operator.hpp")
+    __has_include("sim/case_study_operator.hpp")
 #include "sim/case_study.hpp"
+#include "sim/case_study_operator.hpp"
 #include "sim/mujoco_plant.hpp"
-#include "sim/reaching_operator.hpp"
 #define SHARC_BENCH_HAVE_MUJOCO 1
 #endif
 
 #include <benchmark/benchmark.h>
 
 #include <ctime>
+#include <memory>
 #include <numbers>
 
 namespace sharc::bench {
@@ -43,8 +44,9 @@ void BM_MujocoClosedLoop(benchmark::State& state) {
   const Pose start{task.start, Quat(Eigen::AngleAxisd(std::numbers::pi, Vec3::UnitY()))};
   plant.reset(start);
   Controller controller(config, model.model);
-  sim::ReachingOperator op(sim::sample_reaching_user(0, 7), 11);
-  op.release(0.0);
+  // The case study's simulated operator (its first held-out user), through the same factory.
+  const std::unique_ptr<sim::GoalOperator> op = sim::case_study_operators(task)(0, 11);
+  op->release(0.0);
 
   Random rng(5);
   Input in;
@@ -59,16 +61,16 @@ void BM_MujocoClosedLoop(benchmark::State& state) {
     const Pose pose = plant.pose();
     if (t_s >= next_goal_s) {
       goal = static_cast<std::size_t>(rng.below(static_cast<int>(candidates.size())));
-      op.set_goal(t_s, candidates[goal], pose);
+      op->set_goal(t_s, candidates[goal], pose);
       reaching = true;
       next_goal_s = t_s + 8.0;  // give up on a goal after 8 s
     } else if (reaching && (pose.position - candidates[goal]).norm() < task.goal_tolerance) {
       ++reached;
       reaching = false;
-      op.release(t_s);
+      op->release(t_s);
       next_goal_s = t_s + task.pause_time;
     }
-    const Wrench hand = op.hand_wrench(t_s, dt_s, pose, plant.twist());
+    const Wrench hand = op->hand_wrench(t_s, dt_s, pose, plant.twist());
     plant.step(dt_s, hand);
     in.dt = dt_s;
     in.pose_measured = plant.pose();

@@ -317,10 +317,9 @@ TEST(CoreSafetyNonFinite, HugeFiniteTorqueWithRotationEnabledKeepsTheEnvelope) {
   // |tau|^2 overflows: the torque deadband then computes inf / inf.
   rig.input.wrench_sensor.torque = Vec3(1e200, 0.0, 0.0);
   for (int i = 0; i < 10; ++i) rig.step(Vec3(50.0, 0.0, 0.0));
-  // Known core bug (see docs/SAFETY.md): |tau|^2 overflows, deadband() returns inf/inf = NaN, the
-  // rotational admittance goes NaN and the NonFiniteRecovered path zeroes the linear velocity in one
-  // cycle.
-  EXPECT_EQ(rig.monitor.counts().total(), 0) << "core bug: huge finite torque -> " << rig.monitor.first();
+  // Regression (docs/SAFETY.md): |tau|^2 overflowed, the rotational admittance went NaN and the
+  // NonFiniteRecovered path zeroed the linear velocity in one cycle (196 m/s^2).
+  EXPECT_EQ(rig.monitor.counts().total(), 0) << "huge finite torque -> " << rig.monitor.first();
 }
 
 TEST(CoreSafetyNonFinite, AbsurdCandidatePositionIsRefusedOrKeepsTheEnvelope) {
@@ -332,9 +331,9 @@ TEST(CoreSafetyNonFinite, AbsurdCandidatePositionIsRefusedOrKeepsTheEnvelope) {
   if (rig.controller.set_candidates(absurd)) {
     ASSERT_TRUE(rig.controller.select_target(0));
     for (int i = 0; i < 10; ++i) rig.step(Vec3(50.0, 0.0, 0.0));
-    // Known core bug: e_p overflows to inf in the motion generator, clamp_norm computes inf * 0 = NaN
-    // and the NonFiniteRecovered path zeroes the velocity in one cycle.
-    EXPECT_EQ(rig.monitor.counts().total(), 0) << "core bug: absurd candidate -> " << rig.monitor.first();
+    // Regression: e_p overflowed to inf in the motion generator, clamp_norm computed inf * 0 = NaN and
+    // the NonFiniteRecovered path zeroed the velocity in one cycle.
+    EXPECT_EQ(rig.monitor.counts().total(), 0) << "absurd candidate -> " << rig.monitor.first();
     return;
   }
   rig.push(Vec3(50.0, 0.0, 0.0), 0.1);
@@ -355,9 +354,9 @@ TEST(CoreSafetyNonFinite, ModelWithExtremeFiniteParametersNeverEmitsNonFinitePos
   const Vec3 targets[] = {Vec3(0.3, 0.0, 0.5), Vec3(-0.3, 0.0, 0.5)};
   ASSERT_TRUE(rig.controller.set_candidates(targets));
   rig.push(Vec3(10.0, 0.0, 0.0), 0.1);
-  // Known core bug: MlpClassifier::classify() computes exp(logit - max_logit) with both infinite,
-  // inf - inf = NaN, and the posterior low-pass then keeps the NaN.
-  EXPECT_TRUE(output_finite(rig.output)) << "core bug: posteriors " << rig.output.posteriors[0] << ", "
+  // Regression: the softmax computed exp(logit - max_logit) with both infinite, inf - inf = NaN, and
+  // the posterior low-pass then kept the NaN.
+  EXPECT_TRUE(output_finite(rig.output)) << "posteriors " << rig.output.posteriors[0] << ", "
                                          << rig.output.posteriors[1];
   EXPECT_EQ(rig.monitor.counts().nonfinite, 0) << rig.monitor.first();
 }
@@ -493,9 +492,9 @@ TEST(CoreSafetyOverload, NearlyUnitMeasuredOrientationDoesNotWeakenTheForceLimit
         return in;
       }(),
       rig.output);
-  // Known core bug: the orientation reaches WrenchPreprocessor::update() unnormalised, and
-  // toRotationMatrix() of a non-unit quaternion is not a rotation.
-  EXPECT_EQ(s, Status::ProtectiveStop) << "core bug: 160 N read as " << rig.output.force_base.norm()
+  // Regression: the orientation reached WrenchPreprocessor::update() unnormalised, and
+  // toRotationMatrix() of a non-unit quaternion is not a rotation (160 N read as 138 N).
+  EXPECT_EQ(s, Status::ProtectiveStop) << "160 N read as " << rig.output.force_base.norm()
                                        << " N through a quaternion of norm 0.92 (status " << to_string(s) << ")";
 }
 
@@ -678,16 +677,16 @@ TEST(CoreSafetyLimits, BrakingForAWallKeepsTheAccelerationLimitWhenDtShrinks) {
   rig.input.dt = 0.0005;
   for (int i = 0; i < 400; ++i) rig.step(Vec3(120.0, 0.0, 0.0));
   EXPECT_EQ(rig.v().norm(), 0.0);
-  // Known core bug: limit_translation() takes the braking demanded by braking_speed(d, a, dt) as
-  // mandatory; with a smaller dt than the one the previous cycle braked for, that exceeds a_max dt.
+  // Regression: the braking curve depended on the current dt, and limit_translation() takes the
+  // braking it demands as mandatory; a smaller dt than the previous cycle's demanded more than a_max dt.
   EXPECT_EQ(rig.monitor.counts().acceleration, 0)
-      << "core bug: max |a| = " << rig.monitor.max_accel() << " m/s^2; " << rig.monitor.first();
+      << "max |a| = " << rig.monitor.max_accel() << " m/s^2; " << rig.monitor.first();
 }
 
 TEST(CoreSafetyLimits, StartingOutsideTheWorkspaceDoesNotJump) {
   // The robot is handed over below the box (z = 0.05 m < z_min = 0.10 m). Refusing (InvalidInput, not
   // initialised) is fine; any command it does issue must start at the measured pose and move within
-  // the speed limit, never leap to the wall.
+  // the speed limit, never leap to the wall (it once did: the position clamp moved it 5 cm in 1 ms).
   const Vec3 start_m(0.0, 0.0, 0.05);
   Rig rig(base_config(), std::nullopt, start_m);
   for (int i = 0; i < 10; ++i) {
@@ -695,12 +694,22 @@ TEST(CoreSafetyLimits, StartingOutsideTheWorkspaceDoesNotJump) {
     if (s == Status::InvalidInput) continue;
     const double jump_m = (rig.p() - start_m).norm();
     const double allowed_m = rig.config.safety.max_velocity * rig.config.period * (i + 1);
-    // Known core bug: initialise() accepts the pose and update() clamps the integrated position into
-    // the box, so the first pose_command leaps 5 cm to the wall with zero velocity.
-    EXPECT_LE(jump_m, allowed_m) << "core bug: cycle " << i << " command jumped " << jump_m << " m (status "
+    EXPECT_LE(jump_m, allowed_m) << "cycle " << i << " command jumped " << jump_m << " m (status "
                                  << to_string(s) << ")";
   }
+  if (rig.output.status == Status::InvalidInput) return;  // refused: nothing more to check
+  rig.settle();
+  // Pushed further out (down), it does not follow; pushed back in, it enters within the limits.
+  rig.push(Vec3(0.0, 0.0, -60.0), 1.0);
+  EXPECT_GE(rig.p().z(), start_m.z());
+  rig.push(Vec3(0.0, 0.0, 60.0), 1.0);
+  EXPECT_GE(rig.p().z(), rig.config.safety.workspace_min.z());
+  // Every limit but the box (it started outside) held throughout.
+  const auto& n = rig.monitor.counts();
+  EXPECT_EQ(n.nonfinite + n.velocity + n.acceleration + n.jump + n.angular + n.nonfinite_recovered, 0)
+      << rig.monitor.first();
 }
+
 
 
 // ---------------------------------------------------------------------------------------------------

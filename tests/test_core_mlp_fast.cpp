@@ -3,6 +3,7 @@
 // Posteriors must agree within 1e-6 (observed: ~1e-15). Speed is measured in bench/, not here.
 #include "rule_model.hpp"
 
+#include <sharc/intention.hpp>
 #include <sharc/mlp.hpp>
 
 #include <gtest/gtest.h>
@@ -193,4 +194,32 @@ TEST(MlpFast, InfiniteLogitsStillGiveADistribution) {
   }
   EXPECT_NEAR(sum, 1.0, 1e-12);
   EXPECT_NEAR(p[0], 1.0, 1e-12);  // accompany's logit is +inf
+}
+
+TEST(MlpFast, PosteriorsAndTheirFilterNeverGoSubnormal) {
+  // Subnormal arithmetic is microcoded (~100x slower) and showed up as bursts of slow update() calls.
+  // Logits {0, 0, 10 - 2000 x, -50}: at x = 1 class 2 is ~2000 below two tied classes, so e^-gap / sum
+  // would be subnormal; and once the input moves there, the filtered posterior of class 2 decays
+  // geometrically from ~1 toward 0, through the subnormals after ~36 000 steps.
+  MlpModel m = test::rule_model();
+  m.layers[0].weights.setZero();
+  m.layers[0].weights(2, 0) = -2000.0;
+  m.layers[0].bias << 0.0, 0.0, 10.0, -50.0;
+  MlpClassifier c(m);
+  Posteriors raw{};
+  for (double x0 : {0.0, 0.3, 0.354, 0.36, 1.0}) {
+    const double x[3] = {x0, 0.0, 0.0};
+    c.classify(x, raw.data());
+    for (std::size_t k = 0; k < 4; ++k) EXPECT_NE(std::fpclassify(raw[k]), FP_SUBNORMAL) << x0 << " class " << k;
+  }
+  IntentionEstimator estimator(IntentionConfig{}, m);
+  ClassificationState state;
+  estimator.classify(0.001, Features{0.0, 0.0, 0.0}, state);  // class 2 certain
+  ASSERT_GT(state.posteriors[2], 0.99);
+  for (int i = 0; i < 100000; ++i) {  // 100 s with class 2 hopeless
+    estimator.classify(0.001, Features{1.0, 0.0, 0.0}, state);
+    for (std::size_t k = 0; k < 4; ++k)
+      ASSERT_NE(std::fpclassify(state.posteriors[k]), FP_SUBNORMAL) << "step " << i << " class " << k;
+  }
+  EXPECT_EQ(state.posteriors[2], 0.0);
 }

@@ -238,7 +238,13 @@ template <int W>
   double sum = 0.0;
   for (std::size_t k = 0; k < n; ++k) sum += e[k];
   const double inv_sum = 1.0 / sum;
-  for (std::size_t k = 0; k < n; ++k) posteriors[k] = e[k] * inv_sum;
+  // Posteriors below 1e-300 are written as 0: e / sum can land among the subnormals, and arithmetic on
+  // subnormals (here and in the posterior filter downstream) is microcoded, ~100x slower, which showed
+  // up as bursts of 15 us update() calls.
+  for (std::size_t k = 0; k < n; ++k) {
+    const double p = e[k] * inv_sum;
+    posteriors[k] = p < 1e-300 ? 0.0 : p;
+  }
 }
 
 template <int W, Activation A>

@@ -80,7 +80,7 @@ void IntentionEstimator::classify(double dt, const Features& features, Classific
   std::size_t best = 0;
   for (std::size_t c = 0; c < n; ++c) {
     state.posteriors[c] += k * (raw[c] - state.posteriors[c]);
-    // A posterior decaying toward 0 would spend ~1800 cycles among the subnormals, where every operation
+    // A posterior decaying toward 0 would spend ~1800 control cycles among the subnormals, where every operation
     // is microcoded (~100x slower): flush it once it is below any meaning.
     if (state.posteriors[c] < 1e-300) state.posteriors[c] = 0.0;
     if (state.posteriors[c] > state.posteriors[best]) best = c;

@@ -27,8 +27,11 @@ extra_pkgs=(
 SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 
+# SHARC_SKIP_EXTRAS=1 installs the required packages only (no OpenCV, ROS or clang).
+pkgs=("${core_pkgs[@]}")
+if [ -z "${SHARC_SKIP_EXTRAS:-}" ]; then pkgs+=("${extra_pkgs[@]}"); fi
 missing=()
-for p in "${core_pkgs[@]}" ${SHARC_SKIP_EXTRAS:+} $( [ -z "${SHARC_SKIP_EXTRAS:-}" ] && echo "${extra_pkgs[@]}" ); do
+for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ ${#missing[@]} -eq 0 ]; then

@@ -41,3 +41,10 @@ if(OpenCV_FOUND)
 else()
   message(STATUS "sharc: OpenCV ml not found; the OpenCV reference benchmarks are skipped")
 endif()
+
+# Side by side with the paper authors' pipeline on the same data and splits (docs/LEARNING.md).
+if(OpenCV_FOUND AND TARGET sharc_learn)
+  add_executable(sharc_compare_opencv compare/compare_opencv.cpp)
+  target_include_directories(sharc_compare_opencv SYSTEM PRIVATE ${SHARC_BENCH_OPENCV_INCLUDES})
+  target_link_libraries(sharc_compare_opencv PRIVATE sharc_learn CLI11::CLI11 ${SHARC_BENCH_OPENCV_LIBS} sharc_warnings)
+endif()

@@ -107,3 +107,26 @@ TEST(CaseStudyOperator, UsersAreHeldOutFromTheDatasetGenerator) {
   for (std::uint64_t id : {0ull, 39ull, 1000ull, 1009ull})
     EXPECT_NE(case_user.hand_stiffness, population.draw(1, id).hand_stiffness);
 }
+
+TEST(CaseStudy, InjectedFaultsNeverBreakTheEnvelope) {
+  CaseStudyRun run = small_run(false);
+  run.config.faults.enabled = true;
+  run.config.faults.nan_burst_rate = 0.5;  // several of every kind within one trial
+  run.config.faults.dropout_rate = 0.2;
+  run.config.faults.spike_rate = 0.2;
+  run.config.faults.drift_rate = 0.2;
+  const CaseStudyResult r = run_case_study(run);
+  for (const ModeResult* m : {&r.shared, &r.passive}) {
+    EXPECT_GT(m->faults.nan_bursts, 0u);
+    EXPECT_GT(m->faults.dropouts, 0u);
+    EXPECT_GT(m->faults.spikes, 0u);
+    EXPECT_EQ(m->limit_violations, 0u);
+    EXPECT_EQ(m->nonfinite_outputs, 0u);
+    EXPECT_GT(m->safe_stops, 0u);  // spikes above 140 N and dropouts past the timeout do stop the robot
+  }
+  const nlohmann::json j = summary_json(r);
+  ASSERT_TRUE(j.contains("faults"));
+  for (const char* key : {"injected", "limit_violations", "nonfinite_outputs", "safe_stops", "tasks_completed"})
+    EXPECT_TRUE(j["faults"].contains(key)) << key;
+  EXPECT_EQ(j["faults"]["injected"].get<std::uint64_t>(), r.shared.faults.injected + r.passive.faults.injected);
+}

@@ -5,6 +5,8 @@
 #include "commands.hpp"
 #include "common.hpp"
 
+#include "sim/synthetic_force.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <sched.h>
@@ -65,47 +67,6 @@ std::vector<Vec3> spread_targets(int n) {
   return t;
 }
 
-// An operator who pushes toward a random candidate for 0.5-2.5 s, sometimes against the motion, and lets
-// go now and then (0.25-0.6 s, which also ends the controller's start-up and release holds); with a
-// slowly turning direction, 9-11 Hz tremor and sensor noise. Hands off for the first 0.5 s (taring).
-class Operator {
- public:
-  Operator(std::vector<Vec3> targets, std::uint64_t seed) : targets_(std::move(targets)), rng_(seed) {}
-
-  Vec3 force(double t_s, const Vec3& x_m) {
-    if (t_s >= phase_end_s_) next_phase(t_s);
-    Vec3 f = Vec3::Zero();
-    if (phase_ != Phase::Release) {
-      Vec3 dir = targets_.empty() ? Vec3(1.0, 0.0, 0.0) : Vec3(targets_[target_] - x_m);
-      if (phase_ == Phase::Oppose) dir = -dir;
-      if (dir.norm() > 1e-9) dir.normalize();
-      const double wobble = 0.3 * std::sin(2.0 * std::numbers::pi * 0.7 * t_s);
-      f = magnitude_n_ * (dir + Vec3(wobble, -0.5 * wobble, 0.2 * wobble));
-    }
-    f += Vec3(0.4 * std::sin(2.0 * std::numbers::pi * 9.0 * t_s), 0.3 * std::cos(2.0 * std::numbers::pi * 11.0 * t_s),
-              0.0);
-    return f + 0.2 * Vec3(normal_(rng_), normal_(rng_), normal_(rng_));
-  }
-
- private:
-  enum class Phase { Push, Oppose, Release };
-  void next_phase(double t_s) {
-    const double u = uniform_(rng_);
-    phase_ = u < 0.6 ? Phase::Push : u < 0.8 ? Phase::Oppose : Phase::Release;
-    if (!targets_.empty()) target_ = static_cast<std::size_t>(uniform_(rng_) * static_cast<double>(targets_.size()));
-    target_ = std::min(target_, targets_.empty() ? 0 : targets_.size() - 1);
-    magnitude_n_ = 4.0 + 21.0 * uniform_(rng_);
-    phase_end_s_ = t_s + (phase_ == Phase::Release ? 0.25 + 0.35 * uniform_(rng_) : 0.5 + 2.0 * uniform_(rng_));
-  }
-  std::vector<Vec3> targets_;
-  std::mt19937_64 rng_;
-  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
-  std::normal_distribution<double> normal_{0.0, 1.0};
-  Phase phase_ = Phase::Release;
-  std::size_t target_ = 0;
-  double magnitude_n_ = 0.0;
-  double phase_end_s_ = 0.5;
-};
 
 // Nearest-rank percentile of sorted samples, p in (0, 1].
 std::int64_t percentile(const std::vector<std::int64_t>& sorted, double p) {
@@ -188,7 +149,7 @@ void add_latency(CLI::App& app, Run& run) {
           rt_note += " (SCHED_FIFO failed: " + std::string(std::strerror(errno)) + ")";
       }
 
-      Operator op(config.targets.candidates, 1);
+      sim::SyntheticForce op(config.targets.candidates, 1);
       Input in;
       in.dt = config.period;
       in.pose_measured.position = 0.5 * (config.safety.workspace_min + config.safety.workspace_max);
@@ -197,7 +158,7 @@ void add_latency(CLI::App& app, Run& run) {
       std::uint64_t ok = 0;
       const long total = opt->warmup + opt->steps;
       for (long i = 0; i < total; ++i) {
-        in.wrench_sensor.force = op.force(static_cast<double>(i) * config.period, in.pose_measured.position);
+        in.wrench_sensor.force = op(static_cast<double>(i) * config.period, in.pose_measured.position);
         const auto t0 = Clock::now();
         const Status s = controller.update(in, out);
         const auto t1 = Clock::now();

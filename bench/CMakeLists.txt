@@ -26,7 +26,7 @@ endif()
 
 file(GLOB SHARC_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(sharc_bench ${SHARC_BENCH_SOURCES})
-target_include_directories(sharc_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(sharc_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(sharc_bench PRIVATE SHARC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(sharc_bench PRIVATE sharc_core benchmark::benchmark sharc_warnings)
 if(TARGET sharc_sim)

@@ -4,6 +4,8 @@
 #include <sharc/controller.hpp>
 #include <sharc/mlp.hpp>
 
+#include "sim/synthetic_force.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -135,49 +137,8 @@ inline MlpModel random_model(std::uint64_t seed = 7, int hidden = 25) {
   return m;
 }
 
-// A realistic operator: pushes toward one candidate target for a while (with hand tremor and a
-// slowly turning direction), lets go briefly (which also satisfies the controller's release check),
-// sometimes pushes against the motion. Deterministic for a given seed.
-class OperatorForce {
- public:
-  OperatorForce(std::vector<Vec3> targets, std::uint64_t seed) : targets_(std::move(targets)), rng_(seed) {}
-
-  // Force [N] on the handle at time `t_s` with the robot at `x_m`.
-  Vec3 operator()(double t_s, const Vec3& x_m) {
-    if (t_s >= phase_end_s_) next_phase(t_s);
-    Vec3 f = Vec3::Zero();
-    if (kind_ != Kind::Release) {
-      Vec3 dir = targets_.empty() ? Vec3(1.0, 0.0, 0.0) : Vec3(targets_[target_] - x_m);
-      if (kind_ == Kind::Oppose) dir = -dir;
-      if (dir.norm() > 1e-9) dir.normalize();
-      const double wobble = 0.3 * std::sin(2.0 * std::numbers::pi * 0.7 * t_s);
-      dir += Vec3(wobble, -0.5 * wobble, 0.2 * wobble);
-      f = magnitude_n_ * dir;
-    }
-    // Physiological tremor (8-12 Hz) and sensor-like noise.
-    f += Vec3(0.4 * std::sin(2.0 * std::numbers::pi * 9.0 * t_s), 0.3 * std::cos(2.0 * std::numbers::pi * 11.0 * t_s),
-              0.0) +
-         0.2 * Vec3(rng_.normal(), rng_.normal(), rng_.normal());
-    return f;
-  }
-
- private:
-  enum class Kind { Push, Oppose, Release };
-  void next_phase(double t_s) {
-    const double u = rng_.uniform();
-    kind_ = u < 0.6 ? Kind::Push : u < 0.8 ? Kind::Oppose : Kind::Release;
-    if (!targets_.empty()) target_ = static_cast<std::size_t>(rng_.below(static_cast<int>(targets_.size())));
-    magnitude_n_ = rng_.uniform(4.0, 25.0);
-    phase_end_s_ = t_s + (kind_ == Kind::Release ? rng_.uniform(0.25, 0.6) : rng_.uniform(0.5, 2.5));
-  }
-  std::vector<Vec3> targets_;
-  Random rng_;
-  // Hands off for the first 0.5 s, while the controller tares the sensor.
-  Kind kind_ = Kind::Release;
-  std::size_t target_ = 0;
-  double magnitude_n_ = 0.0;
-  double phase_end_s_ = 0.5;
-};
+// The operator force of the timing runs, shared with `sharc latency`.
+using OperatorForce = sim::SyntheticForce;
 
 // N candidate targets spread over the default workspace (config/default.yaml), base frame [m].
 inline std::vector<Vec3> candidate_targets(int n) {

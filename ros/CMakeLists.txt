@@ -108,7 +108,9 @@ if(SHARC_BUILD_TESTS)
   add_executable(sharc_ros_tests ${ros_unit_tests})
   target_link_libraries(sharc_ros_tests PRIVATE sharc_ros GTest::gtest_main sharc_warnings)
   target_compile_definitions(sharc_ros_tests PRIVATE SHARC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(sharc_ros_tests DISCOVERY_TIMEOUT 60)
+  # RosLoop.* measure real sleeps and deadlines: run them alone, not beside a parallel CPU-heavy test
+  # on a 2-core machine (the other ROS unit tests are a few milliseconds each, so serial costs nothing).
+  gtest_discover_tests(sharc_ros_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 
   # The whole loop on a private roscore: sharc_sim_node + sharc_node through roslaunch.
   add_test(NAME ros_integration

@@ -223,3 +223,74 @@ TEST(MlpFast, PosteriorsAndTheirFilterNeverGoSubnormal) {
   }
   EXPECT_EQ(state.posteriors[2], 0.0);
 }
+
+namespace {
+// classify_batch() on `count` random inputs against classify() on each, for the current SIMD width;
+// returns the largest difference. The lanes run the same operations in the same order; the compiler
+// may still schedule a narrower vector differently (observed: 0 for the paper's 3-25-4 model, up to
+// 4e-16 for 3-30-5 when the rest of a batch runs on 4- or 2-wide vectors in the AVX-512 kernel).
+double batch_difference(const MlpModel& m, std::mt19937_64& rng, std::size_t count, double input_scale) {
+  MlpClassifier classifier(m);
+  std::normal_distribution<double> n(0.0, input_scale);
+  const std::size_t n_in = classifier.num_inputs();
+  std::vector<double> inputs(count * n_in);
+  for (auto& v : inputs) v = n(rng);
+  // Stride wider than the classes, guarded at both ends: nothing outside the rows may be written.
+  const std::size_t stride = kMaxClasses + 2;
+  std::vector<double> batch(count * stride + 2, -7.0);
+  classifier.classify_batch(count, inputs.data(), batch.data() + 1, stride);
+  double worst = 0.0;
+  Posteriors single{};
+  for (std::size_t i = 0; i < count; ++i) {
+    classifier.classify(inputs.data() + i * n_in, single.data());
+    for (std::size_t k = 0; k < classifier.num_classes(); ++k)
+      worst = std::max(worst, std::fabs(batch[1 + i * stride + k] - single[k]));
+    for (std::size_t k = classifier.num_classes(); k < stride; ++k)
+      EXPECT_EQ(batch[1 + i * stride + k], -7.0) << "row " << i << " wrote beyond its classes";
+  }
+  EXPECT_EQ(batch.front(), -7.0);
+  EXPECT_EQ(batch.back(), -7.0);
+  return worst;
+}
+}  // namespace
+
+TEST(MlpFast, BatchEqualsOneCallPerInputForEveryCountAndWidth) {
+  // Counts around every block size (1 alone, 2, 3-4, 5-8 lanes, then full vectors and a rest).
+  std::mt19937_64 rng(11);
+  const MlpModel paper = random_model(rng, {3, 25, 4}, Activation::Tanh, 2.0);
+  const MlpModel five = random_model(rng, {3, 30, 5}, Activation::Tanh, 1.0);
+  const MlpModel deep = random_model(rng, {3, 17, 9, 8}, Activation::Sigmoid, 1.5);
+  for (const char* width : {"2", "4", "8"}) {
+    ::setenv("SHARC_MLP_SIMD", width, 1);
+    for (std::size_t count : {1u, 2u, 3u, 4u, 5u, 7u, 8u, 9u, 12u, 16u, 17u, 31u}) {
+      EXPECT_LE(batch_difference(paper, rng, count, 3.0), 1e-15) << "width " << width << ", count " << count;
+      EXPECT_LE(batch_difference(five, rng, count, 30.0), 1e-15) << "width " << width << ", count " << count;
+      EXPECT_EQ(batch_difference(deep, rng, count, 3.0), 0.0) << "width " << width << ", count " << count;
+    }
+  }
+  ::unsetenv("SHARC_MLP_SIMD");
+}
+
+TEST(MlpFast, BatchOfExtremeAndNonFiniteInputsMatchesOneCallEach) {
+  // Saturated units, hopeless classes (posteriors flushed to 0) and a NaN in one lane, which must not
+  // leak into its neighbours.
+  std::mt19937_64 rng(12);
+  MlpClassifier classifier(random_model(rng, {3, 25, 4}, Activation::Tanh, 40.0));
+  std::vector<double> inputs = {1e6, -1e6, 0.0, 0.0, 0.0, 0.0, std::nan(""), 1.0, 2.0, -3e3, 5.0, 1e-300,
+                                7.0, 7.0, 7.0, -1.0, 2.0, -3.0};
+  const std::size_t count = inputs.size() / 3;
+  std::vector<Posteriors> batch(count);
+  classifier.classify_batch(count, inputs.data(), batch[0].data(), kMaxClasses);
+  for (std::size_t i = 0; i < count; ++i) {
+    Posteriors single{};
+    classifier.classify(inputs.data() + 3 * i, single.data());
+    for (std::size_t k = 0; k < 4; ++k) {
+      if (i == 2) {
+        EXPECT_TRUE(std::isnan(batch[i][k]));
+      } else {
+        EXPECT_NEAR(batch[i][k], single[k], 1e-15) << "row " << i << " class " << k;
+        EXPECT_TRUE(batch[i][k] == 0.0 || batch[i][k] >= 1e-300);
+      }
+    }
+  }
+}

@@ -63,6 +63,12 @@ class MlpClassifier {
   //! Writes the class posteriors of `input` (num_inputs values) into `posteriors`
   //! (num_classes values). noexcept, allocation-free.
   void classify(const double* input, double* posteriors) noexcept;
+  //! classify() for `count` inputs at once: `inputs` holds count rows of num_inputs values, row i's
+  //! posteriors go to posteriors[i * posteriors_stride ...]. Each row's result equals classify()'s;
+  //! for the paper's shape the inputs ride the vector lanes (8 candidates: one pass), several times
+  //! cheaper per input than one call each. noexcept, allocation-free.
+  void classify_batch(std::size_t count, const double* inputs, double* posteriors,
+                      std::size_t posteriors_stride) noexcept;
 
   [[nodiscard]] const MlpModel& model() const noexcept { return model_; }
   [[nodiscard]] std::size_t num_inputs() const noexcept { return model_.num_inputs(); }

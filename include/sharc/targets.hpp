@@ -67,6 +67,10 @@ class TargetPredictor {
  private:
   TargetConfig config_;
   std::vector<CandidateState> candidates_;
+  // Per-cycle scratch of max_candidates entries: all candidates are classified in one batched pass.
+  std::vector<Features> features_;
+  std::vector<double> inputs_;
+  std::vector<Posteriors> raw_;
   Vec3 decision_start_{Vec3::Zero()};
   int selected_ = -1;
   bool armed_ = true;

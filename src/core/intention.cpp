@@ -2,6 +2,7 @@
 
 #include "sharc/config_error.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sharc {
@@ -54,15 +55,34 @@ int IntentionEstimator::class_of(Behaviour b) const noexcept {
 }
 
 void IntentionEstimator::classify(double dt, const Features& features, ClassificationState& state) noexcept {
+  Posteriors raw{};
+  if (classifier_) {
+    // Input order of every sharc model: force_norm, angle, distance (the dataset's column order).
+    const double input[kNumFeatures] = {features.force_norm, features.angle, features.distance};
+    classifier_->classify(input, raw.data());
+  }
+  update_state(dt, features, raw, state);
+}
+
+void IntentionEstimator::raw_posteriors(std::span<const Features> features, std::span<double> inputs,
+                                        std::span<Posteriors> raw) noexcept {
+  const std::size_t count = std::min({features.size(), inputs.size() / kNumFeatures, raw.size()});
+  if (!classifier_ || count == 0) return;
+  for (std::size_t i = 0; i < count; ++i) {
+    inputs[kNumFeatures * i] = features[i].force_norm;
+    inputs[kNumFeatures * i + 1] = features[i].angle;
+    inputs[kNumFeatures * i + 2] = features[i].distance;
+  }
+  classifier_->classify_batch(count, inputs.data(), raw[0].data(), kMaxClasses);
+}
+
+void IntentionEstimator::update_state(double dt, const Features& features, const Posteriors& raw,
+                                      ClassificationState& state) noexcept {
   state.features = features;
   if (!classifier_) {
     state.behaviour = Behaviour::None;
     return;
   }
-  // Input order of every sharc model: force_norm, angle, distance (the dataset's column order).
-  const double input[kNumFeatures] = {features.force_norm, features.angle, features.distance};
-  Posteriors raw{};
-  classifier_->classify(input, raw.data());
   const std::size_t n = classifier_->num_classes();
   // A model with extreme (finite) parameters can overflow to inf - inf = NaN: such a classification
   // carries no information, and must not poison the filter.

@@ -1,6 +1,7 @@
 #include "sharc/mlp.hpp"
 
 #include "sharc/config_error.hpp"
+#include "sharc/vector_math.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -291,8 +292,103 @@ template <int W>
   softmax<W>(in, layers[num_layers - 1].rows, posteriors);
 }
 
+// The paper's shape for up to B inputs at once, one input per vector lane (B <= W: a narrower vector
+// for a short batch). The hidden units and classes stay in registers; every operation is the one
+// forward() does for one input, in the same order, so each lane's posteriors equal classify()'s.
+template <int B>
+[[gnu::always_inline]] inline void forward_lanes(const detail::MlpPackedLayer* layers, const double* packed,
+                                                 const double* inputs, std::size_t n, double* posteriors,
+                                                 std::size_t stride) noexcept {
+  // Standardised inputs, one vector per feature; unused lanes stay 0 and are never written back.
+  double x[3][B] = {};
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t k = 0; k < 3; ++k) x[k][i] = (inputs[3 * i + k] - packed[k]) * packed[3 + k];
+  const Vd<B> x0 = load<B>(x[0]), x1 = load<B>(x[1]), x2 = load<B>(x[2]);
+  const detail::MlpPackedLayer& hidden = layers[0];
+  const detail::MlpPackedLayer& output = layers[1];
+  const double* w0 = packed + hidden.offset;
+  const double* w1 = packed + output.offset;
+  const std::size_t rp0 = hidden.rows_padded, rp1 = output.rows_padded;
+  const std::size_t classes = std::min(output.rows, kMaxClasses);
+  // Four partial sums per class over the hidden units, as dense() keeps them.
+  Vd<B> acc[kMaxClasses][4];
+  for (std::size_t k = 0; k < classes; ++k) {
+    acc[k][0] = splat<B>(w1[k]);
+    acc[k][1] = acc[k][2] = acc[k][3] = splat<B>(0.0);
+  }
+  const std::size_t blocked = hidden.rows / 4 * 4;  // dense() adds the remainder to its first sum
+  for (std::size_t j = 0; j < hidden.rows; ++j) {
+    const Vd<B> z = splat<B>(w0[j]) + splat<B>(w0[rp0 + j]) * x0 + splat<B>(w0[2 * rp0 + j]) * x1 +
+                    splat<B>(w0[3 * rp0 + j]) * x2;
+    const Vd<B> h = tanh_fast<B>(z);
+    const std::size_t part = j < blocked ? j % 4 : 0;
+    const double* column = w1 + (j + 1) * rp1;
+    for (std::size_t k = 0; k < classes; ++k) acc[k][part] += splat<B>(column[k]) * h;
+  }
+  // Softmax per lane, as softmax() computes it.
+  Vd<B> l[kMaxClasses];
+  for (std::size_t k = 0; k < classes; ++k)
+    l[k] = clamp<B>((acc[k][0] + acc[k][1]) + (acc[k][2] + acc[k][3]), -1e300, 1e300);
+  Vd<B> max_logit = l[0];
+  for (std::size_t k = 1; k < classes; ++k) max_logit = l[k] > max_logit ? l[k] : max_logit;
+  Vd<B> sum = splat<B>(0.0);
+  for (std::size_t k = 0; k < classes; ++k) {
+    // clamp() against a vector bound: the lanes' own maxima.
+    Vd<B> d = l[k] - max_logit;
+    d = d < -708.0 ? splat<B>(-708.0) : d;
+    d = d > 0.0 ? splat<B>(0.0) : d;
+    l[k] = exp_bounded<B>(d);
+    sum += l[k];
+  }
+  const Vd<B> inv_sum = 1.0 / sum;
+  for (std::size_t k = 0; k < classes; ++k) {
+    double p[B];
+    store<B>(p, l[k] * inv_sum);
+    for (std::size_t i = 0; i < n; ++i) posteriors[i * stride + k] = p[i] < 1e-300 ? 0.0 : p[i];
+  }
+}
+
+// classify_batch() for one kernel width: full vectors of inputs, then the rest on the narrowest vector
+// that holds it (a lone input takes forward(), whose vectors run over the hidden units instead).
+template <int W>
+[[gnu::always_inline]] inline void forward_batch(const detail::MlpPackedLayer* layers, std::size_t num_layers,
+                                                 const double* packed, const double* inputs, std::size_t count,
+                                                 double* a, double* b, double* posteriors,
+                                                 std::size_t stride) noexcept {
+  const bool paper_shape = num_layers == 2 && layers[0].cols == 3 && layers[0].activation == Activation::Tanh;
+  std::size_t i = 0;
+  if (paper_shape) {
+    for (; i + W <= count; i += W) forward_lanes<W>(layers, packed, inputs + 3 * i, W, posteriors + i * stride, stride);
+    const std::size_t rest = count - i;
+    if constexpr (W >= 8) {
+      if (rest > 4) {
+        forward_lanes<8>(layers, packed, inputs + 3 * i, rest, posteriors + i * stride, stride);
+        i = count;
+      }
+    }
+    if constexpr (W >= 4) {
+      if (count - i > 2) {
+        forward_lanes<4>(layers, packed, inputs + 3 * i, count - i, posteriors + i * stride, stride);
+        i = count;
+      }
+    }
+    if (count - i == 2) {
+      forward_lanes<2>(layers, packed, inputs + 3 * i, 2, posteriors + i * stride, stride);
+      i = count;
+    }
+  }
+  const std::size_t n_in = layers[0].cols;
+  for (; i < count; ++i) forward<W>(layers, num_layers, packed, inputs + n_in * i, a, b, posteriors + i * stride);
+}
+
 using ForwardFn = void (*)(const detail::MlpPackedLayer*, std::size_t, const double*, const double*, double*,
                            double*, double*) noexcept;
+using BatchFn = void (*)(const detail::MlpPackedLayer*, std::size_t, const double*, const double*, std::size_t,
+                         double*, double*, double*, std::size_t) noexcept;
+void batch_w2(const detail::MlpPackedLayer* l, std::size_t n, const double* w, const double* x, std::size_t count,
+              double* a, double* b, double* p, std::size_t stride) noexcept {
+  forward_batch<2>(l, n, w, x, count, a, b, p, stride);
+}
 
 void forward_w2(const detail::MlpPackedLayer* l, std::size_t n, const double* w, const double* x, double* a,
                 double* b, double* p) noexcept {
@@ -305,11 +401,49 @@ void forward_w2(const detail::MlpPackedLayer* l, std::size_t n, const double* w,
                                             const double* x, double* a, double* b, double* p) noexcept {
   forward<4>(l, n, w, x, a, b, p);
 }
+[[gnu::target("avx2,fma")]] void batch_w4(const detail::MlpPackedLayer* l, std::size_t n, const double* w,
+                                          const double* x, std::size_t count, double* a, double* b, double* p,
+                                          std::size_t stride) noexcept {
+  forward_batch<4>(l, n, w, x, count, a, b, p, stride);
+}
+[[gnu::target("avx512f,avx512dq")]] void batch_w8(const detail::MlpPackedLayer* l, std::size_t n, const double* w,
+                                                  const double* x, std::size_t count, double* a, double* b,
+                                                  double* p, std::size_t stride) noexcept {
+  forward_batch<8>(l, n, w, x, count, a, b, p, stride);
+}
 [[gnu::target("avx512f,avx512dq")]] void forward_w8(const detail::MlpPackedLayer* l, std::size_t n,
                                                     const double* w, const double* x, double* a, double* b,
                                                     double* p) noexcept {
   forward<8>(l, n, w, x, a, b, p);
 }
+#endif
+
+// Whole-array exp / tanh for the trainer (sharc/vector_math.hpp). The tail shorter than a vector goes
+// through a zero-padded copy.
+template <int W, bool Tanh>
+[[gnu::always_inline]] inline Vd<W> map_one(Vd<W> v) noexcept {
+  if constexpr (Tanh) return tanh_fast<W>(v);
+  return exp_bounded<W>(clamp<W>(v, -708.0, 708.0));
+}
+template <int W, bool Tanh>
+[[gnu::always_inline]] inline void map_array(double* x, std::size_t n) noexcept {
+  std::size_t i = 0;
+  for (; i + W <= n; i += W) store<W>(x + i, map_one<W, Tanh>(load<W>(x + i)));
+  if (i == n) return;
+  double tail[W] = {};
+  std::memcpy(tail, x + i, (n - i) * sizeof(double));
+  store<W>(tail, map_one<W, Tanh>(load<W>(tail)));
+  std::memcpy(x + i, tail, (n - i) * sizeof(double));
+}
+
+using MapFn = void (*)(double*, std::size_t) noexcept;
+void tanh_w2(double* x, std::size_t n) noexcept { map_array<2, true>(x, n); }
+void exp_w2(double* x, std::size_t n) noexcept { map_array<2, false>(x, n); }
+#ifdef SHARC_MLP_X86_KERNELS
+[[gnu::target("avx2,fma")]] void tanh_w4(double* x, std::size_t n) noexcept { map_array<4, true>(x, n); }
+[[gnu::target("avx2,fma")]] void exp_w4(double* x, std::size_t n) noexcept { map_array<4, false>(x, n); }
+[[gnu::target("avx512f,avx512dq")]] void tanh_w8(double* x, std::size_t n) noexcept { map_array<8, true>(x, n); }
+[[gnu::target("avx512f,avx512dq")]] void exp_w8(double* x, std::size_t n) noexcept { map_array<8, false>(x, n); }
 #endif
 
 // The widest kernel this CPU runs (SHARC_MLP_SIMD=2|4|8 caps it, for comparisons).
@@ -327,7 +461,27 @@ int choose_width() noexcept {
   return width;
 }
 
+MapFn choose_map(bool tanh) noexcept {
+  [[maybe_unused]] static const int width = choose_width();
+#ifdef SHARC_MLP_X86_KERNELS
+  if (width == 8) return tanh ? tanh_w8 : exp_w8;
+  if (width == 4) return tanh ? tanh_w4 : exp_w4;
+#endif
+  return tanh ? tanh_w2 : exp_w2;
+}
+
 }  // namespace
+
+namespace detail {
+void tanh_in_place(double* x, std::size_t n) noexcept {
+  static const MapFn f = choose_map(true);
+  f(x, n);
+}
+void exp_in_place(double* x, std::size_t n) noexcept {
+  static const MapFn f = choose_map(false);
+  f(x, n);
+}
+}  // namespace detail
 
 MlpClassifier::MlpClassifier(MlpModel model) : model_(std::move(model)) {
   model_.validate();
@@ -381,6 +535,17 @@ void MlpClassifier::classify(const double* input, double* posteriors) noexcept {
   if (simd_width_ == 4) f = forward_w4;
 #endif
   f(layers_.data(), layers_.size(), packed_.data(), input, buffer_a_.data(), buffer_b_.data(), posteriors);
+}
+
+void MlpClassifier::classify_batch(std::size_t count, const double* inputs, double* posteriors,
+                                   std::size_t posteriors_stride) noexcept {
+  BatchFn f = batch_w2;
+#ifdef SHARC_MLP_X86_KERNELS
+  if (simd_width_ == 8) f = batch_w8;
+  if (simd_width_ == 4) f = batch_w4;
+#endif
+  f(layers_.data(), layers_.size(), packed_.data(), inputs, count, buffer_a_.data(), buffer_b_.data(), posteriors,
+    posteriors_stride);
 }
 
 }  // namespace sharc

@@ -33,6 +33,9 @@ void TargetConfig::validate() const {
 TargetPredictor::TargetPredictor(const TargetConfig& config) : config_(config) {
   config_.validate();
   candidates_.reserve(config_.max_candidates);
+  features_.resize(config_.max_candidates);
+  inputs_.resize(kNumFeatures * config_.max_candidates);
+  raw_.resize(config_.max_candidates);
   for (const auto& p : config_.candidates) candidates_.push_back(CandidateState{p});
 }
 
@@ -91,13 +94,19 @@ int TargetPredictor::update(double dt, const Vec3& x_c, const Vec3& force_base,
     armed_ = true;
   }
 
-  int coinciding_count = 0;
-  int coinciding_index = -1;
-  for (std::size_t i = 0; i < candidates_.size(); ++i) {
+  const std::size_t n = candidates_.size();
+  for (std::size_t i = 0; i < n; ++i) {
     auto& c = candidates_[i];
     c.virtual_path = Segment{decision_start_, c.position};
     c.selectable = !c.rejected && c.virtual_path.length() >= config_.min_path_length;
-    intention.classify(dt, compute_features(force_base, x_c, c.virtual_path), c.classification);
+    features_[i] = compute_features(force_base, x_c, c.virtual_path);
+  }
+  intention.raw_posteriors({features_.data(), n}, inputs_, {raw_.data(), n});
+  int coinciding_count = 0;
+  int coinciding_index = -1;
+  for (std::size_t i = 0; i < n; ++i) {
+    auto& c = candidates_[i];
+    intention.update_state(dt, features_[i], raw_[i], c.classification);
     if (c.selectable && c.classification.behaviour == Behaviour::Coinciding) {
       ++coinciding_count;
       coinciding_index = static_cast<int>(i);

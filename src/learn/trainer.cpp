@@ -3,6 +3,7 @@
 #include "learn/folds.hpp"
 #include "learn/metrics.hpp"
 #include "learn/rng.hpp"
+#include "sharc/vector_math.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -17,9 +18,14 @@ namespace {
 
 void activate(Activation a, Eigen::MatrixXd& m) {
   switch (a) {
-    case Activation::Tanh: m = m.array().tanh(); break;
+    // The controller's own vectorised tanh: std::tanh per element was a third of the training time.
+    case Activation::Tanh: detail::tanh_in_place(m.data(), static_cast<std::size_t>(m.size())); break;
     case Activation::Relu: m = m.array().max(0.0); break;
-    case Activation::Sigmoid: m = (1.0 + (-m.array()).exp()).inverse(); break;
+    case Activation::Sigmoid:
+      m = -m;
+      detail::exp_in_place(m.data(), static_cast<std::size_t>(m.size()));
+      m = (1.0 + m.array()).inverse();
+      break;
     case Activation::Linear: break;
   }
 }
@@ -34,37 +40,46 @@ void multiply_derivative(Activation act, const Eigen::MatrixXd& z, const Eigen::
   }
 }
 
-struct Forward {
+// Buffers of one forward/backward pass, kept across mini-batches: fresh matrices per batch cost more in
+// page faults than the arithmetic of a 3-25-4 network.
+struct Workspace {
   std::vector<Eigen::MatrixXd> z;  // pre-activations per layer
-  std::vector<Eigen::MatrixXd> a;  // a[0] = inputs, a[l + 1] = activation of layer l (softmax for the last)
+  std::vector<Eigen::MatrixXd> a;  // a[l] = activation of layer l (softmax posteriors for the last)
+  Eigen::RowVectorXd column_max, column_sum;
+  Eigen::MatrixXd delta, back;
 };
 
 // Forward pass; returns the summed weighted cross-entropy (not yet averaged) and leaves the softmax
-// posteriors in f.a.back().
+// posteriors in w.a.back().
 double forward(const std::vector<DenseLayer>& layers, const Eigen::MatrixXd& inputs, const std::vector<int>& labels,
-               const std::vector<double>& weights, Forward& f) {
+               const std::vector<double>& weights, Workspace& w) {
   const std::size_t L = layers.size();
-  f.z.resize(L);
-  f.a.resize(L + 1);
-  f.a[0] = inputs;
+  w.z.resize(L);
+  w.a.resize(L);
   for (std::size_t l = 0; l < L; ++l) {
-    f.z[l] = layers[l].weights * f.a[l];
-    f.z[l].colwise() += layers[l].bias;
-    f.a[l + 1] = f.z[l];
-    if (l + 1 < L) activate(layers[l].activation, f.a[l + 1]);
+    const Eigen::MatrixXd& in = l == 0 ? inputs : w.a[l - 1];
+    w.z[l].noalias() = layers[l].weights * in;
+    w.z[l].colwise() += layers[l].bias;
+    w.a[l] = w.z[l];
+    if (l + 1 < L) activate(layers[l].activation, w.a[l]);
   }
-  Eigen::MatrixXd& p = f.a[L];
+  // Softmax shifted by each column's maximum; log-sum-exp for the loss so it never takes log(0).
+  Eigen::MatrixXd& p = w.a[L - 1];
+  w.column_max = p.colwise().maxCoeff();
+  p.rowwise() -= w.column_max;
+  const Eigen::MatrixXd& logits = w.z[L - 1];
   double total = 0.0;
+  w.column_sum.resize(p.cols());
   for (Eigen::Index i = 0; i < p.cols(); ++i) {
-    // Softmax shifted by the column maximum; log-sum-exp for the loss so it never takes log(0).
-    const double m = p.col(i).maxCoeff();
-    p.col(i) = (p.col(i).array() - m).exp();
-    const double s = p.col(i).sum();
     const auto y = static_cast<Eigen::Index>(labels[static_cast<std::size_t>(i)]);
-    const double w = weights.empty() ? 1.0 : weights[static_cast<std::size_t>(i)];
-    total += w * (std::log(s) - (f.z[L - 1](y, i) - m));
-    p.col(i) /= s;
+    total -= (weights.empty() ? 1.0 : weights[static_cast<std::size_t>(i)]) * (logits(y, i) - w.column_max[i]);
   }
+  detail::exp_in_place(p.data(), static_cast<std::size_t>(p.size()));
+  w.column_sum = p.colwise().sum();
+  p.array().rowwise() /= w.column_sum.array();
+  if (weights.empty()) return total + w.column_sum.array().log().sum();
+  for (Eigen::Index i = 0; i < p.cols(); ++i)
+    total += weights[static_cast<std::size_t>(i)] * std::log(w.column_sum[i]);
   return total;
 }
 
@@ -75,41 +90,50 @@ double decay_term(const std::vector<DenseLayer>& layers, double weight_decay) {
   return 0.5 * weight_decay * s;
 }
 
+double loss_and_gradient(const std::vector<DenseLayer>& layers, const Eigen::MatrixXd& inputs,
+                         const std::vector<int>& labels, const std::vector<double>& weights, double weight_decay,
+                         std::vector<DenseLayer>& gradient, Workspace& w) {
+  const double n = static_cast<double>(std::max<Eigen::Index>(1, inputs.cols()));
+  const double value = forward(layers, inputs, labels, weights, w) / n + decay_term(layers, weight_decay);
+  const std::size_t L = layers.size();
+  gradient.resize(L);
+  // Softmax cross-entropy: dE/dlogits = (p - onehot(y)) w / n.
+  w.delta = w.a[L - 1];
+  for (Eigen::Index i = 0; i < w.delta.cols(); ++i)
+    w.delta(static_cast<Eigen::Index>(labels[static_cast<std::size_t>(i)]), i) -= 1.0;
+  if (weights.empty()) {
+    w.delta /= n;
+  } else {
+    for (Eigen::Index i = 0; i < w.delta.cols(); ++i) w.delta.col(i) *= weights[static_cast<std::size_t>(i)] / n;
+  }
+  for (std::size_t l = L; l-- > 0;) {
+    const Eigen::MatrixXd& in = l == 0 ? inputs : w.a[l - 1];
+    gradient[l].activation = layers[l].activation;
+    gradient[l].weights.noalias() = w.delta * in.transpose();
+    gradient[l].weights += weight_decay * layers[l].weights;
+    gradient[l].bias = w.delta.rowwise().sum();
+    if (l == 0) break;
+    w.back.noalias() = layers[l].weights.transpose() * w.delta;
+    multiply_derivative(layers[l - 1].activation, w.z[l - 1], w.a[l - 1], w.back);
+    w.delta.swap(w.back);
+  }
+  return value;
+}
+
 }  // namespace
 
 double loss(const std::vector<DenseLayer>& layers, const Eigen::MatrixXd& inputs, const std::vector<int>& labels,
             const std::vector<double>& weights, double weight_decay) {
-  Forward f;
-  const double total = forward(layers, inputs, labels, weights, f);
+  Workspace w;
+  const double total = forward(layers, inputs, labels, weights, w);
   return total / static_cast<double>(std::max<Eigen::Index>(1, inputs.cols())) + decay_term(layers, weight_decay);
 }
 
 double loss_and_gradient(const std::vector<DenseLayer>& layers, const Eigen::MatrixXd& inputs,
                          const std::vector<int>& labels, const std::vector<double>& weights, double weight_decay,
                          std::vector<DenseLayer>& gradient) {
-  Forward f;
-  const double n = static_cast<double>(std::max<Eigen::Index>(1, inputs.cols()));
-  const double value = forward(layers, inputs, labels, weights, f) / n + decay_term(layers, weight_decay);
-  const std::size_t L = layers.size();
-  gradient.resize(L);
-  // Softmax cross-entropy: dE/dlogits = (p - onehot(y)) w / n.
-  Eigen::MatrixXd delta = f.a[L];
-  for (Eigen::Index i = 0; i < delta.cols(); ++i) {
-    delta(static_cast<Eigen::Index>(labels[static_cast<std::size_t>(i)]), i) -= 1.0;
-    const double w = weights.empty() ? 1.0 : weights[static_cast<std::size_t>(i)];
-    delta.col(i) *= w / n;
-  }
-  for (std::size_t l = L; l-- > 0;) {
-    gradient[l].activation = layers[l].activation;
-    gradient[l].weights.noalias() = delta * f.a[l].transpose();
-    gradient[l].weights += weight_decay * layers[l].weights;
-    gradient[l].bias = delta.rowwise().sum();
-    if (l == 0) break;
-    Eigen::MatrixXd back = layers[l].weights.transpose() * delta;
-    multiply_derivative(layers[l - 1].activation, f.z[l - 1], f.a[l], back);
-    delta = std::move(back);
-  }
-  return value;
+  Workspace w;
+  return loss_and_gradient(layers, inputs, labels, weights, weight_decay, gradient, w);
 }
 
 std::vector<DenseLayer> init_layers(int n_in, const std::vector<int>& hidden, int n_out, Activation activation,
@@ -170,10 +194,9 @@ struct Adam {
 };
 
 double accuracy_of(const std::vector<DenseLayer>& layers, const Eigen::MatrixXd& inputs, const std::vector<int>& labels,
-                   double& loss_out) {
-  Forward f;
-  loss_out = forward(layers, inputs, labels, {}, f) / static_cast<double>(std::max<Eigen::Index>(1, inputs.cols()));
-  const Eigen::MatrixXd& p = f.a.back();
+                   double& loss_out, Workspace& w) {
+  loss_out = forward(layers, inputs, labels, {}, w) / static_cast<double>(std::max<Eigen::Index>(1, inputs.cols()));
+  const Eigen::MatrixXd& p = w.a.back();
   std::size_t correct = 0;
   for (Eigen::Index i = 0; i < p.cols(); ++i) {
     Eigen::Index best = 0;
@@ -262,6 +285,7 @@ TrainResult train_mlp(const Dataset& data, const TrainOptions& o, const std::fun
   Eigen::MatrixXd xb;
   std::vector<int> yb;
   std::vector<double> wb;
+  Workspace batch_ws, validation_ws;
   for (int epoch = 1; epoch <= o.max_epochs; ++epoch) {
     shuffle(order.begin(), order.end(), rng);
     double train_loss = 0.0;
@@ -275,7 +299,8 @@ TrainResult train_mlp(const Dataset& data, const TrainOptions& o, const std::fun
         yb[k - start] = y_train[order[k]];
         if (o.balance_classes) wb[k - start] = class_weight[static_cast<std::size_t>(yb[k - start])];
       }
-      train_loss += loss_and_gradient(layers, xb, yb, wb, o.weight_decay, grad) * static_cast<double>(end - start);
+      train_loss +=
+          loss_and_gradient(layers, xb, yb, wb, o.weight_decay, grad, batch_ws) * static_cast<double>(end - start);
       adam.update(layers, grad, o.learning_rate);
     }
     EpochReport report;
@@ -283,7 +308,7 @@ TrainResult train_mlp(const Dataset& data, const TrainOptions& o, const std::fun
     report.train_loss = train_loss / static_cast<double>(std::max<std::size_t>(1, order.size()));
     report.validation_loss = std::numeric_limits<double>::quiet_NaN();
     report.validation_accuracy = std::numeric_limits<double>::quiet_NaN();
-    const double monitored = validate ? (report.validation_accuracy = accuracy_of(layers, x_val, y_val, report.validation_loss),
+    const double monitored = validate ? (report.validation_accuracy = accuracy_of(layers, x_val, y_val, report.validation_loss, validation_ws),
                                          report.validation_loss)
                                       : report.train_loss;
     result.history.push_back(report);
@@ -306,8 +331,8 @@ TrainResult train_mlp(const Dataset& data, const TrainOptions& o, const std::fun
   result.model.feature_names = {"force_norm", "angle", "distance"};
   result.model.validate();
   double unused = 0.0;
-  result.train_accuracy = accuracy_of(best, x_train, y_train, unused);
-  if (validate) result.validation_accuracy = accuracy_of(best, x_val, y_val, result.validation_loss);
+  result.train_accuracy = accuracy_of(best, x_train, y_train, unused, batch_ws);
+  if (validate) result.validation_accuracy = accuracy_of(best, x_val, y_val, result.validation_loss, validation_ws);
   else {
     result.validation_loss = std::numeric_limits<double>::quiet_NaN();
     result.validation_accuracy = std::numeric_limits<double>::quiet_NaN();

@@ -5,6 +5,7 @@
 #include "sharc/types.hpp"
 
 #include <numbers>
+#include <span>
 
 namespace sharc {
 
@@ -28,5 +29,18 @@ struct Features {
 //! angle = atan2(|d_d x d_c|, d_d . d_c) in [0, pi].
 [[nodiscard]] Features compute_features(const Vec3& force_base, const Vec3& x_c,
                                         const Segment& path) noexcept;
+
+//! compute_features() against the segments start -> ends[i] (Sec. 6: every virtual path starts where
+//! the decision started), into out[i], for min(ends.size(), out.size()) segments. One segment per
+//! vector lane, with a vectorised atan2; equal to compute_features() within a few ulp.
+void compute_features_batch(const Vec3& force_base, const Vec3& x_c, const Vec3& start, std::span<const Vec3> ends,
+                            std::span<Features> out) noexcept;
+
+namespace detail {
+//! compute_features_batch() on vectors of `width` doubles (2, 4 or 8, capped by what the CPU has), for
+//! tests; 0 is the widest.
+void compute_features_batch(int width, const Vec3& force_base, const Vec3& x_c, const Vec3& start,
+                            std::span<const Vec3> ends, std::span<Features> out) noexcept;
+}  // namespace detail
 
 }  // namespace sharc

@@ -67,6 +67,7 @@ class TargetPredictor {
  private:
   TargetConfig config_;
   std::vector<CandidateState> candidates_;
+  std::vector<Vec3> positions_;  //!< the candidates' positions, contiguous for the batched features
   // Per-cycle scratch of max_candidates entries: all candidates are classified in one batched pass.
   std::vector<Features> features_;
   std::vector<double> inputs_;

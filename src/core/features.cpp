@@ -1,5 +1,8 @@
 #include "sharc/features.hpp"
 
+#include "simd.hpp"
+
+#include <algorithm>
 #include <cmath>
 
 namespace sharc {
@@ -16,5 +19,105 @@ Features compute_features(const Vec3& force_base, const Vec3& x_c, const Segment
   }
   return f;
 }
+
+namespace {
+
+using namespace simd;
+
+// Up to W segments from `start`, one per lane: closest_point() and compute_features() written on
+// vectors. Unused lanes get a zero-length segment and are not written back.
+template <int W>
+[[gnu::always_inline]] inline void features_lanes(const Vec3& force, double force_norm, const Vec3& x_c,
+                                                  const Vec3& start, const Vec3* ends, std::size_t n,
+                                                  Features* out) noexcept {
+  double end[3][W];
+  for (std::size_t i = 0; i < W; ++i)
+    for (int k = 0; k < 3; ++k) end[k][i] = i < n ? ends[i][k] : start[k];
+  const Vd<W> dx = load<W>(end[0]) - start.x(), dy = load<W>(end[1]) - start.y(), dz = load<W>(end[2]) - start.z();
+  const Vd<W> len2 = (dx * dx + dy * dy) + dz * dz;
+  const Vd<W> along = (dx * (x_c.x() - start.x()) + dy * (x_c.y() - start.y())) + dz * (x_c.z() - start.z());
+  const Vd<W> progress = len2 > 1e-18 ? clamp<W>(along / (len2 > 1e-18 ? len2 : splat<W>(1.0)), 0.0, 1.0)
+                                      : splat<W>(0.0);
+  const Vd<W> ex = x_c.x() - (start.x() + progress * dx);
+  const Vd<W> ey = x_c.y() - (start.y() + progress * dy);
+  const Vd<W> ez = x_c.z() - (start.z() + progress * dz);
+  const Vd<W> distance = simd::sqrt<W>((ex * ex + ey * ey) + ez * ez);
+  const Vd<W> cx = dy * force.z() - dz * force.y();
+  const Vd<W> cy = dz * force.x() - dx * force.z();
+  const Vd<W> cz = dx * force.y() - dy * force.x();
+  const Vd<W> across = simd::sqrt<W>((cx * cx + cy * cy) + cz * cz);
+  const Vd<W> with = (dx * force.x() + dy * force.y()) + dz * force.z();
+  Vd<W> angle = atan2_upper<W>(across, with);
+  angle = len2 > 1e-18 ? angle : splat<W>(kUndefinedAngle);
+  if (!(force_norm > 0.0)) angle = splat<W>(kUndefinedAngle);
+  double d[W], a[W];
+  store<W>(d, distance);
+  store<W>(a, angle);
+  for (std::size_t i = 0; i < n; ++i) out[i] = Features{force_norm, d[i], a[i]};
+}
+
+template <int W>
+[[gnu::always_inline]] inline void features_batch(const Vec3& force, const Vec3& x_c, const Vec3& start,
+                                                  const Vec3* ends, std::size_t count, Features* out) noexcept {
+  const double force_norm = force.norm();
+  std::size_t i = 0;
+  for (; i + W <= count; i += W) features_lanes<W>(force, force_norm, x_c, start, ends + i, W, out + i);
+  const std::size_t rest = count - i;
+  if constexpr (W >= 8) {
+    if (rest > 4) {
+      features_lanes<8>(force, force_norm, x_c, start, ends + i, rest, out + i);
+      return;
+    }
+  }
+  if constexpr (W >= 4) {
+    if (rest > 2) {
+      features_lanes<4>(force, force_norm, x_c, start, ends + i, rest, out + i);
+      return;
+    }
+  }
+  if (rest > 0) features_lanes<2>(force, force_norm, x_c, start, ends + i, rest, out + i);
+}
+
+using BatchFn = void (*)(const Vec3&, const Vec3&, const Vec3&, const Vec3*, std::size_t, Features*) noexcept;
+void batch_w2(const Vec3& f, const Vec3& x, const Vec3& s, const Vec3* e, std::size_t n, Features* o) noexcept {
+  features_batch<2>(f, x, s, e, n, o);
+}
+#ifdef SHARC_SIMD_X86_KERNELS
+[[gnu::target("avx2,fma")]] void batch_w4(const Vec3& f, const Vec3& x, const Vec3& s, const Vec3* e, std::size_t n,
+                                          Features* o) noexcept {
+  features_batch<4>(f, x, s, e, n, o);
+}
+[[gnu::target("avx512f,avx512dq")]] void batch_w8(const Vec3& f, const Vec3& x, const Vec3& s, const Vec3* e,
+                                                  std::size_t n, Features* o) noexcept {
+  features_batch<8>(f, x, s, e, n, o);
+}
+#endif
+
+BatchFn kernel(int width) noexcept {
+  const int widest = choose_width();
+  width = width == 0 ? widest : std::min(width, widest);
+#ifdef SHARC_SIMD_X86_KERNELS
+  if (width == 8) return batch_w8;
+  if (width == 4) return batch_w4;
+#endif
+  return batch_w2;
+}
+
+// Chosen once, when the library is loaded: update() then pays one indirect call.
+const BatchFn widest_kernel = kernel(0);
+
+}  // namespace
+
+void compute_features_batch(const Vec3& force_base, const Vec3& x_c, const Vec3& start, std::span<const Vec3> ends,
+                            std::span<Features> out) noexcept {
+  widest_kernel(force_base, x_c, start, ends.data(), std::min(ends.size(), out.size()), out.data());
+}
+
+namespace detail {
+void compute_features_batch(int width, const Vec3& force_base, const Vec3& x_c, const Vec3& start,
+                            std::span<const Vec3> ends, std::span<Features> out) noexcept {
+  kernel(width)(force_base, x_c, start, ends.data(), std::min(ends.size(), out.size()), out.data());
+}
+}  // namespace detail
 
 }  // namespace sharc

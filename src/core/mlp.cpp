@@ -2,6 +2,7 @@
 
 #include "sharc/config_error.hpp"
 #include "sharc/vector_math.hpp"
+#include "simd.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -80,105 +81,9 @@ void MlpModel::validate() const {
     throw ConfigError("model.feature_names", "must name every input or be absent");
 }
 
-// The helpers below pass 32- and 64-byte vectors by value; all of them are inlined into the kernels
-// compiled for AVX2 / AVX-512, so the calling convention GCC warns about is never used. (GCC reports
-// it when the translation unit ends, hence no matching pop.)
-#if defined(__GNUC__)  // GCC and Clang
-#pragma GCC diagnostic ignored "-Wpsabi"
-#endif
-
 namespace {
 
-// Vectors of W doubles (GCC and Clang vector extensions): elementwise arithmetic, scalar operands
-// broadcast. Plain C++ leaves the activation scalar, and std::exp / std::tanh are opaque library calls
-// that the compiler cannot vectorise. W = 2 is SSE2 / NEON; W = 4 and 8 are compiled for AVX2 and
-// AVX-512 below and chosen at run time.
-// (Spelled out per width: GCC drops a vector_size attribute that depends on a template parameter.)
-template <int W>
-struct Vectors;
-template <>
-struct Vectors<2> {
-  using D = double __attribute__((vector_size(16)));
-  using U = std::uint64_t __attribute__((vector_size(16)));
-};
-template <>
-struct Vectors<4> {
-  using D = double __attribute__((vector_size(32)));
-  using U = std::uint64_t __attribute__((vector_size(32)));
-};
-template <>
-struct Vectors<8> {
-  using D = double __attribute__((vector_size(64)));
-  using U = std::uint64_t __attribute__((vector_size(64)));
-};
-template <int W>
-using Vd = typename Vectors<W>::D;
-template <int W>
-using Vu = typename Vectors<W>::U;
-static_assert(sizeof(Vd<2>) == 16 && sizeof(Vd<4>) == 32 && sizeof(Vd<8>) == 64 && sizeof(Vu<8>) == 64);
-
-constexpr std::size_t kMaxWidth = 8;  // rows are padded for the widest kernel
-
-template <int W>
-[[gnu::always_inline]] inline Vd<W> splat(double x) noexcept {
-  return Vd<W>{} + x;
-}
-template <int W>
-[[gnu::always_inline]] inline Vd<W> load(const double* p) noexcept {
-  Vd<W> v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-template <int W>
-[[gnu::always_inline]] inline void store(double* p, Vd<W> v) noexcept {
-  std::memcpy(p, &v, sizeof v);
-}
-
-// Clamps to [lo, hi]; a NaN compares false and passes through, so it propagates as with std::tanh.
-template <int W>
-[[gnu::always_inline]] inline Vd<W> clamp(Vd<W> x, double lo, double hi) noexcept {
-  x = x < lo ? splat<W>(lo) : x;
-  return x > hi ? splat<W>(hi) : x;
-}
-
-// exp(x) for x in [-708, 708] (callers clamp). x = n ln2 + r with |r| <= ln2/2, ln2 in two parts so
-// that n ln2 is exact (Cody-Waite); exp(r) by a degree-10 Chebyshev fit (2e-16 relative);
-// 2^n written straight into the exponent bits. Error: a few ulp.
-template <int W>
-[[gnu::always_inline]] inline Vd<W> exp_bounded(Vd<W> x) noexcept {
-  constexpr double kLog2e = 0x1.71547652b82fep0;
-  constexpr double kLn2Hi = 0x1.62e42fefa3800p-1;  // trailing zero bits: n * kLn2Hi is exact
-  constexpr double kLn2Lo = 0x1.ef35793c76730p-45;
-  constexpr double kRound = 0x1.8p52;  // adding it rounds to an integer kept in the low mantissa bits
-  const Vd<W> shifted = x * kLog2e + kRound;
-  const Vd<W> n = shifted - kRound;
-  const Vd<W> r = (x - n * kLn2Hi) - n * kLn2Lo;
-  // Estrin's scheme: the same polynomial as Horner's but a third of its dependency chain, which is what
-  // bounds a single classify() (the activations of one layer wait for it).
-  const Vd<W> r2 = r * r;
-  const Vd<W> r4 = r2 * r2;
-  const Vd<W> r8 = r4 * r4;
-  const Vd<W> q0 = r * 0x1.000000000001ep+0 + 1.0;
-  const Vd<W> q1 = r * 0x1.555555554b757p-3 + 0x1.0000000000005p-1;
-  const Vd<W> q2 = r * 0x1.1111112dd67c5p-7 + 0x1.55555555520afp-5;
-  const Vd<W> q3 = r * 0x1.a01978c6baf81p-13 + 0x1.6c16c17f43a58p-10;
-  const Vd<W> q4 = r * 0x1.72faf024b693bp-19 + 0x1.a019a66a75dd4p-16;
-  const Vd<W> s0 = q1 * r2 + q0;
-  const Vd<W> s1 = q3 * r2 + q2;
-  const Vd<W> s2 = r2 * 0x1.28a2c0a7209fbp-22 + q4;
-  const Vd<W> p = (s2 * r8 + s1 * r4) + s0;
-  // The low 12 bits of `shifted` hold n (two's complement); n + 1023 is the biased exponent of 2^n.
-  const Vu<W> biased = (std::bit_cast<Vu<W>>(shifted) + 1023u) << 52;
-  return p * std::bit_cast<Vd<W>>(biased);
-}
-
-// tanh(x) = (e^2x - 1) / (e^2x + 1). |tanh(x)| rounds to 1 beyond |x| = 19.1, so clamping at 20 changes
-// nothing; near 0 the absolute error stays at a few 1e-17.
-template <int W>
-[[gnu::always_inline]] inline Vd<W> tanh_fast(Vd<W> x) noexcept {
-  const Vd<W> e = exp_bounded<W>(2.0 * clamp<W>(x, -20.0, 20.0));
-  return (e - 1.0) / (e + 1.0);
-}
+using namespace simd;
 
 template <int W, Activation A>
 [[gnu::always_inline]] inline Vd<W> activate(Vd<W> v) noexcept {
@@ -395,8 +300,7 @@ void forward_w2(const detail::MlpPackedLayer* l, std::size_t n, const double* w,
   forward<2>(l, n, w, x, a, b, p);
 }
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define SHARC_MLP_X86_KERNELS 1
+#ifdef SHARC_SIMD_X86_KERNELS
 [[gnu::target("avx2,fma")]] void forward_w4(const detail::MlpPackedLayer* l, std::size_t n, const double* w,
                                             const double* x, double* a, double* b, double* p) noexcept {
   forward<4>(l, n, w, x, a, b, p);
@@ -439,31 +343,17 @@ template <int W, bool Tanh>
 using MapFn = void (*)(double*, std::size_t) noexcept;
 void tanh_w2(double* x, std::size_t n) noexcept { map_array<2, true>(x, n); }
 void exp_w2(double* x, std::size_t n) noexcept { map_array<2, false>(x, n); }
-#ifdef SHARC_MLP_X86_KERNELS
+#ifdef SHARC_SIMD_X86_KERNELS
 [[gnu::target("avx2,fma")]] void tanh_w4(double* x, std::size_t n) noexcept { map_array<4, true>(x, n); }
 [[gnu::target("avx2,fma")]] void exp_w4(double* x, std::size_t n) noexcept { map_array<4, false>(x, n); }
 [[gnu::target("avx512f,avx512dq")]] void tanh_w8(double* x, std::size_t n) noexcept { map_array<8, true>(x, n); }
 [[gnu::target("avx512f,avx512dq")]] void exp_w8(double* x, std::size_t n) noexcept { map_array<8, false>(x, n); }
 #endif
 
-// The widest kernel this CPU runs (SHARC_MLP_SIMD=2|4|8 caps it, for comparisons).
-int choose_width() noexcept {
-  int width = 2;
-#ifdef SHARC_MLP_X86_KERNELS
-  __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) width = 4;
-  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq")) width = 8;
-#endif
-  if (const char* cap = std::getenv("SHARC_MLP_SIMD")) {
-    const int c = std::atoi(cap);
-    if (c == 2 || c == 4 || c == 8) width = std::min(width, c);
-  }
-  return width;
-}
 
 MapFn choose_map(bool tanh) noexcept {
   [[maybe_unused]] static const int width = choose_width();
-#ifdef SHARC_MLP_X86_KERNELS
+#ifdef SHARC_SIMD_X86_KERNELS
   if (width == 8) return tanh ? tanh_w8 : exp_w8;
   if (width == 4) return tanh ? tanh_w4 : exp_w4;
 #endif
@@ -530,7 +420,7 @@ void MlpClassifier::pack() {
 
 void MlpClassifier::classify(const double* input, double* posteriors) noexcept {
   ForwardFn f = forward_w2;
-#ifdef SHARC_MLP_X86_KERNELS
+#ifdef SHARC_SIMD_X86_KERNELS
   if (simd_width_ == 8) f = forward_w8;
   if (simd_width_ == 4) f = forward_w4;
 #endif
@@ -540,7 +430,7 @@ void MlpClassifier::classify(const double* input, double* posteriors) noexcept {
 void MlpClassifier::classify_batch(std::size_t count, const double* inputs, double* posteriors,
                                    std::size_t posteriors_stride) noexcept {
   BatchFn f = batch_w2;
-#ifdef SHARC_MLP_X86_KERNELS
+#ifdef SHARC_SIMD_X86_KERNELS
   if (simd_width_ == 8) f = batch_w8;
   if (simd_width_ == 4) f = batch_w4;
 #endif

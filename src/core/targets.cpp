@@ -33,6 +33,8 @@ void TargetConfig::validate() const {
 TargetPredictor::TargetPredictor(const TargetConfig& config) : config_(config) {
   config_.validate();
   candidates_.reserve(config_.max_candidates);
+  positions_.reserve(config_.max_candidates);
+  positions_.assign(config_.candidates.begin(), config_.candidates.end());
   features_.resize(config_.max_candidates);
   inputs_.resize(kNumFeatures * config_.max_candidates);
   raw_.resize(config_.max_candidates);
@@ -44,6 +46,7 @@ bool TargetPredictor::set_candidates(std::span<const Vec3> positions, const Vec3
   for (const auto& p : positions)
     if (!p.allFinite() || p.cwiseAbs().maxCoeff() > kMaxCoordinate) return false;
   candidates_.resize(positions.size());  // within the reserved capacity: no allocation
+  positions_.assign(positions.begin(), positions.end());
   for (std::size_t i = 0; i < positions.size(); ++i) candidates_[i] = CandidateState{positions[i]};
   restart(x_c);
   return true;
@@ -98,9 +101,11 @@ int TargetPredictor::update(double dt, const Vec3& x_c, const Vec3& force_base,
   for (std::size_t i = 0; i < n; ++i) {
     auto& c = candidates_[i];
     c.virtual_path = Segment{decision_start_, c.position};
-    c.selectable = !c.rejected && c.virtual_path.length() >= config_.min_path_length;
-    features_[i] = compute_features(force_base, x_c, c.virtual_path);
+    c.selectable = !c.rejected && (c.position - decision_start_).squaredNorm() >=
+                                      config_.min_path_length * config_.min_path_length;
   }
+  // Every virtual path starts at the decision start: features and classes of all of them at once.
+  compute_features_batch(force_base, x_c, decision_start_, positions_, {features_.data(), n});
   intention.raw_posteriors({features_.data(), n}, inputs_, {raw_.data(), n});
   int coinciding_count = 0;
   int coinciding_index = -1;

@@ -86,6 +86,21 @@ std::int64_t clock_overhead_ns() {
   return d[d.size() / 2];
 }
 
+// The reference for the tail: the same clock read back to back, with nothing in between, for
+// `seconds`. Every gap above 10 us is the machine (interrupts, the hypervisor), not update(); a sample
+// overlapping one is late by it, so about stalls_per_s * timed seconds samples are expected above
+// 10 us whatever update() does.
+std::int64_t machine_stalls(double seconds) {
+  std::int64_t stalls = 0;
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  for (auto last = Clock::now(); last < end;) {
+    const auto now = Clock::now();
+    if (now - last > std::chrono::microseconds(10)) ++stalls;
+    last = now;
+  }
+  return stalls;
+}
+
 void add_latency(CLI::App& app, Run& run) {
   struct Options {
     std::string config, model;
@@ -188,6 +203,10 @@ void add_latency(CLI::App& app, Run& run) {
       j["min_ns"] = ns.front();
       j["mean_ns"] = sum / static_cast<double>(ns.size());
       j["clock_overhead_ns"] = clock_overhead_ns();
+      const double reference_seconds = std::max(0.1, sum * 1e-9);
+      const std::int64_t stalls = machine_stalls(reference_seconds);
+      j["machine_stalls_per_s"] = static_cast<double>(stalls) / reference_seconds;
+      j["machine_stalls_expected_in_samples"] = static_cast<double>(stalls) / reference_seconds * sum * 1e-9;
       j["steps"] = opt->steps;
       j["warmup_steps"] = opt->warmup;
       j["targets"] = opt->targets;
@@ -214,7 +233,9 @@ void add_latency(CLI::App& app, Run& run) {
                 << j["p999_ns"].get<double>() << " ns\n  max    " << std::setw(9) << j["max_ns"].get<double>()
                 << " ns\n  mean   " << std::setw(9) << j["mean_ns"].get<double>() << " ns\n"
                 << "samples above 10 us: " << over_10us << " in " << std::setprecision(3) << sum * 1e-9
-                << " s of timed updates\n" << std::setprecision(0)
+                << " s of timed updates; the clock alone, read back to back for as long, jumped by more than 10 us "
+                << stalls << " times (" << std::setprecision(0) << j["machine_stalls_per_s"].get<double>()
+                << " per s, the machine's share of the samples above 10 us)\n"
                 << "clock read overhead included in each sample: ~" << j["clock_overhead_ns"].get<double>()
                 << " ns; cycles in normal operation (status ok): " << std::setprecision(1) << 100.0 * ok_fraction
                 << " %; targets selected " << out.counters.targets_selected << ", reached "

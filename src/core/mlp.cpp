@@ -127,7 +127,9 @@ template <int W, Activation A>
   }
 }
 
-// Softmax of the logits, shifted by their maximum so exp() cannot overflow; differences below -708
+constexpr double kNoShiftBound = 700.0;
+
+// Softmax of the logits, shifted by their maximum (when needed) so exp() cannot overflow; differences below -708
 // (a posterior below 1e-307) are clamped there. Reads whole vectors: the logits' padding is ignored.
 // Infinite logits (a model file may hold weights of 1e300) are clamped to +-1e300 first, so inf - inf
 // cannot turn the posteriors into NaN; a NaN logit still propagates.
@@ -136,11 +138,18 @@ template <int W>
   n = std::min(n, kMaxClasses);  // validate() guarantees it; said here so the compiler sees the bound
   double l[kMaxClasses + kMaxWidth];
   for (std::size_t k = 0; k < n; k += W) store<W>(l + k, clamp<W>(load<W>(logits + k), -1e300, 1e300));
-  double max_logit = l[0];
-  for (std::size_t k = 1; k < n; ++k) max_logit = l[k] > max_logit ? l[k] : max_logit;
+  // Logits within +-700 need no shift: e^l can neither overflow (8 e^700 < DBL_MAX) nor go subnormal,
+  // and the maximum, a serial chain on the critical path, is not needed. Otherwise shift by it.
+  bool fits = true;
+  for (std::size_t k = 0; k < n; ++k) fits = fits && l[k] >= -kNoShiftBound && l[k] <= kNoShiftBound;
+  double shift = 0.0;
+  if (!fits) {
+    shift = l[0];
+    for (std::size_t k = 1; k < n; ++k) shift = l[k] > shift ? l[k] : shift;
+  }
   double e[kMaxClasses + kMaxWidth];
   for (std::size_t k = 0; k < n; k += W)
-    store<W>(e + k, exp_bounded<W>(clamp<W>(load<W>(l + k) - max_logit, -708.0, 0.0)));
+    store<W>(e + k, exp_bounded<W>(clamp<W>(load<W>(l + k) - shift, -708.0, 708.0)));
   double sum = 0.0;
   for (std::size_t k = 0; k < n; ++k) sum += e[k];
   const double inv_sum = 1.0 / sum;
@@ -236,13 +245,13 @@ template <int B>
     l[k] = clamp<B>((acc[k][0] + acc[k][1]) + (acc[k][2] + acc[k][3]), -1e300, 1e300);
   Vd<B> max_logit = l[0];
   for (std::size_t k = 1; k < classes; ++k) max_logit = l[k] > max_logit ? l[k] : max_logit;
+  // softmax()'s shift, per lane: 0 when every logit of the lane is within +-kNoShiftBound.
+  Vu<B> fits = l[0] >= -kNoShiftBound;  // comparisons give all-ones lanes where true
+  for (std::size_t k = 0; k < classes; ++k) fits &= (l[k] >= -kNoShiftBound) & (l[k] <= kNoShiftBound);
+  const Vd<B> shift = fits ? splat<B>(0.0) : max_logit;
   Vd<B> sum = splat<B>(0.0);
   for (std::size_t k = 0; k < classes; ++k) {
-    // clamp() against a vector bound: the lanes' own maxima.
-    Vd<B> d = l[k] - max_logit;
-    d = d < -708.0 ? splat<B>(-708.0) : d;
-    d = d > 0.0 ? splat<B>(0.0) : d;
-    l[k] = exp_bounded<B>(d);
+    l[k] = exp_bounded<B>(clamp<B>(l[k] - shift, -708.0, 708.0));
     sum += l[k];
   }
   const Vd<B> inv_sum = 1.0 / sum;

@@ -2,6 +2,7 @@
 
 #include "learn/folds.hpp"
 #include "learn/metrics.hpp"
+#include "learn/one_hidden.hpp"
 #include "learn/rng.hpp"
 #include "sharc/vector_math.hpp"
 
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <span>
 #include <stdexcept>
 #include <string>
 
@@ -19,11 +21,11 @@ namespace {
 void activate(Activation a, Eigen::MatrixXd& m) {
   switch (a) {
     // The controller's own vectorised tanh: std::tanh per element was a third of the training time.
-    case Activation::Tanh: detail::tanh_in_place(m.data(), static_cast<std::size_t>(m.size())); break;
+    case Activation::Tanh: sharc::detail::tanh_in_place(m.data(), static_cast<std::size_t>(m.size())); break;
     case Activation::Relu: m = m.array().max(0.0); break;
     case Activation::Sigmoid:
       m = -m;
-      detail::exp_in_place(m.data(), static_cast<std::size_t>(m.size()));
+      sharc::detail::exp_in_place(m.data(), static_cast<std::size_t>(m.size()));
       m = (1.0 + m.array()).inverse();
       break;
     case Activation::Linear: break;
@@ -51,14 +53,14 @@ struct Workspace {
 
 // Forward pass; returns the summed weighted cross-entropy (not yet averaged) and leaves the softmax
 // posteriors in w.a.back().
-double forward(const std::vector<DenseLayer>& layers, const Eigen::MatrixXd& inputs, const std::vector<int>& labels,
-               const std::vector<double>& weights, Workspace& w) {
+double forward(const std::vector<DenseLayer>& layers, const Eigen::Ref<const Eigen::MatrixXd>& inputs,
+               std::span<const int> labels, std::span<const double> weights, Workspace& w) {
   const std::size_t L = layers.size();
   w.z.resize(L);
   w.a.resize(L);
   for (std::size_t l = 0; l < L; ++l) {
-    const Eigen::MatrixXd& in = l == 0 ? inputs : w.a[l - 1];
-    w.z[l].noalias() = layers[l].weights * in;
+    if (l == 0) w.z[l].noalias() = layers[l].weights * inputs;
+    else w.z[l].noalias() = layers[l].weights * w.a[l - 1];
     w.z[l].colwise() += layers[l].bias;
     w.a[l] = w.z[l];
     if (l + 1 < L) activate(layers[l].activation, w.a[l]);
@@ -74,7 +76,7 @@ double forward(const std::vector<DenseLayer>& layers, const Eigen::MatrixXd& inp
     const auto y = static_cast<Eigen::Index>(labels[static_cast<std::size_t>(i)]);
     total -= (weights.empty() ? 1.0 : weights[static_cast<std::size_t>(i)]) * (logits(y, i) - w.column_max[i]);
   }
-  detail::exp_in_place(p.data(), static_cast<std::size_t>(p.size()));
+  sharc::detail::exp_in_place(p.data(), static_cast<std::size_t>(p.size()));
   w.column_sum = p.colwise().sum();
   p.array().rowwise() /= w.column_sum.array();
   if (weights.empty()) return total + w.column_sum.array().log().sum();
@@ -193,16 +195,25 @@ struct Adam {
   }
 };
 
+// In chunks of at most 2 048 columns, so that the workspace of the mini-batches serves here too: the
+// whole training set at once meant fresh megabytes, whose page faults cost more than the arithmetic.
 double accuracy_of(const std::vector<DenseLayer>& layers, const Eigen::MatrixXd& inputs, const std::vector<int>& labels,
                    double& loss_out, Workspace& w) {
-  loss_out = forward(layers, inputs, labels, {}, w) / static_cast<double>(std::max<Eigen::Index>(1, inputs.cols()));
-  const Eigen::MatrixXd& p = w.a.back();
+  constexpr Eigen::Index kChunk = 2048;
+  double total_loss = 0.0;
   std::size_t correct = 0;
-  for (Eigen::Index i = 0; i < p.cols(); ++i) {
-    Eigen::Index best = 0;
-    p.col(i).maxCoeff(&best);
-    if (best == labels[static_cast<std::size_t>(i)]) ++correct;
+  for (Eigen::Index start = 0; start < inputs.cols(); start += kChunk) {
+    const Eigen::Index n = std::min(kChunk, inputs.cols() - start);
+    const std::span<const int> chunk_labels(labels.data() + start, static_cast<std::size_t>(n));
+    total_loss += forward(layers, inputs.middleCols(start, n), chunk_labels, {}, w);
+    const Eigen::MatrixXd& p = w.a.back();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Eigen::Index best = 0;
+      p.col(i).maxCoeff(&best);
+      if (best == chunk_labels[static_cast<std::size_t>(i)]) ++correct;
+    }
   }
+  loss_out = total_loss / static_cast<double>(std::max<Eigen::Index>(1, inputs.cols()));
   return labels.empty() ? 0.0 : static_cast<double>(correct) / static_cast<double>(labels.size());
 }
 
@@ -286,6 +297,10 @@ TrainResult train_mlp(const Dataset& data, const TrainOptions& o, const std::fun
   std::vector<int> yb;
   std::vector<double> wb;
   Workspace batch_ws, validation_ws;
+  // The paper's shape trains on the vector kernel (learn/one_hidden.hpp); any other on Eigen.
+  const bool fast_path = o.vector_kernel && detail::one_hidden_tanh(layers);
+  std::vector<double> xb_feature_major;
+  detail::OneHiddenScratch one_hidden_scratch;
   for (int epoch = 1; epoch <= o.max_epochs; ++epoch) {
     shuffle(order.begin(), order.end(), rng);
     double train_loss = 0.0;
@@ -294,13 +309,29 @@ TrainResult train_mlp(const Dataset& data, const TrainOptions& o, const std::fun
       xb.resize(n_in, static_cast<Eigen::Index>(end - start));
       yb.resize(end - start);
       wb.resize(o.balance_classes ? end - start : 0);
+      const std::size_t rows = end - start;
       for (std::size_t k = start; k < end; ++k) {
-        xb.col(static_cast<Eigen::Index>(k - start)) = x_train.col(static_cast<Eigen::Index>(order[k]));
         yb[k - start] = y_train[order[k]];
         if (o.balance_classes) wb[k - start] = class_weight[static_cast<std::size_t>(yb[k - start])];
       }
-      train_loss +=
-          loss_and_gradient(layers, xb, yb, wb, o.weight_decay, grad, batch_ws) * static_cast<double>(end - start);
+      if (fast_path) {
+        // Feature-major, one row per vector lane in the kernel.
+        xb_feature_major.resize(static_cast<std::size_t>(n_in) * rows);
+        for (std::size_t k = start; k < end; ++k)
+          for (Eigen::Index c = 0; c < n_in; ++c)
+            xb_feature_major[static_cast<std::size_t>(c) * rows + (k - start)] =
+                x_train(c, static_cast<Eigen::Index>(order[k]));
+        const double n = static_cast<double>(rows);
+        const double sum = detail::one_hidden_loss_and_gradient(layers, xb_feature_major.data(), rows, yb, wb, 1.0 / n,
+                                                                grad, one_hidden_scratch);
+        for (std::size_t l = 0; l < layers.size(); ++l) grad[l].weights += o.weight_decay * layers[l].weights;
+        train_loss += (sum / n + decay_term(layers, o.weight_decay)) * n;
+      } else {
+        xb.resize(n_in, static_cast<Eigen::Index>(rows));
+        for (std::size_t k = start; k < end; ++k)
+          xb.col(static_cast<Eigen::Index>(k - start)) = x_train.col(static_cast<Eigen::Index>(order[k]));
+        train_loss += loss_and_gradient(layers, xb, yb, wb, o.weight_decay, grad, batch_ws) * static_cast<double>(rows);
+      }
       adam.update(layers, grad, o.learning_rate);
     }
     EpochReport report;

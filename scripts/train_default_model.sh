@@ -2,7 +2,7 @@
 # Reproduces models/default.json, the shipped intention classifier, from simulated users only (never
 # from the lab recordings), and evaluates it on a disjoint group of simulated users.
 #
-#   scripts/train_default_model.sh            # builds bin/sharc in build/ if needed; ~15 s on 2 cores
+#   scripts/train_default_model.sh            # builds bin/sharc in build/ if needed; ~3-5 s on 2 cores
 #   SHARC=build-x/bin/sharc SEED=1 scripts/train_default_model.sh
 #
 # Protocol (paper Sec. 4; docs/LEARNING.md): the robot moves toward random waypoints under the real

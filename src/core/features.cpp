@@ -103,13 +103,12 @@ BatchFn kernel(int width) noexcept {
   return batch_w2;
 }
 
-// Chosen once, when the library is loaded: update() then pays one indirect call.
-const BatchFn widest_kernel = kernel(0);
-
 }  // namespace
 
 void compute_features_batch(const Vec3& force_base, const Vec3& x_c, const Vec3& start, std::span<const Vec3> ends,
                             std::span<Features> out) noexcept {
+  // Chosen on the first call (no allocation: a CPUID query and getenv), then one indirect call.
+  static const BatchFn widest_kernel = kernel(0);
   widest_kernel(force_base, x_c, start, ends.data(), std::min(ends.size(), out.size()), out.data());
 }
 

@@ -226,9 +226,9 @@ TEST(MlpFast, PosteriorsAndTheirFilterNeverGoSubnormal) {
 
 namespace {
 // classify_batch() on `count` random inputs against classify() on each, for the current SIMD width;
-// returns the largest difference. The lanes run the same operations in the same order; the compiler
-// may still schedule a narrower vector differently (observed: 0 for the paper's 3-25-4 model, up to
-// 4e-16 for 3-30-5 when the rest of a batch runs on 4- or 2-wide vectors in the AVX-512 kernel).
+// returns the largest difference. The batch runs the operations of the generic one-input path in the
+// same order; the AVX-512 one-input path sums the output layer and the softmax in another order (a
+// shorter chain), so the two agree to rounding, not bit for bit.
 double batch_difference(const MlpModel& m, std::mt19937_64& rng, std::size_t count, double input_scale) {
   MlpClassifier classifier(m);
   std::normal_distribution<double> n(0.0, input_scale);
@@ -260,9 +260,14 @@ TEST(MlpFast, BatchEqualsOneCallPerInputForEveryCountAndWidth) {
   const MlpModel paper = random_model(rng, {3, 25, 4}, Activation::Tanh, 2.0);
   const MlpModel five = random_model(rng, {3, 30, 5}, Activation::Tanh, 1.0);
   const MlpModel deep = random_model(rng, {3, 17, 9, 8}, Activation::Sigmoid, 1.5);
+  // Two layers but not the paper's shape: the shape check must send these down the generic path.
+  const MlpModel relu = random_model(rng, {3, 25, 4}, Activation::Relu, 1.0);
+  const MlpModel four_inputs = random_model(rng, {4, 25, 4}, Activation::Tanh, 1.0);
   for (const char* width : {"2", "4", "8"}) {
     ::setenv("SHARC_MLP_SIMD", width, 1);
     for (std::size_t count : {1u, 2u, 3u, 4u, 5u, 7u, 8u, 9u, 12u, 16u, 17u, 31u}) {
+      EXPECT_LE(batch_difference(relu, rng, count, 3.0), 1e-15) << "width " << width << ", count " << count;
+      EXPECT_LE(batch_difference(four_inputs, rng, count, 3.0), 1e-15) << "width " << width << ", count " << count;
       EXPECT_LE(batch_difference(paper, rng, count, 3.0), 1e-15) << "width " << width << ", count " << count;
       EXPECT_LE(batch_difference(five, rng, count, 30.0), 1e-15) << "width " << width << ", count " << count;
       EXPECT_EQ(batch_difference(deep, rng, count, 3.0), 0.0) << "width " << width << ", count " << count;
@@ -279,17 +284,18 @@ TEST(MlpFast, BatchOfExtremeAndNonFiniteInputsMatchesOneCallEach) {
   std::vector<double> inputs = {1e6, -1e6, 0.0, 0.0, 0.0, 0.0, std::nan(""), 1.0, 2.0, -3e3, 5.0, 1e-300,
                                 7.0, 7.0, 7.0, -1.0, 2.0, -3.0};
   const std::size_t count = inputs.size() / 3;
-  std::vector<Posteriors> batch(count);
-  classifier.classify_batch(count, inputs.data(), batch[0].data(), kMaxClasses);
+  std::vector<double> batch(count * kMaxClasses);
+  classifier.classify_batch(count, inputs.data(), batch.data(), kMaxClasses);
   for (std::size_t i = 0; i < count; ++i) {
     Posteriors single{};
     classifier.classify(inputs.data() + 3 * i, single.data());
     for (std::size_t k = 0; k < 4; ++k) {
+      const double b = batch[i * kMaxClasses + k];
       if (i == 2) {
-        EXPECT_TRUE(std::isnan(batch[i][k]));
+        EXPECT_TRUE(std::isnan(b));
       } else {
-        EXPECT_NEAR(batch[i][k], single[k], 1e-15) << "row " << i << " class " << k;
-        EXPECT_TRUE(batch[i][k] == 0.0 || batch[i][k] >= 1e-300);
+        EXPECT_NEAR(b, single[k], 1e-15) << "row " << i << " class " << k;
+        EXPECT_TRUE(b == 0.0 || b >= 1e-300);
       }
     }
   }

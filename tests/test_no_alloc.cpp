@@ -40,6 +40,12 @@ extern "C" int posix_memalign(void** out, std::size_t align, std::size_t n) {
   return *out ? 0 : ENOMEM;
 }
 
+// These replacements allocate with malloc and free with free, consistently; GCC cannot see that once
+// it inlines a delete of a vector copied in a test below, and warns about a mismatch that is not one.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+
 void* operator new(std::size_t n) {
   if (g_counting.load(std::memory_order_relaxed)) g_news.fetch_add(1, std::memory_order_relaxed);
   if (void* p = __libc_malloc(n ? n : 1)) return p;
@@ -113,4 +119,35 @@ TEST(RealTime, UpdateNeverAllocates) {
   EXPECT_EQ(g_news.load(), 0) << "operator new called inside update()";
   EXPECT_EQ(g_mallocs.load(), 0) << "malloc called inside update()";
   EXPECT_GT(out.counters.cycles, 99999u);
+}
+
+TEST(RealTime, CopiedControllerStillNeverAllocates) {
+  // A vector's copy does not keep its reserved capacity: the copy must re-reserve, or growing the
+  // candidate set of a copied controller would allocate inside noexcept code.
+  ControllerConfig cfg = test::test_config();
+  cfg.targets.max_candidates = 16;
+  cfg.targets.candidates = {Vec3(0.4, 0.0, 0.0)};
+  const Controller original(cfg, test::rule_model());
+  Controller copy = original;
+  Controller assigned(cfg, test::rule_model());
+  assigned = original;
+  std::vector<Vec3> many;
+  for (int i = 0; i < 16; ++i) many.emplace_back(0.3 + 0.01 * i, 0.1 * (i % 4), 0.05 * (i % 3));
+  Input in;
+  in.wrench_sensor.force = Vec3(5.0, 1.0, 0.0);
+  Output out;
+  g_news = 0;
+  g_mallocs = 0;
+  g_counting = true;
+  for (Controller* c : {&copy, &assigned}) {
+    const bool ok = c->set_candidates(many);
+    for (int i = 0; i < 100; ++i) c->update(in, out);
+    g_counting = false;
+    EXPECT_TRUE(ok);
+    g_counting = true;
+  }
+  g_counting = false;
+  EXPECT_EQ(g_news.load(), 0);
+  EXPECT_EQ(g_mallocs.load(), 0);
+  EXPECT_EQ(out.candidates.size(), 16u);
 }

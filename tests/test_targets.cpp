@@ -139,3 +139,39 @@ TEST(TargetPrediction, AfterReachingATargetANewDecisionWaitsForTheOperatorToLetG
            [](const Output& o) { return o.selected_target >= 0; });
   EXPECT_EQ(loop.output.selected_target, 1);
 }
+
+TEST(TargetPrediction, EveryCandidatesFeaturesMatchItsOwnPathWhenTheSetGrowsAndShrinks) {
+  // The candidates are classified as one batch; after each replacement every candidate's features must
+  // still be those of its own virtual path (decision start -> its position) and its posteriors those
+  // of classifying them alone.
+  TargetConfig cfg;
+  cfg.max_candidates = 16;
+  TargetPredictor predictor(cfg);
+  IntentionEstimator alone(IntentionConfig{}, test::rule_model());
+  IntentionEstimator batched(IntentionConfig{}, test::rule_model());
+  const Vec3 force(4.0, -2.0, 1.0);
+  Vec3 x_c(0.1, 0.0, 0.2);
+  for (std::size_t count : {3u, 16u, 1u, 9u, 0u, 5u}) {
+    std::vector<Vec3> positions;
+    for (std::size_t i = 0; i < count; ++i)
+      positions.emplace_back(0.5 * std::cos(0.7 * static_cast<double>(i)), 0.5 * std::sin(0.7 * static_cast<double>(i)),
+                             0.1 * static_cast<double>(i % 3));
+    ASSERT_TRUE(predictor.set_candidates(positions, x_c));
+    std::vector<ClassificationState> singles(count);  // the same filter, one path at a time
+    for (int step = 0; step < 3; ++step) {
+      x_c += Vec3(0.001, 0.002, 0.0);
+      predictor.update(0.001, x_c, force, batched, true);
+      ASSERT_EQ(predictor.candidates().size(), count);
+      for (std::size_t i = 0; i < count; ++i) {
+        const auto& c = predictor.candidates()[i];
+        const Features f = compute_features(force, x_c, Segment{predictor.decision_start(), positions[i]});
+        EXPECT_NEAR(c.classification.features.distance, f.distance, 1e-15) << "count " << count << ", " << i;
+        EXPECT_NEAR(c.classification.features.angle, f.angle, 2e-15) << "count " << count << ", " << i;
+        alone.classify(0.001, f, singles[i]);
+        EXPECT_EQ(c.classification.behaviour, singles[i].behaviour);
+        for (std::size_t k = 0; k < alone.num_classes(); ++k)
+          EXPECT_NEAR(c.classification.posteriors[k], singles[i].posteriors[k], 1e-13) << "count " << count << ", " << i;
+      }
+    }
+  }
+}

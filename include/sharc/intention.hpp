@@ -48,12 +48,13 @@ class IntentionEstimator {
   //! Classifies `features` and updates the filtered `state`. noexcept, allocation-free.
   void classify(double dt, const Features& features, ClassificationState& state) noexcept;
   //! classify() in two steps, for many paths per cycle: the unfiltered posteriors of all of them in one
-  //! batched forward pass (MlpClassifier::classify_batch; `inputs` is scratch of 3 values per path),
-  //! then update_state() per path. Together they give exactly what classify() gives. No model: no-op.
-  void raw_posteriors(std::span<const Features> features, std::span<double> inputs,
-                      std::span<Posteriors> raw) noexcept;
-  //! The posterior filter and the class -> behaviour step, given raw (unfiltered) posteriors.
-  void update_state(double dt, const Features& features, const Posteriors& raw, ClassificationState& state) noexcept;
+  //! batched forward pass (MlpClassifier::classify_batch; `inputs` is scratch of 3 values per path,
+  //! `raw` receives kMaxClasses values per path), then update_state() per path. Together they give what
+  //! classify() gives, to rounding (1e-15). No model: no-op.
+  void raw_posteriors(std::span<const Features> features, std::span<double> inputs, std::span<double> raw) noexcept;
+  //! The posterior filter and the class -> behaviour step, given raw (unfiltered) posteriors
+  //! (num_classes() values).
+  void update_state(double dt, const Features& features, const double* raw, ClassificationState& state) noexcept;
 
   [[nodiscard]] bool has_model() const noexcept { return classifier_.has_value(); }
   [[nodiscard]] std::size_t num_classes() const noexcept;

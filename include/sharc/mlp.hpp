@@ -64,7 +64,8 @@ class MlpClassifier {
   //! (num_classes values). noexcept, allocation-free.
   void classify(const double* input, double* posteriors) noexcept;
   //! classify() for `count` inputs at once: `inputs` holds count rows of num_inputs values, row i's
-  //! posteriors go to posteriors[i * posteriors_stride ...]. Each row's result equals classify()'s;
+  //! posteriors go to posteriors[i * posteriors_stride ...]. Each row's result equals classify()'s to
+  //! rounding (1e-15: the AVX-512 one-input path sums in another order);
   //! for the paper's shape the inputs ride the vector lanes (8 candidates: one pass), several times
   //! cheaper per input than one call each. noexcept, allocation-free.
   void classify_batch(std::size_t count, const double* inputs, double* posteriors,

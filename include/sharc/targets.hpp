@@ -36,6 +36,12 @@ struct CandidateState {
 class TargetPredictor {
  public:
   explicit TargetPredictor(const TargetConfig& config);
+  // Copies keep the reserved capacity (a plain vector copy would not), so a copy's set_candidates()
+  // does not allocate either.
+  TargetPredictor(const TargetPredictor& other);
+  TargetPredictor& operator=(const TargetPredictor& other);
+  TargetPredictor(TargetPredictor&&) noexcept = default;
+  TargetPredictor& operator=(TargetPredictor&&) noexcept = default;
 
   //! Replaces the candidate set; fails (returns false, state unchanged) on more than max_candidates
   //! or a non-finite position. Clears any selection. Allocation-free within capacity.
@@ -71,7 +77,7 @@ class TargetPredictor {
   // Per-cycle scratch of max_candidates entries: all candidates are classified in one batched pass.
   std::vector<Features> features_;
   std::vector<double> inputs_;
-  std::vector<Posteriors> raw_;
+  std::vector<double> raw_;  //!< kMaxClasses posteriors per candidate
   Vec3 decision_start_{Vec3::Zero()};
   int selected_ = -1;
   bool armed_ = true;

@@ -11,5 +11,8 @@ namespace sharc::detail {
 void tanh_in_place(double* x, std::size_t n) noexcept;
 //! x[i] = exp(x[i]) for i < n, arguments clamped to [-708, 708] (never inf, never subnormal); a few ulp.
 void exp_in_place(double* x, std::size_t n) noexcept;
+//! The same on vectors of `width` doubles (2, 4 or 8, capped by what the CPU has), for tests.
+void tanh_in_place(int width, double* x, std::size_t n) noexcept;
+void exp_in_place(int width, double* x, std::size_t n) noexcept;
 
 }  // namespace sharc::detail

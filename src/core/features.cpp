@@ -87,7 +87,7 @@ void batch_w2(const Vec3& f, const Vec3& x, const Vec3& s, const Vec3* e, std::s
                                           Features* o) noexcept {
   features_batch<4>(f, x, s, e, n, o);
 }
-[[gnu::target("avx512f,avx512dq")]] void batch_w8(const Vec3& f, const Vec3& x, const Vec3& s, const Vec3* e,
+[[gnu::target("avx512f,avx512dq,avx512vl,fma")]] void batch_w8(const Vec3& f, const Vec3& x, const Vec3& s, const Vec3* e,
                                                   std::size_t n, Features* o) noexcept {
   features_batch<8>(f, x, s, e, n, o);
 }

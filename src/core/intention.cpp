@@ -61,22 +61,22 @@ void IntentionEstimator::classify(double dt, const Features& features, Classific
     const double input[kNumFeatures] = {features.force_norm, features.angle, features.distance};
     classifier_->classify(input, raw.data());
   }
-  update_state(dt, features, raw, state);
+  update_state(dt, features, raw.data(), state);
 }
 
 void IntentionEstimator::raw_posteriors(std::span<const Features> features, std::span<double> inputs,
-                                        std::span<Posteriors> raw) noexcept {
-  const std::size_t count = std::min({features.size(), inputs.size() / kNumFeatures, raw.size()});
+                                        std::span<double> raw) noexcept {
+  const std::size_t count = std::min({features.size(), inputs.size() / kNumFeatures, raw.size() / kMaxClasses});
   if (!classifier_ || count == 0) return;
   for (std::size_t i = 0; i < count; ++i) {
     inputs[kNumFeatures * i] = features[i].force_norm;
     inputs[kNumFeatures * i + 1] = features[i].angle;
     inputs[kNumFeatures * i + 2] = features[i].distance;
   }
-  classifier_->classify_batch(count, inputs.data(), raw[0].data(), kMaxClasses);
+  classifier_->classify_batch(count, inputs.data(), raw.data(), kMaxClasses);
 }
 
-void IntentionEstimator::update_state(double dt, const Features& features, const Posteriors& raw,
+void IntentionEstimator::update_state(double dt, const Features& features, const double* raw,
                                       ClassificationState& state) noexcept {
   state.features = features;
   if (!classifier_) {

@@ -4,6 +4,10 @@
 #include "sharc/vector_math.hpp"
 #include "simd.hpp"
 
+#ifdef SHARC_SIMD_X86_KERNELS
+#include <immintrin.h>
+#endif
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -319,14 +323,62 @@ void forward_w2(const detail::MlpPackedLayer* l, std::size_t n, const double* w,
                                           std::size_t stride) noexcept {
   forward_batch<4>(l, n, w, x, count, a, b, p, stride);
 }
-[[gnu::target("avx512f,avx512dq")]] void batch_w8(const detail::MlpPackedLayer* l, std::size_t n, const double* w,
+[[gnu::target("avx512f,avx512dq,avx512vl,fma")]] void batch_w8(const detail::MlpPackedLayer* l, std::size_t n, const double* w,
                                                   const double* x, std::size_t count, double* a, double* b,
                                                   double* p, std::size_t stride) noexcept {
   forward_batch<8>(l, n, w, x, count, a, b, p, stride);
 }
-[[gnu::target("avx512f,avx512dq")]] void forward_w8(const detail::MlpPackedLayer* l, std::size_t n,
+// The paper's shape on AVX-512, written for the shortest dependency chain (one forward pass is a chain,
+// not a throughput problem): the output layer in eight short FMA chains instead of four long ones, the
+// logits and the softmax kept in one register (masked to the classes, a horizontal sum, a masked
+// store) instead of passing through memory twice. Returns false, having written nothing, when a logit
+// is outside +-kNoShiftBound or NaN: forward() then does the shifted softmax.
+[[gnu::target("avx512f,avx512dq,avx512vl,fma"), gnu::always_inline]] inline bool paper_forward_avx512(
+    const detail::MlpPackedLayer* layers, const double* packed, const double* input, double* hidden,
+    double* posteriors) noexcept {
+  const detail::MlpPackedLayer& first = layers[0];
+  const detail::MlpPackedLayer& out = layers[1];
+  const double x0 = (input[0] - packed[0]) * packed[3];
+  const double x1 = (input[1] - packed[1]) * packed[4];
+  const double x2 = (input[2] - packed[2]) * packed[5];
+  dense3<8, Activation::Tanh>(packed + first.offset, first.rows_padded, x0, x1, x2, hidden);
+  const double* w = packed + out.offset;  // bias, then one column of 8 per hidden unit
+  __m512d acc[8];
+  acc[0] = _mm512_loadu_pd(w);
+  for (int u = 1; u < 8; ++u) acc[u] = _mm512_setzero_pd();
+  const std::size_t cols = out.cols;
+  std::size_t c = 0;
+  for (; c + 8 <= cols; c += 8)
+    for (std::size_t u = 0; u < 8; ++u)
+      acc[u] = _mm512_fmadd_pd(_mm512_loadu_pd(w + 8 * (c + u + 1)), _mm512_set1_pd(hidden[c + u]), acc[u]);
+  for (std::size_t u = 0; c + u < cols; ++u)
+    acc[u] = _mm512_fmadd_pd(_mm512_loadu_pd(w + 8 * (c + u + 1)), _mm512_set1_pd(hidden[c + u]), acc[u]);
+  __m512d z = _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(acc[0], acc[1]), _mm512_add_pd(acc[2], acc[3])),
+                            _mm512_add_pd(_mm512_add_pd(acc[4], acc[5]), _mm512_add_pd(acc[6], acc[7])));
+  const auto classes = static_cast<unsigned>(out.rows);
+  const __mmask8 valid = static_cast<__mmask8>((1u << classes) - 1u);
+  const __mmask8 in_range = _mm512_cmp_pd_mask(z, _mm512_set1_pd(-kNoShiftBound), _CMP_GE_OQ) &
+                            _mm512_cmp_pd_mask(z, _mm512_set1_pd(kNoShiftBound), _CMP_LE_OQ);
+  if ((in_range & valid) != valid) return false;
+  const Vd<8> e = reinterpret_cast<Vd<8>>(
+      _mm512_maskz_mov_pd(valid, reinterpret_cast<__m512d>(exp_bounded<8>(reinterpret_cast<Vd<8>>(z)))));
+  // The sum over the lanes by a butterfly, which leaves it in every lane.
+  Vd<8> sum = e + __builtin_shufflevector(e, e, 4, 5, 6, 7, 0, 1, 2, 3);
+  sum += __builtin_shufflevector(sum, sum, 2, 3, 0, 1, 6, 7, 4, 5);
+  sum += __builtin_shufflevector(sum, sum, 1, 0, 3, 2, 5, 4, 7, 6);
+  const __m512d p = reinterpret_cast<__m512d>(e * (1.0 / sum));
+  // As softmax(): no subnormal posteriors.
+  const __mmask8 normal = _mm512_cmp_pd_mask(p, _mm512_set1_pd(1e-300), _CMP_GE_OQ);
+  _mm512_mask_storeu_pd(posteriors, valid, _mm512_maskz_mov_pd(normal, p));
+  return true;
+}
+
+[[gnu::target("avx512f,avx512dq,avx512vl,fma")]] void forward_w8(const detail::MlpPackedLayer* l, std::size_t n,
                                                     const double* w, const double* x, double* a, double* b,
                                                     double* p) noexcept {
+  if (n == 2 && l[0].cols == 3 && l[0].activation == Activation::Tanh && l[1].rows_padded == 8 &&
+      paper_forward_avx512(l, w, x, a, p))
+    return;
   forward<8>(l, n, w, x, a, b, p);
 }
 #endif
@@ -355,13 +407,15 @@ void exp_w2(double* x, std::size_t n) noexcept { map_array<2, false>(x, n); }
 #ifdef SHARC_SIMD_X86_KERNELS
 [[gnu::target("avx2,fma")]] void tanh_w4(double* x, std::size_t n) noexcept { map_array<4, true>(x, n); }
 [[gnu::target("avx2,fma")]] void exp_w4(double* x, std::size_t n) noexcept { map_array<4, false>(x, n); }
-[[gnu::target("avx512f,avx512dq")]] void tanh_w8(double* x, std::size_t n) noexcept { map_array<8, true>(x, n); }
-[[gnu::target("avx512f,avx512dq")]] void exp_w8(double* x, std::size_t n) noexcept { map_array<8, false>(x, n); }
+[[gnu::target("avx512f,avx512dq,avx512vl,fma")]] void tanh_w8(double* x, std::size_t n) noexcept { map_array<8, true>(x, n); }
+[[gnu::target("avx512f,avx512dq,avx512vl,fma")]] void exp_w8(double* x, std::size_t n) noexcept { map_array<8, false>(x, n); }
 #endif
 
 
-MapFn choose_map(bool tanh) noexcept {
-  [[maybe_unused]] static const int width = choose_width();
+// `width` 0: the widest this CPU runs; otherwise capped by it.
+MapFn choose_map(bool tanh, int width) noexcept {
+  const int widest = choose_width();
+  width = width == 0 ? widest : std::min(width, widest);
 #ifdef SHARC_SIMD_X86_KERNELS
   if (width == 8) return tanh ? tanh_w8 : exp_w8;
   if (width == 4) return tanh ? tanh_w4 : exp_w4;
@@ -373,13 +427,15 @@ MapFn choose_map(bool tanh) noexcept {
 
 namespace detail {
 void tanh_in_place(double* x, std::size_t n) noexcept {
-  static const MapFn f = choose_map(true);
+  static const MapFn f = choose_map(true, 0);
   f(x, n);
 }
 void exp_in_place(double* x, std::size_t n) noexcept {
-  static const MapFn f = choose_map(false);
+  static const MapFn f = choose_map(false, 0);
   f(x, n);
 }
+void tanh_in_place(int width, double* x, std::size_t n) noexcept { choose_map(true, width)(x, n); }
+void exp_in_place(int width, double* x, std::size_t n) noexcept { choose_map(false, width)(x, n); }
 }  // namespace detail
 
 MlpClassifier::MlpClassifier(MlpModel model) : model_(std::move(model)) {

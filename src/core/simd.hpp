@@ -160,7 +160,12 @@ inline int choose_width() noexcept {
 #ifdef SHARC_SIMD_X86_KERNELS
   __builtin_cpu_init();
   if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) width = 4;
-  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq")) width = 8;
+  // VL and FMA too: the 8-wide kernels also run 4- and 2-wide vectors (the rest of a batch), and those
+  // must contract a * b + c into an FMA exactly as the 8-wide code does, or a batch's rounding would
+  // depend on how many inputs it has.
+  if (width == 4 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+      __builtin_cpu_supports("avx512vl"))
+    width = 8;
 #endif
   if (const char* cap = std::getenv("SHARC_MLP_SIMD")) {
     const int c = std::atoi(cap);

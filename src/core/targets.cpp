@@ -37,8 +37,31 @@ TargetPredictor::TargetPredictor(const TargetConfig& config) : config_(config) {
   positions_.assign(config_.candidates.begin(), config_.candidates.end());
   features_.resize(config_.max_candidates);
   inputs_.resize(kNumFeatures * config_.max_candidates);
-  raw_.resize(config_.max_candidates);
+  raw_.resize(kMaxClasses * config_.max_candidates);
   for (const auto& p : config_.candidates) candidates_.push_back(CandidateState{p});
+  // The features kernel is chosen on its first call (CPUID, getenv): here, not in the first cycle.
+  compute_features_batch(Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), {}, {});
+}
+
+TargetPredictor::TargetPredictor(const TargetPredictor& other) : TargetPredictor(other.config_) { *this = other; }
+
+TargetPredictor& TargetPredictor::operator=(const TargetPredictor& other) {
+  if (this == &other) return *this;
+  config_ = other.config_;
+  // Vector assignment keeps (never shrinks) this object's capacity; reserve tops it up to the config.
+  candidates_.reserve(config_.max_candidates);
+  positions_.reserve(config_.max_candidates);
+  candidates_ = other.candidates_;
+  positions_ = other.positions_;
+  features_ = other.features_;
+  inputs_ = other.inputs_;
+  raw_ = other.raw_;
+  decision_start_ = other.decision_start_;
+  selected_ = other.selected_;
+  armed_ = other.armed_;
+  unique_candidate_ = other.unique_candidate_;
+  unique_time_ = other.unique_time_;
+  return *this;
 }
 
 bool TargetPredictor::set_candidates(std::span<const Vec3> positions, const Vec3& x_c) noexcept {
@@ -106,12 +129,12 @@ int TargetPredictor::update(double dt, const Vec3& x_c, const Vec3& force_base,
   }
   // Every virtual path starts at the decision start: features and classes of all of them at once.
   compute_features_batch(force_base, x_c, decision_start_, positions_, {features_.data(), n});
-  intention.raw_posteriors({features_.data(), n}, inputs_, {raw_.data(), n});
+  intention.raw_posteriors({features_.data(), n}, inputs_, {raw_.data(), kMaxClasses * n});
   int coinciding_count = 0;
   int coinciding_index = -1;
   for (std::size_t i = 0; i < n; ++i) {
     auto& c = candidates_[i];
-    intention.update_state(dt, features_[i], raw_[i], c.classification);
+    intention.update_state(dt, features_[i], raw_.data() + kMaxClasses * i, c.classification);
     if (c.selectable && c.classification.behaviour == Behaviour::Coinciding) {
       ++coinciding_count;
       coinciding_index = static_cast<int>(i);

@@ -122,7 +122,7 @@ double batch_w2(const DenseLayer& a, const DenseLayer& b, const Layout& s, const
                                             double* acc) noexcept {
   return batch<4>(a, b, s, x, n, y, w, scale, h, acc);
 }
-[[gnu::target("avx512f,avx512dq")]] double batch_w8(const DenseLayer& a, const DenseLayer& b, const Layout& s,
+[[gnu::target("avx512f,avx512dq,avx512vl,fma")]] double batch_w8(const DenseLayer& a, const DenseLayer& b, const Layout& s,
                                                     const double* x, std::size_t n, const int* y, const double* w,
                                                     double scale, double* h, double* acc) noexcept {
   return batch<8>(a, b, s, x, n, y, w, scale, h, acc);

@@ -328,6 +328,11 @@ void forward_w2(const detail::MlpPackedLayer* l, std::size_t n, const double* w,
                                                   double* p, std::size_t stride) noexcept {
   forward_batch<8>(l, n, w, x, count, a, b, p, stride);
 }
+template <int W>
+[[gnu::always_inline]] inline void exp_in_place_lanes(double* x) noexcept {
+  store<W>(x, exp_bounded<W>(load<W>(x)));
+}
+
 // The paper's shape on AVX-512, written for the shortest dependency chain (one forward pass is a chain,
 // not a throughput problem): the output layer in eight short FMA chains instead of four long ones, the
 // logits and the softmax kept in one register (masked to the classes, a horizontal sum, a masked
@@ -360,8 +365,12 @@ void forward_w2(const detail::MlpPackedLayer* l, std::size_t n, const double* w,
   const __mmask8 in_range = _mm512_cmp_pd_mask(z, _mm512_set1_pd(-kNoShiftBound), _CMP_GE_OQ) &
                             _mm512_cmp_pd_mask(z, _mm512_set1_pd(kNoShiftBound), _CMP_LE_OQ);
   if ((in_range & valid) != valid) return false;
-  const Vd<8> e = reinterpret_cast<Vd<8>>(
-      _mm512_maskz_mov_pd(valid, reinterpret_cast<__m512d>(exp_bounded<8>(reinterpret_cast<Vd<8>>(z)))));
+  // exp through memory: a vector passed by value from this AVX-512 function to the generic helper
+  // would change the calling convention, which Clang refuses (GCC only warns); a pointer does not.
+  double lanes[8];
+  _mm512_storeu_pd(lanes, z);
+  exp_in_place_lanes<8>(lanes);
+  const Vd<8> e = reinterpret_cast<Vd<8>>(_mm512_maskz_loadu_pd(valid, lanes));
   // The sum over the lanes by a butterfly, which leaves it in every lane.
   Vd<8> sum = e + __builtin_shufflevector(e, e, 4, 5, 6, 7, 0, 1, 2, 3);
   sum += __builtin_shufflevector(sum, sum, 2, 3, 0, 1, 6, 7, 4, 5);

@@ -93,9 +93,8 @@ void batch_w2(const Vec3& f, const Vec3& x, const Vec3& s, const Vec3* e, std::s
 }
 #endif
 
-BatchFn kernel(int width) noexcept {
-  const int widest = choose_width();
-  width = width == 0 ? widest : std::min(width, widest);
+BatchFn kernel(int requested) noexcept {
+  [[maybe_unused]] const int width = choose_width(requested);
 #ifdef SHARC_SIMD_X86_KERNELS
   if (width == 8) return batch_w8;
   if (width == 4) return batch_w4;

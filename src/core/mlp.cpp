@@ -328,8 +328,28 @@ void forward_w2(const detail::MlpPackedLayer* l, std::size_t n, const double* w,
                                                   double* p, std::size_t stride) noexcept {
   forward_batch<8>(l, n, w, x, count, a, b, p, stride);
 }
+// Whole-array exp / tanh for the trainer (sharc/vector_math.hpp). The tail shorter than a vector goes
+// through a zero-padded copy.
+template <int W, bool Tanh>
+[[gnu::always_inline]] inline Vd<W> map_one(Vd<W> v) noexcept {
+  if constexpr (Tanh) return tanh_fast<W>(v);
+  return exp_bounded<W>(clamp<W>(v, -708.0, 708.0));
+}
+template <int W, bool Tanh>
+[[gnu::always_inline]] inline void map_array(double* x, std::size_t n) noexcept {
+  std::size_t i = 0;
+  for (; i + W <= n; i += W) store<W>(x + i, map_one<W, Tanh>(load<W>(x + i)));
+  if (i == n) return;
+  double tail[W] = {};
+  std::memcpy(tail, x + i, (n - i) * sizeof(double));
+  store<W>(tail, map_one<W, Tanh>(load<W>(tail)));
+  std::memcpy(x + i, tail, (n - i) * sizeof(double));
+}
+
+// exp of W values in place, without map_array()'s clamp to +-708: the caller has checked the range,
+// and the clamp's two operations on this chain cost 8 % of a classification (46 -> 49.7 ns).
 template <int W>
-[[gnu::always_inline]] inline void exp_in_place_lanes(double* x) noexcept {
+[[gnu::always_inline]] inline void exp_unclamped(double* x) noexcept {
   store<W>(x, exp_bounded<W>(load<W>(x)));
 }
 
@@ -369,7 +389,7 @@ template <int W>
   // would change the calling convention, which Clang refuses (GCC only warns); a pointer does not.
   double lanes[8];
   _mm512_storeu_pd(lanes, z);
-  exp_in_place_lanes<8>(lanes);
+  exp_unclamped<8>(lanes);
   const Vd<8> e = reinterpret_cast<Vd<8>>(_mm512_maskz_loadu_pd(valid, lanes));
   // The sum over the lanes by a butterfly, which leaves it in every lane.
   Vd<8> sum = e + __builtin_shufflevector(e, e, 4, 5, 6, 7, 0, 1, 2, 3);
@@ -392,24 +412,6 @@ template <int W>
 }
 #endif
 
-// Whole-array exp / tanh for the trainer (sharc/vector_math.hpp). The tail shorter than a vector goes
-// through a zero-padded copy.
-template <int W, bool Tanh>
-[[gnu::always_inline]] inline Vd<W> map_one(Vd<W> v) noexcept {
-  if constexpr (Tanh) return tanh_fast<W>(v);
-  return exp_bounded<W>(clamp<W>(v, -708.0, 708.0));
-}
-template <int W, bool Tanh>
-[[gnu::always_inline]] inline void map_array(double* x, std::size_t n) noexcept {
-  std::size_t i = 0;
-  for (; i + W <= n; i += W) store<W>(x + i, map_one<W, Tanh>(load<W>(x + i)));
-  if (i == n) return;
-  double tail[W] = {};
-  std::memcpy(tail, x + i, (n - i) * sizeof(double));
-  store<W>(tail, map_one<W, Tanh>(load<W>(tail)));
-  std::memcpy(x + i, tail, (n - i) * sizeof(double));
-}
-
 using MapFn = void (*)(double*, std::size_t) noexcept;
 void tanh_w2(double* x, std::size_t n) noexcept { map_array<2, true>(x, n); }
 void exp_w2(double* x, std::size_t n) noexcept { map_array<2, false>(x, n); }
@@ -421,10 +423,9 @@ void exp_w2(double* x, std::size_t n) noexcept { map_array<2, false>(x, n); }
 #endif
 
 
-// `width` 0: the widest this CPU runs; otherwise capped by it.
-MapFn choose_map(bool tanh, int width) noexcept {
-  const int widest = choose_width();
-  width = width == 0 ? widest : std::min(width, widest);
+// `requested` 0: the widest this CPU runs; otherwise capped by it.
+MapFn choose_map(bool tanh, int requested) noexcept {
+  [[maybe_unused]] const int width = choose_width(requested);
 #ifdef SHARC_SIMD_X86_KERNELS
   if (width == 8) return tanh ? tanh_w8 : exp_w8;
   if (width == 4) return tanh ? tanh_w4 : exp_w4;

@@ -154,8 +154,9 @@ template <int W>
   return x < 0.0 ? kPi - a : a;
 }
 
-// The widest kernel this CPU runs (SHARC_MLP_SIMD=2|4|8 caps it, for comparisons).
-inline int choose_width() noexcept {
+// The widest kernel this CPU runs (SHARC_MLP_SIMD=2|4|8 caps it, for comparisons), capped further by
+// `requested` unless that is 0.
+inline int choose_width(int requested = 0) noexcept {
   int width = 2;
 #ifdef SHARC_SIMD_X86_KERNELS
   __builtin_cpu_init();
@@ -171,7 +172,7 @@ inline int choose_width() noexcept {
     const int c = std::atoi(cap);
     if (c == 2 || c == 4 || c == 8) width = std::min(width, c);
   }
-  return width;
+  return requested == 0 ? width : std::min(width, requested);
 }
 
 }  // namespace sharc::simd

@@ -131,8 +131,6 @@ double batch_w2(const DenseLayer& a, const DenseLayer& b, const Layout& s, const
 
 }  // namespace
 
-int one_hidden_width() noexcept { return choose_width(); }
-
 bool one_hidden_tanh(const std::vector<DenseLayer>& layers) noexcept {
   return layers.size() == 2 && layers[0].activation == Activation::Tanh && layers[0].weights.cols() <= 16 &&
          layers[1].weights.rows() <= static_cast<Eigen::Index>(kMaxClasses);
@@ -145,7 +143,7 @@ double one_hidden_loss_and_gradient(const std::vector<DenseLayer>& layers, const
   const DenseLayer& l1 = layers[1];
   const Layout s{static_cast<std::size_t>(l0.weights.cols()), static_cast<std::size_t>(l0.weights.rows()),
                  static_cast<std::size_t>(l1.weights.rows())};
-  const int width = one_hidden_width();
+  const int width = choose_width();  // read on each call, so tests can cap it with SHARC_MLP_SIMD
   const auto lanes = static_cast<std::size_t>(width);
   scratch.hidden.resize(s.hidden * lanes);
   scratch.accumulators.assign(s.size() * lanes, 0.0);

@@ -29,8 +29,4 @@ double one_hidden_loss_and_gradient(const std::vector<DenseLayer>& layers, const
                                     std::span<const int> labels, std::span<const double> weights, double scale,
                                     std::vector<DenseLayer>& gradient, OneHiddenScratch& scratch);
 
-//! Vector width the kernel uses: 2, 4 or 8 doubles, capped like the classifier's by SHARC_MLP_SIMD (read
-//! on each call, for tests).
-[[nodiscard]] int one_hidden_width() noexcept;
-
 }  // namespace sharc::learn::detail

@@ -148,6 +148,15 @@ if(SHARC_BUILD_TOOLS)
   endif()
 endif()
 
+# ---- the Python package (python/, docs/PYTHON.md; skipped with a message without pybind11 or numpy) ----
+option(SHARC_BUILD_PYTHON "Build the sharc Python package when pybind11 and numpy are found" ON)
+if(SHARC_BUILD_TOOLS AND SHARC_BUILD_PYTHON)
+  if(SHARC_BUILD_TESTS)
+    enable_testing()
+  endif()
+  add_subdirectory(python)
+endif()
+
 if(SHARC_BUILD_EXAMPLES)
   add_executable(example_01_free_motion examples/01_free_motion.cpp)
   target_link_libraries(example_01_free_motion PRIVATE sharc_core sharc_warnings)

@@ -8,9 +8,7 @@
 #include "learn/progress.hpp"
 #include "sim/case_study.hpp"
 #include "sim/case_study_report.hpp"
-#include "sim/mujoco_plant.hpp"
-#include "sim/case_study_operator.hpp"
-#include "sim/population_config.hpp"
+#include "sim/case_study_setup.hpp"
 
 #include <filesystem>
 #include <iostream>
@@ -83,72 +81,44 @@ void add_case_study(CLI::App& app, Run& run) {
                given_seed = cmd->count("--seed") > 0, given_modes = cmd->count("--modes") > 0;
     run = [opt, given_trials, given_users, given_seed, given_modes] {
       const auto doc = io::load_yaml(or_default(opt->config, "config/default.yaml"));
-      sim::CaseStudyRun cs;
-      cs.controller = io::controller_config(doc);
-      cs.config = sim::case_study_config(doc);
       std::vector<std::string> changed;  // the options that make this run other than the main job
       if (!opt->config.empty()) changed.push_back("config_" + std::filesystem::path(opt->config).stem().string());
       if (!opt->model.empty()) changed.push_back("model_" + std::filesystem::path(opt->model).stem().string());
       if (opt->plant != "mujoco") changed.push_back("plant_" + opt->plant);
+      sim::CaseStudyOverrides overrides;
+      overrides.plant = opt->plant;
       if (given_users) {
-        cs.config.users = opt->users;
+        overrides.users = opt->users;
         changed.push_back("users_" + std::to_string(opt->users));
       }
       if (given_trials) {
-        cs.config.trials = opt->trials;
+        overrides.trials = opt->trials;
         changed.push_back("trials_" + std::to_string(opt->trials));
       }
       if (given_seed) {
-        cs.config.seed = opt->seed;
+        overrides.seed = opt->seed;
         changed.push_back("seed_" + std::to_string(opt->seed));
       }
       if (opt->faults) {
-        cs.config.faults.enabled = true;
+        overrides.faults = true;
         changed.push_back("faults");
       }
-      cs.modes = opt->modes;
+      overrides.modes = opt->modes;
       if (given_modes) {
         std::string joined;
         for (const auto& m : opt->modes) joined += (joined.empty() ? "" : "+") + m;
         changed.push_back("modes_" + joined);
       }
-      if (opt->prediction == "both") {
-        std::vector<std::string> expanded;
-        for (const auto& m : cs.modes) {
-          if (m == "shared") {
-            expanded.insert(expanded.end(), {"shared_paper", "shared_belief"});
-          } else {
-            expanded.push_back(m);
-          }
-        }
-        cs.modes = expanded;
-      } else if (!opt->prediction.empty()) {
-        cs.controller.targets.prediction = opt->prediction == "paper" ? PredictionRule::Paper : PredictionRule::Belief;
-      }
+      overrides.prediction = opt->prediction;
       if (!opt->prediction.empty()) changed.push_back("prediction_" + opt->prediction);
-      cs.threads = opt->threads;
-      cs.model = io::load_model(or_default(opt->model, "models/default.json")).model;
-      const bool mujoco = opt->plant == "mujoco";
-      cs.plant = [mujoco](unsigned seed) -> std::unique_ptr<sim::Plant> {
-        sim::SensorModel sensor;
-        sensor.seed = seed;
-        if (mujoco) {
-          sim::MujocoIiwaConfig mc;
-          mc.sensor = sensor;
-          return std::make_unique<sim::MujocoIiwaPlant>(mc);
-        }
-        return std::make_unique<sim::IdealPlant>(sensor);
-      };
-      // Held-out users: not those the default model was trained or tested on.
-      cs.make_operator = sim::case_study_operators(cs.config, cs.controller, 1, sim::population_config(doc));
+      overrides.threads = opt->threads;
+      sim::CaseStudyRun cs =
+          sim::case_study_run(doc, io::load_model(or_default(opt->model, "models/default.json")).model, overrides);
 
       const std::filesystem::path dir = opt->out.empty() ? default_out_dir(changed) : std::filesystem::path(opt->out);
-      nlohmann::json options = {{"config", or_default(opt->config, "config/default.yaml").string()},
-                                {"model", or_default(opt->model, "models/default.json").string()},
-                                {"plant", opt->plant}, {"users", cs.config.users}, {"trials", cs.config.trials},
-                                {"seed", cs.config.seed}, {"faults", cs.config.faults.enabled},
-                                {"modes", cs.modes},
-                                {"prediction", io::value_text(cs.controller.targets.prediction).inline_text}};
+      const nlohmann::json options = sim::case_study_options(cs, or_default(opt->config, "config/default.yaml").string(),
+                                                             or_default(opt->model, "models/default.json").string(),
+                                                             opt->plant);
       // A folder of another run is not overwritten by accident (the same run again is: it is deterministic).
       const std::filesystem::path run_file = dir / "run.json";
       if (!opt->force && std::filesystem::exists(run_file)) {

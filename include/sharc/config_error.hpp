@@ -3,6 +3,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace sharc {
 
@@ -11,11 +12,14 @@ namespace sharc {
 class ConfigError : public std::invalid_argument {
  public:
   ConfigError(std::string field, const std::string& what)
-      : std::invalid_argument(field + ": " + what), field_(std::move(field)) {}
+      : std::invalid_argument(field + ": " + what), field_(std::move(field)), message_(what) {}
   [[nodiscard]] const std::string& field() const noexcept { return field_; }
+  //! What is wrong with the field ("must be > 0 [N]"); what() is "field: message".
+  [[nodiscard]] const std::string& message() const noexcept { return message_; }
 
  private:
   std::string field_;
+  std::string message_;
 };
 
 }  // namespace sharc

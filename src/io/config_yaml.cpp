@@ -22,6 +22,10 @@ void fail_at(const ConfigDocument& doc, const YAML::Node& node, const std::strin
   throw InputError(doc.file, line_of(node), column_of(node), message);
 }
 
+void fail_field(const ConfigDocument& doc, const YAML::Node& node, const std::string& field, const std::string& what) {
+  throw InputError(doc.file, line_of(node), column_of(node), field + ": " + what, field);
+}
+
 ConfigDocument parse_yaml(const std::string& text, const std::string& name) {
   // YAML excludes NUL from its character set, and yaml-cpp is inconsistent with it: "force_limit: 1\0 40"
   // reads as 1. Refuse it where it is.
@@ -46,42 +50,42 @@ ConfigDocument parse_yaml(const std::string& text, const std::string& name) {
 ConfigDocument load_yaml(const std::filesystem::path& path) { return parse_yaml(read_text_file(path), path.string()); }
 
 double get_double(const ConfigDocument& doc, const YAML::Node& node, const std::string& path) {
-  if (!node.IsScalar()) fail_at(doc, node, path + ": expected a number");
+  if (!node.IsScalar()) fail_field(doc, node, path, "expected a number");
   double v = 0.0;
   try {
     v = node.as<double>();
   } catch (const YAML::Exception&) {
-    fail_at(doc, node, path + ": '" + node.Scalar() + "' is not a number");
+    fail_field(doc, node, path, "'" + node.Scalar() + "' is not a number");
   }
-  if (!std::isfinite(v)) fail_at(doc, node, path + ": must be finite");
+  if (!std::isfinite(v)) fail_field(doc, node, path, "must be finite");
   return v;
 }
 
 int get_int(const ConfigDocument& doc, const YAML::Node& node, const std::string& path) {
-  if (!node.IsScalar()) fail_at(doc, node, path + ": expected an integer");
+  if (!node.IsScalar()) fail_field(doc, node, path, "expected an integer");
   try {
     return node.as<int>();
   } catch (const YAML::Exception&) {
-    fail_at(doc, node, path + ": '" + node.Scalar() + "' is not an integer");
+    fail_field(doc, node, path, "'" + node.Scalar() + "' is not an integer");
   }
 }
 
 bool get_bool(const ConfigDocument& doc, const YAML::Node& node, const std::string& path) {
-  if (!node.IsScalar()) fail_at(doc, node, path + ": expected true or false");
+  if (!node.IsScalar()) fail_field(doc, node, path, "expected true or false");
   try {
     return node.as<bool>();
   } catch (const YAML::Exception&) {
-    fail_at(doc, node, path + ": '" + node.Scalar() + "' is not true or false");
+    fail_field(doc, node, path, "'" + node.Scalar() + "' is not true or false");
   }
 }
 
 std::string get_string(const ConfigDocument& doc, const YAML::Node& node, const std::string& path) {
-  if (!node.IsScalar()) fail_at(doc, node, path + ": expected a string");
+  if (!node.IsScalar()) fail_field(doc, node, path, "expected a string");
   return node.Scalar();
 }
 
 Vec3 get_vec3(const ConfigDocument& doc, const YAML::Node& node, const std::string& path) {
-  if (!node.IsSequence() || node.size() != 3) fail_at(doc, node, path + ": expected a list of 3 numbers");
+  if (!node.IsSequence() || node.size() != 3) fail_field(doc, node, path, "expected a list of 3 numbers");
   Vec3 v;
   for (std::size_t i = 0; i < 3; ++i) v[static_cast<Eigen::Index>(i)] = get_double(doc, node[i], path + "[" + std::to_string(i) + "]");
   return v;
@@ -96,8 +100,8 @@ void check_unique_keys(const ConfigDocument& doc, const YAML::Node& map, const s
     const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string();
     const auto [it, inserted] = first_line.emplace(key, line_of(kv.first));
     if (!inserted)
-      fail_at(doc, kv.first, (path.empty() ? "" : path + ".") + key + ": duplicate key (first at line " +
-                                 std::to_string(it->second) + ")");
+      fail_field(doc, kv.first, (path.empty() ? "" : path + ".") + key,
+                 "duplicate key (first at line " + std::to_string(it->second) + ")");
   }
 }
 }  // namespace
@@ -143,7 +147,7 @@ ControllerConfig controller_config(const ConfigDocument& doc) {
   try {
     c.validate();
   } catch (const ConfigError& e) {
-    fail_at(doc, locate(root, e.field()), e.what());
+    fail_field(doc, locate(root, e.field()), e.field(), e.message());
   }
   return c;
 }
@@ -151,8 +155,8 @@ ControllerConfig controller_config(const ConfigDocument& doc) {
 void check_keys(const ConfigDocument& doc, const YAML::Node& map, const std::string& path,
                 const std::vector<std::string>& allowed) {
   if (!map.IsMap()) {
-    fail_at(doc, map, path.empty() ? std::string("the configuration must be a YAML mapping of sections")
-                                   : path + ": expected a mapping");
+    if (path.empty()) fail_at(doc, map, "the configuration must be a YAML mapping of sections");
+    fail_field(doc, map, path, "expected a mapping");
   }
   check_unique_keys(doc, map, path);
   for (const auto& kv : map) {
@@ -161,8 +165,8 @@ void check_keys(const ConfigDocument& doc, const YAML::Node& map, const std::str
     std::string list;
     for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
     const bool top = path.empty();
-    fail_at(doc, kv.first, (top ? "" : path + ".") + key + (top ? ": unknown section" : ": unknown key") +
-                               " (expected one of: " + list + ")");
+    fail_field(doc, kv.first, (top ? "" : path + ".") + key,
+               std::string(top ? "unknown section" : "unknown key") + " (expected one of: " + list + ")");
   }
 }
 
@@ -181,12 +185,12 @@ void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::strin
 }
 void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, unsigned& v) {
   const int i = get_int(doc, n, path);
-  if (i < 0) fail_at(doc, n, path + ": must be >= 0");
+  if (i < 0) fail_field(doc, n, path, "must be >= 0");
   v = static_cast<unsigned>(i);
 }
 void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, std::size_t& v) {
   const int i = get_int(doc, n, path);
-  if (i < 0) fail_at(doc, n, path + ": must be >= 0");
+  if (i < 0) fail_field(doc, n, path, "must be >= 0");
   v = static_cast<std::size_t>(i);
 }
 void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, bool& v) {
@@ -199,24 +203,24 @@ void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::strin
   v = get_vec3(doc, n, path);
 }
 void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, Quat& q) {
-  if (!n.IsSequence() || n.size() != 4) fail_at(doc, n, path + ": expected a quaternion [x, y, z, w]");
+  if (!n.IsSequence() || n.size() != 4) fail_field(doc, n, path, "expected a quaternion [x, y, z, w]");
   double c[4];
   for (std::size_t i = 0; i < 4; ++i) c[i] = get_double(doc, n[i], path + "[" + std::to_string(i) + "]");
   q = Quat(c[3], c[0], c[1], c[2]);
-  if (std::abs(q.norm() - 1.0) > 1e-3) fail_at(doc, n, path + ": quaternion must have unit norm");
+  if (std::abs(q.norm() - 1.0) > 1e-3) fail_field(doc, n, path, "quaternion must have unit norm");
   q.normalize();
 }
 void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, AxisFlags& v) {
-  if (!n.IsSequence() || n.size() != 3) fail_at(doc, n, path + ": expected a list of 3 booleans");
+  if (!n.IsSequence() || n.size() != 3) fail_field(doc, n, path, "expected a list of 3 booleans");
   for (std::size_t i = 0; i < 3; ++i) v[i] = get_bool(doc, n[i], path + "[" + std::to_string(i) + "]");
 }
 void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, Points& v) {
-  if (!n.IsSequence()) fail_at(doc, n, path + ": expected a list of [x, y, z]");
+  if (!n.IsSequence()) fail_field(doc, n, path, "expected a list of [x, y, z]");
   v.clear();
   for (std::size_t i = 0; i < n.size(); ++i) v.push_back(get_vec3(doc, n[i], path + "[" + std::to_string(i) + "]"));
 }
 void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, BehaviourMap& v) {
-  if (!n.IsMap()) fail_at(doc, n, path + ": expected a mapping class name -> behaviour");
+  if (!n.IsMap()) fail_field(doc, n, path, "expected a mapping class name -> behaviour");
   check_unique_keys(doc, n, path);
   v.clear();
   for (const auto& kv : n) {
@@ -224,15 +228,15 @@ void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::strin
     const std::string name = get_string(doc, kv.second, path + "." + cls);
     Behaviour beh{};
     if (!behaviour_from_string(name, beh) || beh == Behaviour::None)
-      fail_at(doc, kv.second, path + "." + cls + ": '" + name +
-                                  "' is not one of accompany, opposite, coinciding, coinciding_deviation");
+      fail_field(doc, kv.second, path + "." + cls,
+                 "'" + name + "' is not one of accompany, opposite, coinciding, coinciding_deviation");
     v.emplace_back(cls, beh);
   }
 }
 
 void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, PredictionRule& v) {
   const std::string name = get_string(doc, n, path);
-  if (!prediction_rule_from_string(name, v)) fail_at(doc, n, path + ": '" + name + "' is not one of paper, belief");
+  if (!prediction_rule_from_string(name, v)) fail_field(doc, n, path, "'" + name + "' is not one of paper, belief");
 }
 
 namespace {

@@ -49,6 +49,11 @@ void check_keys(const ConfigDocument& doc, const YAML::Node& map, const std::str
                 std::initializer_list<const char*> allowed);
 //! InputError located at `node`.
 [[noreturn]] void fail_at(const ConfigDocument& doc, const YAML::Node& node, const std::string& message);
+//! InputError located at `node` about the value of `field` ("safety.force_limit"): the message is
+//! "field: what", and InputError::field() names it (for adapters that point at the key, e.g. Python's
+//! ConfigError).
+[[noreturn]] void fail_field(const ConfigDocument& doc, const YAML::Node& node, const std::string& field,
+                             const std::string& what);
 //! The node a validation error's field ("admittance.mass[1]") names, or the nearest existing parent.
 [[nodiscard]] YAML::Node locate(const YAML::Node& root, const std::string& field);
 

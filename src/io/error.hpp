@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace sharc::io {
 
@@ -11,12 +12,17 @@ namespace sharc::io {
 //! unknown, 1-based otherwise). Adapters print it and exit with code 2.
 class InputError : public std::runtime_error {
  public:
-  InputError(const std::string& file, long line, long column, const std::string& message)
+  //! `field`: the configuration value the message is about ("safety.force_limit"), if any.
+  InputError(const std::string& file, long line, long column, const std::string& message, std::string field = {})
       : std::runtime_error(format(file, line, column, message)),
-        file_(file), line_(line), column_(column) {}
+        file_(file), line_(line), column_(column), message_(message), field_(std::move(field)) {}
   [[nodiscard]] const std::string& file() const noexcept { return file_; }
   [[nodiscard]] long line() const noexcept { return line_; }
   [[nodiscard]] long column() const noexcept { return column_; }
+  //! The message without the location.
+  [[nodiscard]] const std::string& message() const noexcept { return message_; }
+  //! The dotted name of the configuration value at fault; empty when the error is not about one.
+  [[nodiscard]] const std::string& field() const noexcept { return field_; }
 
  private:
   static std::string format(const std::string& file, long line, long column, const std::string& m) {
@@ -28,6 +34,8 @@ class InputError : public std::runtime_error {
   std::string file_;
   long line_;
   long column_;
+  std::string message_;
+  std::string field_;
 };
 
 //! The whole of a text file. InputError ("is a directory", "cannot open for reading", "read error")

@@ -16,25 +16,67 @@ CsvSchema stream_schema() {
   return s;
 }
 
-void validate_stream(const CsvTable& stream) {
-  const int t = stream.column("t");
-  const int qx = stream.column("qx"), qy = stream.column("qy"), qz = stream.column("qz"),
-            qw = stream.column("qw");
-  const int age = stream.column("age");
-  for (std::size_t i = 0; i < stream.rows.size(); ++i) {
-    const auto& row = stream.rows[i];
-    if (i > 0 && !(row[t] > stream.rows[i - 1][t]))
-      throw InputError(stream.file, stream.line_of_row[i], 1, "t must increase strictly (previous row has t = " +
-                                                                  std::to_string(stream.rows[i - 1][t]) + ")");
-    if (qx >= 0) {
-      const double n = std::sqrt(row[qx] * row[qx] + row[qy] * row[qy] + row[qz] * row[qz] + row[qw] * row[qw]);
-      if (std::abs(n - 1.0) > 1e-3)
-        throw InputError(stream.file, stream.line_of_row[i], 0,
-                         "quaternion qx,qy,qz,qw has norm " + std::to_string(n) + ", expected 1");
+namespace {
+std::string number_text(double x) {
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, x);
+  return ec == std::errc() ? std::string(buf, end) : std::string("?");
+}
+}  // namespace
+
+std::optional<StreamProblem> check_stream(const StreamView& s, bool require_finite) {
+  const std::pair<const char*, const StreamColumn*> columns[] = {
+      {"t", &s.t},   {"x", &s.x},   {"y", &s.y},   {"z", &s.z},   {"fx", &s.fx}, {"fy", &s.fy},
+      {"fz", &s.fz}, {"qx", &s.qx}, {"qy", &s.qy}, {"qz", &s.qz}, {"qw", &s.qw}, {"tx", &s.tx},
+      {"ty", &s.ty}, {"tz", &s.tz}, {"age", &s.age}};
+  for (std::size_t i = 0; i < s.rows; ++i) {
+    for (const auto& [name, column] : columns) {
+      if (!require_finite && column != &s.t) continue;
+      if (column->present() && !std::isfinite((*column)[i]))
+        return StreamProblem{i, name, std::string(name) + " must be finite (is " + number_text((*column)[i]) + ")"};
     }
-    if (age >= 0 && row[age] < 0.0)
-      throw InputError(stream.file, stream.line_of_row[i], 0, "age must be >= 0");
+    if (i > 0 && !(s.t[i] > s.t[i - 1]))
+      return StreamProblem{i, "t", "t must increase strictly (previous row has t = " + std::to_string(s.t[i - 1]) + ")"};
+    if (s.qx.present()) {
+      const double n = std::sqrt(s.qx[i] * s.qx[i] + s.qy[i] * s.qy[i] + s.qz[i] * s.qz[i] + s.qw[i] * s.qw[i]);
+      if (std::abs(n - 1.0) > 1e-3)
+        return StreamProblem{i, "", "quaternion qx,qy,qz,qw has norm " + std::to_string(n) + ", expected 1"};
+    }
+    if (s.age.present() && s.age[i] < 0.0) return StreamProblem{i, "age", "age must be >= 0"};
   }
+  return std::nullopt;
+}
+
+StreamColumns stream_columns(const CsvTable& stream) {
+  const char* names[] = {"t", "x", "y", "z", "fx", "fy", "fz", "qx", "qy", "qz", "qw", "tx", "ty", "tz", "age"};
+  StreamColumns c;
+  StreamView& v = c.view;
+  StreamColumn* columns[] = {&v.t, &v.x, &v.y, &v.z, &v.fx, &v.fy, &v.fz, &v.qx,
+                             &v.qy, &v.qz, &v.qw, &v.tx, &v.ty, &v.tz, &v.age};
+  const std::size_t n = stream.rows.size();
+  int index[std::size(names)];
+  std::size_t present = 0;
+  for (std::size_t k = 0; k < std::size(names); ++k) {
+    index[k] = stream.column(names[k]);
+    present += index[k] >= 0 ? 1 : 0;
+  }
+  c.values.resize(present * n);
+  std::size_t block = 0;
+  for (std::size_t k = 0; k < std::size(names); ++k) {
+    if (index[k] < 0) continue;
+    double* out = c.values.data() + block * n;
+    for (std::size_t i = 0; i < n; ++i) out[i] = stream.rows[i][static_cast<std::size_t>(index[k])];
+    *columns[k] = StreamColumn{out, 1};
+    ++block;
+  }
+  v.rows = n;
+  return c;
+}
+
+void validate_stream(const CsvTable& stream) {
+  const StreamColumns columns = stream_columns(stream);
+  if (const auto problem = check_stream(columns.view))
+    throw InputError(stream.file, stream.line_of_row[problem->row], problem->column == "t" ? 1 : 0, problem->message);
 }
 
 void write_step_header(std::ostream& out, const std::vector<std::string>& class_names, std::size_t candidates) {
@@ -76,38 +118,12 @@ void write_step_row(std::ostream& out, double t, const Output& o) {
 }
 
 ReplaySummary replay(Controller& controller, const CsvTable& stream, std::ostream& out, PoseSource pose_source) {
-  auto col = [&](const char* name) { return stream.column(name); };
-  const int t = col("t"), x = col("x"), y = col("y"), z = col("z");
-  const int fx = col("fx"), fy = col("fy"), fz = col("fz");
-  const int qx = col("qx"), qy = col("qy"), qz = col("qz"), qw = col("qw");
-  const int tx = col("tx"), ty = col("ty"), tz = col("tz"), age = col("age");
   std::vector<std::string> classes;
   if (const auto* c = controller.intention().classifier()) classes = c->model().class_names;
   write_step_header(out, classes, controller.candidates().size());
-
-  ReplaySummary summary;
-  Output output;
-  Mode previous = Mode::Idle;
-  for (std::size_t i = 0; i < stream.rows.size(); ++i) {
-    const auto& row = stream.rows[i];
-    Input in;
-    in.dt = i == 0 ? controller.config().period : row[t] - stream.rows[i - 1][t];
-    in.pose_measured.position = Vec3(row[x], row[y], row[z]);
-    if (qx >= 0) in.pose_measured.orientation = Quat(row[qw], row[qx], row[qy], row[qz]).normalized();
-    if (pose_source == PoseSource::Command && i > 0) in.pose_measured = output.pose_command;
-    in.wrench_sensor.force = Vec3(row[fx], row[fy], row[fz]);
-    if (tx >= 0) in.wrench_sensor.torque = Vec3(row[tx], row[ty], row[tz]);
-    in.sample_age = age >= 0 ? row[age] : 0.0;
-    const Status s = controller.update(in, output);
-    if (s != Status::Ok) ++summary.rows_not_ok;
-    if (i > 0 && output.mode != previous) ++summary.mode_switches;
-    previous = output.mode;
-    write_step_row(out, row[t], output);
-  }
-  summary.rows = stream.rows.size();
-  if (stream.rows.size() > 1) summary.seconds = stream.rows.back()[t] - stream.rows.front()[t];
-  summary.counters = output.counters;
-  return summary;
+  const StreamColumns columns = stream_columns(stream);
+  return replay_stream(controller, columns.view, pose_source,
+                       [&](std::size_t i, const Output& o) { write_step_row(out, columns.view.t[i], o); });
 }
 
 }  // namespace sharc::io

@@ -1,10 +1,15 @@
 #pragma once
-//! Replay: runs the controller over a recorded sensor stream and tabulates every cycle.
+//! Replay: runs the controller over a recorded sensor stream and tabulates every cycle. One loop
+//! (replay_stream) serves every front end: `sharc replay` feeds it a CSV table and writes text rows, the
+//! Python binding feeds it numpy columns and writes arrays.
 
 #include "io/csv.hpp"
 #include "sharc/controller.hpp"
 
+#include <cstddef>
+#include <optional>
 #include <ostream>
+#include <string>
 
 namespace sharc::io {
 
@@ -12,7 +17,55 @@ namespace sharc::io {
 //! (sensor torque), and `age` (sample age [s]).
 [[nodiscard]] CsvSchema stream_schema();
 
-//! Checks what the schema cannot: strictly increasing t, unit quaternions. Throws InputError.
+//! One column of a stream in memory: value i at data[i * stride] (stride in doubles). Empty (data null)
+//! for an optional column the stream does not have.
+struct StreamColumn {
+  const double* data = nullptr;
+  std::ptrdiff_t stride = 1;
+
+  [[nodiscard]] double operator[](std::size_t i) const noexcept {
+    return data[static_cast<std::ptrdiff_t>(i) * stride];
+  }
+  [[nodiscard]] bool present() const noexcept { return data != nullptr; }
+};
+
+//! A stream as columns, named as in stream_schema(). t, x..z and fx..fz are required; the quaternion
+//! and the torque come as groups (all of a group or none).
+struct StreamView {
+  std::size_t rows = 0;
+  StreamColumn t, x, y, z, fx, fy, fz;
+  StreamColumn qx, qy, qz, qw;
+  StreamColumn tx, ty, tz;
+  StreamColumn age;
+};
+
+//! A row of a stream that cannot be replayed, and why ("t must increase strictly ...").
+struct StreamProblem {
+  std::size_t row = 0;
+  std::string column;  //!< the offending column's name; empty when the row as a whole is wrong
+  std::string message;
+};
+
+//! What the schema cannot check: finite values, strictly increasing t, unit quaternions, age >= 0.
+//! Returns the first problem, or nothing. With `require_finite` false only t must be finite: the other
+//! values reach the controller as they are (which holds on a non-finite one: Status::InvalidInput).
+[[nodiscard]] std::optional<StreamProblem> check_stream(const StreamView& stream, bool require_finite = true);
+
+//! A CSV table's stream columns, copied out of its rows into one block that `view` points into.
+struct StreamColumns {
+  std::vector<double> values;
+  StreamView view;
+
+  StreamColumns() = default;
+  StreamColumns(StreamColumns&&) noexcept = default;  // the block moves with its views
+  StreamColumns& operator=(StreamColumns&&) noexcept = default;
+  StreamColumns(const StreamColumns&) = delete;
+  StreamColumns& operator=(const StreamColumns&) = delete;
+};
+//! The columns of a CSV table read with stream_schema().
+[[nodiscard]] StreamColumns stream_columns(const CsvTable& stream);
+
+//! check_stream() on a CSV table; the problem becomes InputError at the row's line.
 void validate_stream(const CsvTable& stream);
 
 //! Header of the per-step result table for a model with `class_names` and `candidates` candidate
@@ -35,6 +88,43 @@ enum class PoseSource {
   Command,   //!< the previous cycle's command (an ideal robot; the first row's pose starts it). For a
              //!< stream recorded under another controller, whose poses are not this one's commands.
 };
+
+//! The controller's input for row `i` of `stream`: dt from t (the controller's period for the first
+//! row), the recorded pose or, with PoseSource::Command after the first row, `previous.pose_command`.
+[[nodiscard]] inline Input stream_input(const Controller& controller, const StreamView& stream, std::size_t i,
+                                        PoseSource pose_source, const Output& previous) noexcept {
+  Input in;
+  in.dt = i == 0 ? controller.config().period : stream.t[i] - stream.t[i - 1];
+  in.pose_measured.position = Vec3(stream.x[i], stream.y[i], stream.z[i]);
+  if (stream.qx.present())
+    in.pose_measured.orientation = Quat(stream.qw[i], stream.qx[i], stream.qy[i], stream.qz[i]).normalized();
+  if (pose_source == PoseSource::Command && i > 0) in.pose_measured = previous.pose_command;
+  in.wrench_sensor.force = Vec3(stream.fx[i], stream.fy[i], stream.fz[i]);
+  if (stream.tx.present()) in.wrench_sensor.torque = Vec3(stream.tx[i], stream.ty[i], stream.tz[i]);
+  in.sample_age = stream.age.present() ? stream.age[i] : 0.0;
+  return in;
+}
+
+//! Runs `controller` over every row of `stream`, handing each cycle to `sink(i, output)`. The loop of
+//! every replay; allocates nothing itself.
+template <class Sink>
+ReplaySummary replay_stream(Controller& controller, const StreamView& stream, PoseSource pose_source, Sink&& sink) {
+  ReplaySummary summary;
+  Output output;
+  Mode previous = Mode::Idle;
+  for (std::size_t i = 0; i < stream.rows; ++i) {
+    const Input in = stream_input(controller, stream, i, pose_source, output);
+    const Status s = controller.update(in, output);
+    if (s != Status::Ok) ++summary.rows_not_ok;
+    if (i > 0 && output.mode != previous) ++summary.mode_switches;
+    previous = output.mode;
+    sink(i, static_cast<const Output&>(output));
+  }
+  summary.rows = stream.rows;
+  if (stream.rows > 1) summary.seconds = stream.t[stream.rows - 1] - stream.t[0];
+  summary.counters = output.counters;
+  return summary;
+}
 
 //! Runs `controller` over `stream` writing the per-step table to `out`.
 ReplaySummary replay(Controller& controller, const CsvTable& stream, std::ostream& out,

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 
 namespace sharc::learn {
 
@@ -40,7 +41,70 @@ long column_of_field(const std::string& text, const std::vector<std::size_t>& li
   return static_cast<long>(pos - line_start[static_cast<std::size_t>(line_no - 1)]) + 1;
 }
 
+// What read_dataset() and make_dataset() check of every row, with the same messages.
+struct RowProblem {
+  const char* message = nullptr;
+  int feature = 0;  //!< 0 force_norm, 1 angle, 2 distance
+};
+RowProblem check_features(double force, double angle, double dist) {
+  constexpr double kAngleTolerance = 1e-6;  // written with finite precision
+  if (force < 0.0) return {"force_norm must be >= 0 [N]", 0};
+  if (angle < 0.0 || angle > std::numbers::pi + kAngleTolerance) return {"angle must be in [0, pi] [rad]", 1};
+  if (dist < 0.0) return {"distance must be >= 0 [m]", 2};
+  return {};
+}
+
+constexpr const char* kBadUser = "user must be a non-negative integer id";
+bool valid_user(double u) { return u >= 0.0 && u == std::floor(u) && u <= 1e9; }
+
+std::string too_many_classes(const std::string& label) {
+  return "label '" + label + "' is class number " + std::to_string(kMaxClasses + 1) + "; at most " +
+         std::to_string(kMaxClasses) + " classes are supported";
+}
+
+int class_index(const std::vector<std::string>& class_names, const std::string& label) {
+  const auto it = std::find(class_names.begin(), class_names.end(), label);
+  return it == class_names.end() ? -1 : static_cast<int>(it - class_names.begin());
+}
+
+std::string not_a_class(const std::vector<std::string>& class_names, const std::string& label) {
+  std::string list;
+  for (const auto& c : class_names) list += (list.empty() ? "" : ", ") + c;
+  return "label '" + label + "' is not a class of the model (" + list + ")";
+}
+
+// The class list of `n` labels: the known ones in canonical order, then the others in order of first
+// appearance. `too_many`: the row whose label would be class kMaxClasses + 1, else n.
+template <class Label>
+std::vector<std::string> class_list(std::size_t n, Label&& label, std::size_t& too_many) {
+  std::vector<std::string> seen, names;
+  too_many = n;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string& l = label(i);
+    if (std::find(seen.begin(), seen.end(), l) == seen.end()) {
+      if (seen.size() == kMaxClasses) {
+        too_many = i;
+        return {};
+      }
+      seen.push_back(l);
+    }
+  }
+  for (const auto& k : known_labels())
+    if (std::find(seen.begin(), seen.end(), k) != seen.end()) names.push_back(k);
+  for (const auto& s : seen)
+    if (std::find(names.begin(), names.end(), s) == names.end()) names.push_back(s);
+  return names;
+}
+
 }  // namespace
+
+std::vector<std::string> class_names_of(const std::vector<std::string>& labels) {
+  std::size_t too_many = 0;
+  auto names = class_list(labels.size(), [&](std::size_t i) -> const std::string& { return labels[i]; }, too_many);
+  if (too_many < labels.size())
+    throw std::invalid_argument("row " + std::to_string(too_many) + ": " + too_many_classes(labels[too_many]));
+  return names;
+}
 
 Dataset parse_dataset(const std::string& text, const std::string& name, const std::vector<std::string>* classes) {
   io::CsvSchema schema;
@@ -76,53 +140,89 @@ Dataset parse_dataset(const std::string& text, const std::string& name, const st
   if (c_t >= 0) d.t.resize(n);
 
   // Class list: given, or the labels seen, in canonical order first.
-  std::vector<std::string> seen;
   if (classes == nullptr) {
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::string& label = table.text[i][0];
-      if (std::find(seen.begin(), seen.end(), label) == seen.end()) {
-        if (seen.size() == kMaxClasses)
-          fail(i, c_label, "label '" + label + "' is class number " + std::to_string(kMaxClasses + 1) +
-                               "; at most " + std::to_string(kMaxClasses) + " classes are supported");
-        seen.push_back(label);
-      }
-    }
-    for (const auto& k : known_labels())
-      if (std::find(seen.begin(), seen.end(), k) != seen.end()) d.class_names.push_back(k);
-    for (const auto& s : seen)
-      if (std::find(d.class_names.begin(), d.class_names.end(), s) == d.class_names.end()) d.class_names.push_back(s);
+    std::size_t too_many = 0;
+    d.class_names = class_list(
+        n, [&](std::size_t i) -> const std::string& { return table.text[i][0]; }, too_many);
+    if (too_many < n) fail(too_many, c_label, too_many_classes(table.text[too_many][0]));
   } else {
     d.class_names = *classes;
   }
 
-  constexpr double kAngleTolerance = 1e-6;  // written with finite precision
   for (std::size_t i = 0; i < n; ++i) {
     const auto& row = table.rows[i];
     const double force = row[static_cast<std::size_t>(c_force)];
     const double angle = row[static_cast<std::size_t>(c_angle)];
     const double dist = row[static_cast<std::size_t>(c_dist)];
-    if (force < 0.0) fail(i, c_force, "force_norm must be >= 0 [N]");
-    if (angle < 0.0 || angle > std::numbers::pi + kAngleTolerance) fail(i, c_angle, "angle must be in [0, pi] [rad]");
-    if (dist < 0.0) fail(i, c_dist, "distance must be >= 0 [m]");
+    if (const RowProblem p = check_features(force, angle, dist); p.message)
+      fail(i, p.feature == 0 ? c_force : p.feature == 1 ? c_angle : c_dist, p.message);
     const auto ii = static_cast<Eigen::Index>(i);
     d.x(ii, 0) = force;
     d.x(ii, 1) = std::min(angle, std::numbers::pi);
     d.x(ii, 2) = dist;
     const std::string& label = table.text[i][0];
-    const auto it = std::find(d.class_names.begin(), d.class_names.end(), label);
-    if (it == d.class_names.end()) {
-      std::string list;
-      for (const auto& c : d.class_names) list += (list.empty() ? "" : ", ") + c;
-      fail(i, c_label, "label '" + label + "' is not a class of the model (" + list + ")");
-    }
-    d.y[i] = static_cast<int>(it - d.class_names.begin());
+    const int k = class_index(d.class_names, label);
+    if (k < 0) fail(i, c_label, not_a_class(d.class_names, label));
+    d.y[i] = k;
     if (c_user >= 0) {
       const double u = row[static_cast<std::size_t>(c_user)];
-      if (u < 0.0 || u != std::floor(u) || u > 1e9) fail(i, c_user, "user must be a non-negative integer id");
+      if (!valid_user(u)) fail(i, c_user, kBadUser);
       d.user[i] = static_cast<int>(u);
     }
     if (c_t >= 0) d.t[i] = row[static_cast<std::size_t>(c_t)];
   }
+  return d;
+}
+
+Dataset make_dataset(const Eigen::MatrixXd& x, const std::vector<std::string>& labels, const std::vector<double>& user,
+                     const std::vector<double>& t, const std::vector<std::string>* classes) {
+  const std::size_t n = labels.size();
+  const auto fail = [](std::size_t row, const std::string& what) {
+    throw std::invalid_argument("row " + std::to_string(row) + ": " + what);
+  };
+  if (x.cols() != 3 || static_cast<std::size_t>(x.rows()) != n)
+    throw std::invalid_argument("features must be n x 3 (force_norm, angle, distance) with one label per row; got " +
+                                std::to_string(x.rows()) + " x " + std::to_string(x.cols()) + " and " +
+                                std::to_string(n) + " labels");
+  if (n == 0) throw std::invalid_argument("no rows");
+  if (!user.empty() && user.size() != n)
+    throw std::invalid_argument("user has " + std::to_string(user.size()) + " values for " + std::to_string(n) + " rows");
+  if (!t.empty() && t.size() != n)
+    throw std::invalid_argument("t has " + std::to_string(t.size()) + " values for " + std::to_string(n) + " rows");
+  Dataset d;
+  d.file = "<arrays>";
+  if (classes == nullptr) {
+    std::size_t too_many = 0;
+    d.class_names = class_list(n, [&](std::size_t i) -> const std::string& { return labels[i]; }, too_many);
+    if (too_many < n) fail(too_many, too_many_classes(labels[too_many]));
+  } else {
+    d.class_names = *classes;
+  }
+  d.x.resize(static_cast<Eigen::Index>(n), 3);
+  d.y.resize(n);
+  d.line.resize(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto ii = static_cast<Eigen::Index>(i);
+    const double force = x(ii, 0), angle = x(ii, 1), dist = x(ii, 2);
+    if (!(std::isfinite(force) && std::isfinite(angle) && std::isfinite(dist)))
+      fail(i, "features must be finite (force_norm " + std::to_string(force) + ", angle " + std::to_string(angle) +
+                  ", distance " + std::to_string(dist) + ")");
+    if (const RowProblem p = check_features(force, angle, dist); p.message) fail(i, p.message);
+    d.x(ii, 0) = force;
+    d.x(ii, 1) = std::min(angle, std::numbers::pi);
+    d.x(ii, 2) = dist;
+    const int k = class_index(d.class_names, labels[i]);
+    if (k < 0) fail(i, not_a_class(d.class_names, labels[i]));
+    d.y[i] = k;
+  }
+  for (std::size_t i = 0; i < user.size(); ++i) {
+    if (!valid_user(user[i])) fail(i, kBadUser);
+    d.user.push_back(static_cast<int>(user[i]));
+  }
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (!std::isfinite(t[i])) fail(i, "t must be finite");
+  }
+  d.t = t;
   return d;
 }
 

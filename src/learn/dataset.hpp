@@ -46,6 +46,17 @@ struct Dataset {
 [[nodiscard]] Dataset parse_dataset(const std::string& text, const std::string& name,
                                     const std::vector<std::string>* classes = nullptr);
 
+//! A dataset from arrays (the Python binding): `x` n x 3 (force_norm, angle, distance), a label per row,
+//! optional `user` ids and times `t` (empty: none). The rows pass the checks read_dataset() makes, with
+//! its messages; each problem is std::invalid_argument "row i: ...". `classes` as for read_dataset().
+[[nodiscard]] Dataset make_dataset(const Eigen::MatrixXd& x, const std::vector<std::string>& labels,
+                                   const std::vector<double>& user = {}, const std::vector<double>& t = {},
+                                   const std::vector<std::string>* classes = nullptr);
+
+//! The class list read_dataset() makes of these labels: the known_labels() present, in that order, then
+//! the others in order of first appearance. std::invalid_argument beyond kMaxClasses classes.
+[[nodiscard]] std::vector<std::string> class_names_of(const std::vector<std::string>& labels);
+
 //! The rows of several datasets one after the other (each keeps its own blocks). The class list is
 //! the union, ordered as read_dataset() orders it.
 [[nodiscard]] Dataset concatenate(const std::vector<Dataset>& parts);

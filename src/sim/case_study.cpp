@@ -37,7 +37,7 @@ CaseStudyConfig case_study_config(const io::ConfigDocument& doc) {
   try {
     c.validate();
   } catch (const ConfigError& e) {
-    io::fail_at(doc, io::locate(doc.root, e.field()), e.what());
+    io::fail_field(doc, io::locate(doc.root, e.field()), e.field(), e.message());
   }
   return c;
 }

@@ -1,0 +1,529 @@
+// sharc.Controller: one cycle at a time (update) or a whole stream (replay, the loop of `sharc replay`
+// in C++ with the GIL released).
+#include "bindings.hpp"
+#include "config.hpp"
+#include "model.hpp"
+
+#include "io/csv.hpp"
+#include "io/replay.hpp"
+
+#include <atomic>
+#include <memory>
+#include <vector>
+
+namespace sharc::python {
+
+namespace {
+
+py::dict counters_dict(const Counters& c) {
+  py::dict d;
+  d["cycles"] = c.cycles;
+  d["invalid_inputs"] = c.invalid_inputs;
+  d["stale_events"] = c.stale_events;
+  d["protective_stops"] = c.protective_stops;
+  d["tracking_holds"] = c.tracking_holds;
+  d["saturated_cycles"] = c.saturated_cycles;
+  d["nonfinite_recoveries"] = c.nonfinite_recoveries;
+  d["targets_selected"] = c.targets_selected;
+  d["targets_reached"] = c.targets_reached;
+  d["decision_restarts"] = c.decision_restarts;
+  d["target_switches"] = c.target_switches;
+  d["targets_released"] = c.targets_released;
+  d["overrides"] = c.overrides;
+  return d;
+}
+
+py::list candidates_list(std::span<const CandidateState> states, std::size_t num_classes) {
+  py::list l;
+  for (const CandidateState& c : states) {
+    py::dict d;
+    d["position"] = to_numpy(c.position);
+    d["belief"] = c.belief;
+    d["selectable"] = c.selectable;
+    d["selected"] = c.selected;
+    d["behaviour"] = to_python(c.classification.behaviour);
+    d["force_norm"] = c.classification.features.force_norm;
+    d["angle"] = c.classification.features.angle;
+    d["distance"] = c.classification.features.distance;
+    py::array_t<double> p(static_cast<py::ssize_t>(num_classes));
+    for (std::size_t k = 0; k < num_classes; ++k) p.mutable_at(k) = c.classification.posteriors[k];
+    d["posteriors"] = p;
+    l.append(d);
+  }
+  return l;
+}
+
+// What update() returns: a copy of the cycle's Output, its candidates copied out of the controller.
+struct StepOutput {
+  Output output;
+  std::vector<CandidateState> candidates;
+};
+
+// Marks a controller in use, so that a second thread (a replay runs without the GIL) is refused
+// instead of racing on its state.
+class InUse {
+ public:
+  explicit InUse(std::atomic<bool>& flag) : flag_(flag) {
+    if (flag_.exchange(true))
+      throw std::runtime_error("this Controller is running a replay in another thread; use one Controller per thread");
+  }
+  ~InUse() { flag_.store(false); }
+  InUse(const InUse&) = delete;
+  InUse& operator=(const InUse&) = delete;
+
+ private:
+  std::atomic<bool>& flag_;
+};
+
+// The stream's columns: the names of `sharc replay`'s CSV, or the groups position (n, 3),
+// orientation (n, 4) [x, y, z, w], force (n, 3), torque (n, 3).
+struct StreamArrays {
+  std::vector<Array> keep;  // the arrays the view points into
+  io::StreamView view;
+};
+
+const char* const kColumns[] = {"t", "x", "y", "z", "fx", "fy", "fz", "qx", "qy", "qz", "qw", "tx", "ty", "tz", "age"};
+struct Group {
+  const char* name;
+  int first;  // index into kColumns
+  int size;
+};
+const Group kGroups[] = {{"position", 1, 3}, {"force", 4, 3}, {"orientation", 7, 4}, {"torque", 11, 3}};
+
+std::vector<std::string> keys_of(const py::handle& stream) {
+  std::vector<std::string> keys;
+  if (py::hasattr(stream, "dtype") && !stream.attr("dtype").attr("names").is_none()) {
+    for (const auto& k : stream.attr("dtype").attr("names")) keys.push_back(k.cast<std::string>());
+  } else if (py::hasattr(stream, "keys")) {
+    for (const auto& k : stream.attr("keys")()) {
+      if (!py::isinstance<py::str>(k)) throw py::type_error("stream: keys must be strings, got " + std::string(py::repr(k)));
+      keys.push_back(k.cast<std::string>());
+    }
+  } else {
+    throw py::type_error("stream: expected a mapping of column name -> array (a dict, an npz file, a pandas DataFrame, "
+                         "a structured array)");
+  }
+  return keys;
+}
+
+StreamArrays stream_arrays(const py::handle& stream, bool allow_invalid) {
+  const std::vector<std::string> keys = keys_of(stream);
+  auto has = [&](const std::string& k) { return std::find(keys.begin(), keys.end(), k) != keys.end(); };
+  std::string known;
+  for (const char* c : kColumns) known += std::string(known.empty() ? "" : ", ") + c;
+  for (const Group& g : kGroups) known += std::string(", ") + g.name;
+  for (const auto& k : keys) {
+    const bool column = std::find_if(std::begin(kColumns), std::end(kColumns), [&](const char* c) { return k == c; }) !=
+                        std::end(kColumns);
+    const bool group = std::find_if(std::begin(kGroups), std::end(kGroups), [&](const Group& g) { return k == g.name; }) !=
+                       std::end(kGroups);
+    if (!column && !group) value_error("stream: unknown column '" + k + "' (expected: " + known + ")");
+  }
+  StreamArrays s;
+  s.keep.reserve(std::size(kColumns) + std::size(kGroups));
+  io::StreamColumn columns[std::size(kColumns)];
+  py::ssize_t n = -1;
+  auto set_rows = [&](py::ssize_t rows, const std::string& what) {
+    if (n < 0) n = rows;
+    if (rows != n)
+      value_error("stream: " + what + " has " + std::to_string(rows) + " rows, the columns before it " + std::to_string(n));
+  };
+  const auto item = [&](const std::string& k) { return stream[py::str(k)]; };
+  for (const Group& g : kGroups) {
+    bool any_column = false;
+    for (int c = g.first; c < g.first + g.size; ++c) any_column = any_column || has(kColumns[c]);
+    if (has(g.name) && any_column)
+      value_error(std::string("stream: give either '") + g.name + "' or its columns, not both");
+    if (!has(g.name)) continue;
+    Array a = matrix(item(g.name), std::string("stream['") + g.name + "']", g.size);
+    set_rows(a.shape(0), std::string("'") + g.name + "'");
+    for (int j = 0; j < g.size; ++j)
+      columns[g.first + j] = io::StreamColumn{a.data() + j * (a.strides(1) / static_cast<py::ssize_t>(sizeof(double))),
+                                              a.strides(0) / static_cast<py::ssize_t>(sizeof(double))};
+    s.keep.push_back(std::move(a));
+  }
+  for (std::size_t c = 0; c < std::size(kColumns); ++c) {
+    if (!has(kColumns[c])) continue;
+    Array a = vector(item(kColumns[c]), std::string("stream['") + kColumns[c] + "']");
+    set_rows(a.shape(0), std::string("'") + kColumns[c] + "'");
+    columns[c] = io::StreamColumn{a.data(), a.strides(0) / static_cast<py::ssize_t>(sizeof(double))};
+    s.keep.push_back(std::move(a));
+  }
+  // Numpy strides are in bytes; a view of float64 data has strides that are multiples of 8.
+  for (const Array& a : s.keep)
+    for (py::ssize_t k = 0; k < a.ndim(); ++k)
+      if (a.strides(k) % static_cast<py::ssize_t>(sizeof(double)) != 0) value_error("stream: misaligned array");
+  io::StreamView& v = s.view;
+  io::StreamColumn* fields[] = {&v.t, &v.x, &v.y, &v.z, &v.fx, &v.fy, &v.fz, &v.qx,
+                                &v.qy, &v.qz, &v.qw, &v.tx, &v.ty, &v.tz, &v.age};
+  for (std::size_t c = 0; c < std::size(kColumns); ++c) *fields[c] = columns[c];
+  if (!v.t.present() || !v.x.present() || !v.fx.present())
+    value_error("stream: t, the position (x, y, z or 'position') and the force (fx, fy, fz or 'force') are required");
+  const auto group_complete = [&](const Group& g) {
+    int present = 0;
+    for (int c = g.first; c < g.first + g.size; ++c) present += columns[c].present() ? 1 : 0;
+    if (present != 0 && present != g.size) {
+      std::string names;
+      for (int c = g.first; c < g.first + g.size; ++c) names += std::string(names.empty() ? "" : ",") + kColumns[c];
+      value_error(std::string("stream: the columns ") + names + " come together or not at all");
+    }
+  };
+  for (const Group& g : kGroups) group_complete(g);
+  if (n == 0) value_error("stream: no rows");
+  v.rows = static_cast<std::size_t>(n);
+  if (const auto problem = io::check_stream(v, !allow_invalid))
+    value_error("stream: row " + std::to_string(problem->row) + ": " + problem->message);
+  return s;
+}
+
+io::PoseSource pose_source(const std::string& pose) {
+  if (pose == "recorded") return io::PoseSource::Recorded;
+  if (pose == "command") return io::PoseSource::Command;
+  value_error("pose: '" + pose + "' is not one of recorded, command");
+}
+
+class PyController {
+ public:
+  PyController(const py::handle& config, const py::handle& model) : config_(PyConfig::from(config)) {
+    std::optional<MlpModel> m = optional_model(model);
+    controller_ = std::make_unique<Controller>(config_.config, std::move(m));
+  }
+
+  StepOutput update(const py::handle& position, const py::handle& force, const py::handle& orientation,
+                    const py::handle& torque, const py::handle& dt, double sample_age, bool allow_invalid) {
+    InUse guard(busy_);
+    Input in;
+    const auto read3 = [&](const py::handle& obj, const char* what) {
+      const Array a = vector(obj, what, 3);
+      if (!allow_invalid) require_finite(a, what);
+      return Vec3(a.at(0), a.at(1), a.at(2));
+    };
+    in.pose_measured.position = read3(position, "position");
+    in.wrench_sensor.force = read3(force, "force");
+    if (!torque.is_none()) in.wrench_sensor.torque = read3(torque, "torque");
+    if (!orientation.is_none()) {
+      if (allow_invalid) {
+        const Array a = vector(orientation, "orientation", 4);
+        in.pose_measured.orientation = Quat(a.at(3), a.at(0), a.at(1), a.at(2));
+      } else {
+        in.pose_measured.orientation = quaternion(orientation, "orientation");
+      }
+    }
+    in.dt = dt.is_none() ? config_.config.period : dt.cast<double>();
+    in.sample_age = sample_age;
+    if (!allow_invalid && !std::isfinite(in.dt)) value_error("dt is not finite");
+    if (!allow_invalid && !std::isfinite(in.sample_age)) value_error("sample_age is not finite");
+    StepOutput out;
+    controller_->update(in, out.output);
+    out.candidates.assign(out.output.candidates.begin(), out.output.candidates.end());
+    out.output.candidates = {};
+    return out;
+  }
+
+  py::dict replay(const py::handle& stream, const std::string& pose, bool allow_invalid) {
+    InUse guard(busy_);
+    const io::PoseSource source = pose_source(pose);
+    const StreamArrays s = stream_arrays(stream, allow_invalid);
+    const auto n = static_cast<py::ssize_t>(s.view.rows);
+    const std::size_t classes = num_classes();
+    const auto c = static_cast<py::ssize_t>(classes);
+    // Outputs, allocated before the loop; the loop writes raw memory only.
+    py::array_t<double> t(n), position({n, py::ssize_t{3}}), orientation({n, py::ssize_t{4}}),
+        velocity({n, py::ssize_t{3}}), angular_velocity({n, py::ssize_t{3}}), acceleration({n, py::ssize_t{3}}),
+        force({n, py::ssize_t{3}}), force_measured({n, py::ssize_t{3}}), x_target({n, py::ssize_t{3}}),
+        force_norm(n), angle(n), distance(n), posteriors({n, c}), guidance(n), tracking_error(n), release_elapsed(n);
+    py::array_t<std::uint8_t> status(n), mode(n), behaviour(n), latch(n);
+    py::array_t<std::int32_t> selected(n), reached(n), features_target(n);
+    py::array_t<bool> saturated(n);
+    struct Out {
+      double *t, *p, *q, *v, *w, *a, *f, *fm, *xt, *fn, *an, *di, *post, *g, *te, *re;
+      std::uint8_t *st, *mo, *be, *la;
+      std::int32_t *se, *rc, *ft;
+      bool* sa;
+    } o{t.mutable_data(), position.mutable_data(), orientation.mutable_data(), velocity.mutable_data(),
+        angular_velocity.mutable_data(), acceleration.mutable_data(), force.mutable_data(),
+        force_measured.mutable_data(), x_target.mutable_data(), force_norm.mutable_data(), angle.mutable_data(),
+        distance.mutable_data(), posteriors.mutable_data(), guidance.mutable_data(), tracking_error.mutable_data(),
+        release_elapsed.mutable_data(), status.mutable_data(), mode.mutable_data(), behaviour.mutable_data(),
+        latch.mutable_data(), selected.mutable_data(), reached.mutable_data(), features_target.mutable_data(),
+        saturated.mutable_data()};
+    io::ReplaySummary summary;
+    {
+      py::gil_scoped_release release;
+      const io::StreamView& view = s.view;
+      summary = io::replay_stream(*controller_, view, source, [&](std::size_t i, const Output& out) {
+        const auto put3 = [i](double* dst, const Vec3& x) {
+          dst[3 * i] = x.x();
+          dst[3 * i + 1] = x.y();
+          dst[3 * i + 2] = x.z();
+        };
+        o.t[i] = view.t[i];
+        put3(o.p, out.pose_command.position);
+        const Quat& q = out.pose_command.orientation;
+        o.q[4 * i] = q.x();
+        o.q[4 * i + 1] = q.y();
+        o.q[4 * i + 2] = q.z();
+        o.q[4 * i + 3] = q.w();
+        put3(o.v, out.twist_command.linear);
+        put3(o.w, out.twist_command.angular);
+        put3(o.a, out.acceleration_command);
+        put3(o.f, out.force_base);
+        put3(o.fm, out.force_measured_base);
+        put3(o.xt, out.x_target);
+        o.fn[i] = out.features.force_norm;
+        o.an[i] = out.features.angle;
+        o.di[i] = out.features.distance;
+        for (std::size_t k = 0; k < classes; ++k) o.post[classes * i + k] = out.posteriors[k];
+        o.g[i] = out.guidance;
+        o.te[i] = out.tracking_error;
+        o.re[i] = out.release_elapsed;
+        o.st[i] = static_cast<std::uint8_t>(out.status);
+        o.mo[i] = static_cast<std::uint8_t>(out.mode);
+        o.be[i] = static_cast<std::uint8_t>(out.behaviour);
+        o.la[i] = static_cast<std::uint8_t>(out.latch);
+        o.se[i] = out.selected_target;
+        o.rc[i] = out.reached_target;
+        o.ft[i] = out.features_target;
+        o.sa[i] = out.saturated;
+      });
+    }
+    py::dict d;
+    d["t"] = t;
+    d["position"] = position;
+    d["orientation"] = orientation;
+    d["velocity"] = velocity;
+    d["angular_velocity"] = angular_velocity;
+    d["acceleration"] = acceleration;
+    d["force"] = force;
+    d["force_measured"] = force_measured;
+    d["x_target"] = x_target;
+    d["force_norm"] = force_norm;
+    d["angle"] = angle;
+    d["distance"] = distance;
+    d["posteriors"] = posteriors;
+    d["guidance"] = guidance;
+    d["tracking_error"] = tracking_error;
+    d["release_elapsed"] = release_elapsed;
+    d["status"] = status;
+    d["mode"] = mode;
+    d["behaviour"] = behaviour;
+    d["latch"] = latch;
+    d["selected_target"] = selected;
+    d["reached_target"] = reached;
+    d["features_target"] = features_target;
+    d["saturated"] = saturated;
+    d["class_names"] = class_names();
+    py::dict sum;
+    sum["rows"] = summary.rows;
+    sum["rows_not_ok"] = summary.rows_not_ok;
+    sum["mode_switches"] = summary.mode_switches;
+    sum["seconds"] = summary.seconds;
+    sum["mode_switches_per_minute"] =
+        summary.seconds > 0.0 ? 60.0 * static_cast<double>(summary.mode_switches) / summary.seconds : 0.0;
+    sum["counters"] = counters_dict(summary.counters);
+    d["summary"] = sum;
+    return d;
+  }
+
+  void set_candidates(const py::handle& positions) {
+    InUse guard(busy_);
+    const Array a = matrix(positions, "positions", 3, true);
+    require_finite(a, "positions");
+    if (static_cast<std::size_t>(a.shape(0)) > kMaxCandidates)
+      value_error("positions: at most " + std::to_string(kMaxCandidates) + " candidates, got " + std::to_string(a.shape(0)));
+    const auto v = a.unchecked<2>();
+    std::vector<Vec3> points;
+    for (py::ssize_t i = 0; i < v.shape(0); ++i) {
+      points.emplace_back(v(i, 0), v(i, 1), v(i, 2));
+      if (points.back().cwiseAbs().maxCoeff() > kMaxCandidateCoordinate)
+        value_error("positions[" + std::to_string(i) + "]: a coordinate beyond " +
+                    std::to_string(static_cast<int>(kMaxCandidateCoordinate)) + " m is not a target");
+    }
+    if (!controller_->set_candidates(points)) value_error("positions: refused by the controller");
+  }
+
+  void select_target(int index) {
+    InUse guard(busy_);
+    const auto n = static_cast<int>(controller_->candidates().size());
+    if (index < 0 || index >= n)
+      throw py::index_error("select_target: index " + std::to_string(index) + " is not a candidate (there are " +
+                            std::to_string(n) + ")");
+    if (!controller_->select_target(index)) value_error("select_target: refused by the controller");
+  }
+
+  void clear_target() {
+    InUse guard(busy_);
+    controller_->clear_target();
+  }
+
+  void reset(const py::handle& position, const py::handle& orientation) {
+    InUse guard(busy_);
+    Pose p;
+    p.position = vec3(position, "position");
+    if (!orientation.is_none()) p.orientation = quaternion(orientation, "orientation");
+    controller_->reset(p);
+  }
+
+  bool request_tare() {
+    InUse guard(busy_);
+    return controller_->request_tare();
+  }
+
+  void set_shared_enabled(bool enabled) {
+    InUse guard(busy_);
+    controller_->set_shared_enabled(enabled);
+  }
+  [[nodiscard]] bool shared_enabled() const { return controller_->shared_enabled(); }
+
+  [[nodiscard]] std::size_t num_classes() const {
+    const auto* c = controller_->intention().classifier();
+    return c ? c->num_classes() : 0;
+  }
+  [[nodiscard]] std::vector<std::string> class_names() const {
+    const auto* c = controller_->intention().classifier();
+    return c ? c->model().class_names : std::vector<std::string>{};
+  }
+  [[nodiscard]] py::list candidates() const { return candidates_list(controller_->candidates(), num_classes()); }
+  [[nodiscard]] const PyConfig& config() const { return config_; }
+
+ private:
+  PyConfig config_;
+  std::unique_ptr<Controller> controller_;
+  std::atomic<bool> busy_{false};
+};
+
+py::array_t<double> posteriors_of(const Output& o) {
+  py::array_t<double> p(static_cast<py::ssize_t>(o.num_classes));
+  for (std::size_t k = 0; k < o.num_classes; ++k) p.mutable_at(k) = o.posteriors[k];
+  return p;
+}
+
+}  // namespace
+
+void bind_controller(py::module_& m) {
+  py::class_<StepOutput>(m, "Output", "What one Controller.update() returns (sharc::Output): copies, safe to keep.")
+      .def_property_readonly("status", [](const StepOutput& s) { return to_python(s.output.status); },
+                             "sharc.Status of the cycle; anything but OK: holding.")
+      .def_property_readonly("mode", [](const StepOutput& s) { return to_python(s.output.mode); })
+      .def_property_readonly("behaviour", [](const StepOutput& s) { return to_python(s.output.behaviour); })
+      .def_property_readonly("latch", [](const StepOutput& s) { return to_python(s.output.latch); })
+      .def_property_readonly("position", [](const StepOutput& s) { return to_numpy(s.output.pose_command.position); },
+                             "X_c, the commanded position [m], base frame.")
+      .def_property_readonly("orientation", [](const StepOutput& s) { return to_numpy(s.output.pose_command.orientation); },
+                             "Commanded orientation, quaternion [x, y, z, w].")
+      .def_property_readonly("velocity", [](const StepOutput& s) { return to_numpy(s.output.twist_command.linear); },
+                             "X_c' [m/s].")
+      .def_property_readonly("angular_velocity", [](const StepOutput& s) { return to_numpy(s.output.twist_command.angular); },
+                             "[rad/s], base frame.")
+      .def_property_readonly("acceleration", [](const StepOutput& s) { return to_numpy(s.output.acceleration_command); },
+                             "X_c'' [m/s^2].")
+      .def_property_readonly("force", [](const StepOutput& s) { return to_numpy(s.output.force_base); },
+                             "The operator force F_t the controller acted on [N], base frame; zero while holding.")
+      .def_property_readonly("force_measured", [](const StepOutput& s) { return to_numpy(s.output.force_measured_base); },
+                             "The operator force as measured [N] (bias and tool weight removed, low-passed, before the "
+                             "deadband), also while holding.")
+      .def_property_readonly("x_target", [](const StepOutput& s) { return to_numpy(s.output.x_target); },
+                             "X_t of the motion generator [m].")
+      .def_property_readonly("features",
+                             [](const StepOutput& s) {
+                               py::dict d;
+                               d["force_norm"] = s.output.features.force_norm;
+                               d["angle"] = s.output.features.angle;
+                               d["distance"] = s.output.features.distance;
+                               return d;
+                             },
+                             "Features of the executed path (or the leading candidate's while deciding).")
+      .def_property_readonly("posteriors", [](const StepOutput& s) { return posteriors_of(s.output); },
+                             "Filtered class posteriors belonging to `features` (num_classes values).")
+      .def_property_readonly("selected_target", [](const StepOutput& s) { return s.output.selected_target; },
+                             "Index into the candidates, -1: none.")
+      .def_property_readonly("reached_target", [](const StepOutput& s) { return s.output.reached_target; })
+      .def_property_readonly("features_target", [](const StepOutput& s) { return s.output.features_target; })
+      .def_property_readonly("guidance", [](const StepOutput& s) { return s.output.guidance; },
+                             "Share of the guidance kept (1: none yielded to the operator).")
+      .def_property_readonly("tracking_error", [](const StepOutput& s) { return s.output.tracking_error; }, "[m]")
+      .def_property_readonly("saturated", [](const StepOutput& s) { return s.output.saturated; })
+      .def_property_readonly("release_elapsed", [](const StepOutput& s) { return s.output.release_elapsed; }, "[s]")
+      .def_property_readonly("counters", [](const StepOutput& s) { return counters_dict(s.output.counters); })
+      .def_property_readonly("candidates",
+                             [](const StepOutput& s) { return candidates_list(s.candidates, s.output.num_classes); },
+                             "Each candidate: position, belief, selectable, selected, behaviour, features, posteriors.")
+      .def("__repr__", [](const StepOutput& s) {
+        const Vec3& p = s.output.pose_command.position;
+        return "sharc.Output(status=" + std::string(to_string(s.output.status)) + ", mode=" +
+               std::string(to_string(s.output.mode)) + ", position=[" + std::to_string(p.x()) + ", " +
+               std::to_string(p.y()) + ", " + std::to_string(p.z()) + "])";
+      });
+
+  py::class_<PyController>(m, "Controller", R"doc(
+The shared admittance controller (sharc::Controller), the same object that drives the robot.
+
+Controller(config=None, model=None): config is a sharc.Config, a dict, a path, or None for the bundled
+config/default.yaml; model a sharc.Model, a path, or None to run without intention estimation (targets
+only by select_target()). Raises sharc.ConfigError for an invalid configuration or a model that does not
+fit it.
+)doc")
+      .def(py::init<const py::handle&, const py::handle&>(), py::arg("config") = py::none(), py::arg("model") = py::none())
+      .def("update", &PyController::update, py::arg("position"), py::arg("force"), py::kw_only(),
+           py::arg("orientation") = py::none(), py::arg("torque") = py::none(), py::arg("dt") = py::none(),
+           py::arg("sample_age") = 0.0, py::arg("allow_invalid") = false,
+           R"doc(One control cycle: the measured position [m] (3,) and orientation [x, y, z, w] of the end effector,
+base frame, the raw F/T reading force [N] and torque [N m] (3,) in the sensor frame, dt [s] since the
+previous cycle (default: the configured period), the sample's age [s]. Returns a sharc.Output.
+
+A non-finite value raises ValueError naming it; with allow_invalid=True it is passed to the controller,
+which holds (Status.INVALID_INPUT), as it would on the robot.)doc")
+      .def("replay", &PyController::replay, py::arg("stream"), py::kw_only(), py::arg("pose") = "recorded",
+           py::arg("allow_invalid") = false,
+           R"doc(Runs the controller over a whole stream in C++ (the loop of `sharc replay`, without the GIL).
+
+stream: a mapping of column -> array: t [s], the measured position (x, y, z or 'position' (n, 3)), the
+sensor force (fx, fy, fz or 'force' (n, 3)), optionally the orientation (qx, qy, qz, qw or 'orientation'
+(n, 4), [x, y, z, w]), the sensor torque (tx, ty, tz or 'torque') and the sample age ('age'). A dict, an
+npz file, a pandas DataFrame or a structured array; sharc.read_stream(path) reads a CSV.
+pose: 'recorded' (the stream's poses) or 'command' (the previous command: an ideal robot, for a stream
+recorded under another controller), as `sharc replay --pose`.
+
+Returns a dict of arrays, one row per cycle: t, position (n, 3), orientation (n, 4), velocity,
+angular_velocity, acceleration, force, force_measured, x_target (n, 3), force_norm, angle, distance,
+posteriors (n, num_classes), guidance, tracking_error, release_elapsed, status, mode, behaviour, latch
+(uint8 codes of sharc.Status, Mode, Behaviour, Latch), selected_target, reached_target, features_target
+(int32), saturated (bool); and class_names and summary (rows, rows_not_ok, mode_switches, seconds,
+mode_switches_per_minute, counters). Raises ValueError for a bad shape, a non-finite value (unless
+allow_invalid), t not increasing or a non-unit quaternion, naming the row.)doc")
+      .def("set_candidates", &PyController::set_candidates, py::arg("positions"),
+           "Replaces the candidate targets (k, 3) [m], base frame, at most 32; a new decision starts.")
+      .def("select_target", &PyController::select_target, py::arg("index"),
+           "Selects candidate `index` explicitly (IndexError if there is none).")
+      .def("clear_target", &PyController::clear_target, "Drops the current target; a new decision starts.")
+      .def("reset", &PyController::reset, py::arg("position"), py::arg("orientation") = py::none(),
+           "Restarts at a pose: clears motion, selection, latches and counters; begins taring if configured.")
+      .def("request_tare", &PyController::request_tare,
+           "Re-estimates the sensor bias; False (refused) while the measured force is above safety.release_force.")
+      .def_property("shared_enabled", &PyController::shared_enabled, &PyController::set_shared_enabled,
+                    "Shared control on, or off (passive: pure admittance).")
+      .def_property_readonly("candidates", &PyController::candidates)
+      .def_property_readonly("class_names", &PyController::class_names, "The model's classes ([] without a model).")
+      .def_property_readonly("config", &PyController::config);
+
+  m.def(
+      "read_stream",
+      [](const py::handle& path) {
+        const auto p = to_path(path, "path");
+        const io::CsvTable table = io::read_csv(p, io::stream_schema());
+        io::validate_stream(table);
+        py::dict d;
+        for (std::size_t c = 0; c < table.header.size(); ++c) {
+          py::array_t<double> a(static_cast<py::ssize_t>(table.rows.size()));
+          double* out = a.mutable_data();
+          for (std::size_t i = 0; i < table.rows.size(); ++i) out[i] = table.rows[i][c];
+          d[py::str(table.header[c])] = a;
+        }
+        return d;
+      },
+      py::arg("path"),
+      "Reads a stream CSV (t,x,y,z,fx,fy,fz[,qx,qy,qz,qw][,tx,ty,tz][,age]) as `sharc replay` does, with its checks "
+      "and messages (sharc.InputError at file:line:column): a dict of column -> array.");
+}
+
+}  // namespace sharc::python

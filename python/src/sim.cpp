@@ -1,0 +1,98 @@
+// sharc.sim: the paper's case study (Sec. 7) as `sharc case-study` runs it, returning summary.json.
+#include "bindings.hpp"
+#include "config.hpp"
+#include "model.hpp"
+
+#include "io/error.hpp"
+#include "io/model_json.hpp"
+#include "sim/case_study.hpp"
+#include "sim/case_study_setup.hpp"
+
+namespace sharc::python {
+
+namespace {
+
+py::object case_study(const py::object& config, const py::object& model, const py::object& users,
+                      const py::object& trials, const py::object& seed, const std::string& plant, bool faults,
+                      const py::object& out, const py::kwargs& options) {
+  std::string config_source;
+  io::ConfigDocument doc;
+  if (py::isinstance<PyConfig>(config)) {
+    const PyConfig& c = config.cast<const PyConfig&>();
+    config_source = c.source.empty() ? "<Config>" : c.source;
+    doc = io::parse_yaml(c.to_yaml(false), "");  // the core's sections; the case study's from the keywords
+  } else {
+    doc = config_document(config, &config_source);
+  }
+  // Keywords beyond the named ones are keys of the case_study section (goal_tolerance=0.03, faults={...}),
+  // read, checked and reported like the document's own.
+  for (const auto& [key, value] : options) {
+    const std::string k = key.cast<std::string>();
+    doc.root["case_study"][k] = to_yaml(value, "case_study." + k);
+  }
+  std::string model_source;
+  std::optional<MlpModel> m;
+  if (py::isinstance<py::str>(model) && model.cast<std::string>() == "default") {
+    const auto path = data_dir() / "models/default.json";
+    model_source = path.string();
+    m = io::load_model(path).model;
+  } else {
+    m = optional_model(model, &model_source);
+  }
+  sim::CaseStudyOverrides o;
+  if (!users.is_none()) o.users = users.cast<int>();
+  if (!trials.is_none()) o.trials = trials.cast<int>();
+  if (!seed.is_none()) o.seed = seed.cast<unsigned>();
+  o.faults = faults;
+  o.plant = plant;
+  sim::CaseStudyRun cs;
+  try {
+    cs = sim::case_study_run(doc, std::move(m), o);
+  } catch (const io::InputError& e) {
+    // A value the keywords gave has no place in the file: the error is the keyword's, not the file's.
+    if (e.line() == 0 && !e.field().empty() && !options.empty()) throw io::InputError("", 0, 0, e.message(), e.field());
+    throw;
+  } catch (const std::invalid_argument& e) {
+    if (dynamic_cast<const ConfigError*>(&e)) throw;
+    value_error(e.what());
+  }
+  if (!out.is_none()) {
+    cs.out_dir = to_path(out, "out");
+    std::filesystem::create_directories(cs.out_dir);
+  }
+  nlohmann::json summary;
+  {
+    py::gil_scoped_release release;
+    summary = sim::summary_json(sim::run_case_study(cs));
+  }
+  summary["config"] = {{"config", config_source},
+                       {"model", model_source.empty() ? nlohmann::json(nullptr) : nlohmann::json(model_source)},
+                       {"plant", plant},
+                       {"users", cs.config.users},
+                       {"trials", cs.config.trials},
+                       {"seed", cs.config.seed},
+                       {"faults", cs.config.faults.enabled}};
+  return to_python(summary);
+}
+
+}  // namespace
+
+void bind_sim(py::module_& m) {
+  m.doc() = "Simulation: the paper's case study (sharc case-study).";
+  m.def("case_study", &case_study, py::arg("config") = py::none(), py::arg("model") = "default", py::kw_only(),
+        py::arg("users") = py::none(), py::arg("trials") = py::none(), py::arg("seed") = py::none(),
+        py::arg("plant") = "mujoco", py::arg("faults") = false, py::arg("out") = py::none(),
+        R"doc(The paper's pick-and-place case study (Sec. 7), shared vs passive, on held-out simulated users, as
+`sharc case-study` runs it (src/sim/case_study.hpp). Returns the summary.json object as a dict: shared
+and passive with force_mean, force_max, fatigue_*, path_length, completion_time, tasks_completed, ...,
+target prediction figures, and config (what ran).
+
+config: a path, a dict (a whole document: its case_study and operator sections apply too), a sharc.Config
+(the core's sections) or None (config/default.yaml). model: a sharc.Model, a path, 'default'
+(models/default.json) or None (no intention estimation). users, trials, seed, faults as the CLI's options;
+plant: 'mujoco' (the simulated iiwa) or 'ideal'. Any other keyword is a key of the case_study section
+(goal_tolerance=0.03, dwell_time=0.5, ...). out: a directory for the per-step logs. The GIL is released
+while it runs; deterministic for a given configuration.)doc");
+}
+
+}  // namespace sharc::python

@@ -1,0 +1,46 @@
+"""sharc.sim.case_study: the summary `sharc case-study` writes, for the same run."""
+
+import json
+
+import pytest
+
+from conftest import run_cli, sharc
+
+
+def test_case_study_equals_cli(cli, tmp_path):
+    out = tmp_path / "cli"
+    ref = json.loads(run_cli(cli, "case-study", "--users", "1", "--trials", "1", "--plant", "ideal", "--out", str(out),
+                             "--json").stdout)
+    ours = sharc.sim.case_study(users=1, trials=1, plant="ideal")
+    assert set(ours) == set(ref)
+    for mode in ("shared", "passive"):
+        assert set(ours[mode]) == set(ref[mode])
+        for key, value in ref[mode].items():
+            assert ours[mode][key] == pytest.approx(value, rel=1e-12, abs=1e-12), f"{mode}.{key}"
+    assert ours["config"] == ref["config"]
+    # The six actions of one trial, in both modes.
+    assert ours["shared"]["tasks_attempted"] == 6 and ours["passive"]["tasks_attempted"] == 6
+    assert ours["passive"]["force_mean"] > 0.0
+
+
+def test_case_study_keywords_are_the_section(tmp_path):
+    with pytest.raises(sharc.ConfigError) as info:
+        sharc.sim.case_study(users=1, trials=1, plant="ideal", goal_tolerence=0.03)
+    assert info.value.field == "case_study.goal_tolerence" and "unknown key" in str(info.value)
+    with pytest.raises(sharc.ConfigError) as info:
+        sharc.sim.case_study(users=0, plant="ideal")
+    assert info.value.field == "case_study.users"
+    with pytest.raises(sharc.ConfigError, match=r"^case_study.goal_tolerance: must be in \(0, 0.2\)"):
+        sharc.sim.case_study(users=1, trials=1, plant="ideal", goal_tolerance=0.5)
+    with pytest.raises(ValueError, match="'lego' is not one of mujoco, ideal"):
+        sharc.sim.case_study(plant="lego")
+    with pytest.raises(sharc.ConfigError, match="^safety.force_limit"):
+        sharc.sim.case_study({"safety": {"force_limit": -1.0}}, plant="ideal")
+
+
+def test_case_study_config_object_and_logs(tmp_path):
+    # A sharc.Config carries the core's sections; the same defaults give the same run as None.
+    a = sharc.sim.case_study(sharc.Config(), users=1, trials=1, plant="ideal", out=tmp_path / "logs")
+    b = sharc.sim.case_study(None, users=1, trials=1, plant="ideal")
+    assert a["shared"] == b["shared"] and a["config"]["config"] == "<Config>"
+    assert any((tmp_path / "logs").iterdir())

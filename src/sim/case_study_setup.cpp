@@ -1,0 +1,75 @@
+#include "sim/case_study_setup.hpp"
+
+#include "io/config_yaml.hpp"
+#include "sim/case_study_operator.hpp"
+#include "sim/mujoco_plant.hpp"
+#include "sim/population_config.hpp"
+
+#include <stdexcept>
+
+namespace sharc::sim {
+
+CaseStudyRun case_study_run(const io::ConfigDocument& doc, std::optional<MlpModel> model,
+                            const CaseStudyOverrides& overrides) {
+  if (overrides.plant != "mujoco" && overrides.plant != "ideal")
+    throw std::invalid_argument("plant: '" + overrides.plant + "' is not one of mujoco, ideal");
+  const std::string& rule = overrides.prediction;
+  if (!rule.empty() && rule != "paper" && rule != "belief" && rule != "both")
+    throw std::invalid_argument("prediction: '" + rule + "' is not one of paper, belief, both");
+  for (const auto& m : overrides.modes) (void)case_study_mode(m);  // std::invalid_argument naming the known ones
+  if (overrides.threads < 0) throw std::invalid_argument("threads: must be >= 0");
+  CaseStudyRun cs;
+  cs.controller = io::controller_config(doc);
+  cs.config = case_study_config(doc);
+  if (overrides.users) cs.config.users = *overrides.users;
+  if (overrides.trials) cs.config.trials = *overrides.trials;
+  if (overrides.seed) cs.config.seed = *overrides.seed;
+  if (overrides.faults) cs.config.faults.enabled = true;
+  cs.config.validate();  // the overrides against the same bounds as the document's values
+  cs.modes = overrides.modes;
+  if (rule == "both") {
+    std::vector<std::string> expanded;
+    for (const auto& m : cs.modes) {
+      if (m == "shared") {
+        expanded.insert(expanded.end(), {"shared_paper", "shared_belief"});
+      } else {
+        expanded.push_back(m);
+      }
+    }
+    cs.modes = expanded;
+  } else if (!rule.empty()) {
+    cs.controller.targets.prediction = rule == "paper" ? PredictionRule::Paper : PredictionRule::Belief;
+  }
+  cs.threads = overrides.threads;
+  cs.model = std::move(model);
+  const bool mujoco = overrides.plant == "mujoco";
+  cs.plant = [mujoco](unsigned seed) -> std::unique_ptr<Plant> {
+    SensorModel sensor;
+    sensor.seed = seed;
+    if (mujoco) {
+      MujocoIiwaConfig mc;
+      mc.sensor = sensor;
+      return std::make_unique<MujocoIiwaPlant>(mc);
+    }
+    return std::make_unique<IdealPlant>(sensor);
+  };
+  // Held-out users: not those the default model was trained or tested on; the population of the
+  // document's `operator` section.
+  cs.make_operator = case_study_operators(cs.config, cs.controller, 1, population_config(doc));
+  return cs;
+}
+
+nlohmann::json case_study_options(const CaseStudyRun& cs, const std::string& config, const std::string& model,
+                                  const std::string& plant) {
+  return {{"config", config},
+          {"model", model.empty() ? nlohmann::json(nullptr) : nlohmann::json(model)},
+          {"plant", plant},
+          {"users", cs.config.users},
+          {"trials", cs.config.trials},
+          {"seed", cs.config.seed},
+          {"faults", cs.config.faults.enabled},
+          {"modes", cs.modes},
+          {"prediction", io::value_text(cs.controller.targets.prediction).inline_text}};
+}
+
+}  // namespace sharc::sim

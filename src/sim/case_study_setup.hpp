@@ -1,0 +1,42 @@
+#pragma once
+//! The case study as `sharc case-study` sets it up, for every front end (the CLI, the Python binding):
+//! the configuration document's controller and case_study sections, the front end's overrides, the
+//! strategies to compare, the plant and the held-out simulated operators (the `operator` section's
+//! population).
+
+#include "sim/case_study.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sharc::sim {
+
+//! What a front end may set over the configuration document (`sharc case-study --users ...`).
+struct CaseStudyOverrides {
+  std::optional<int> users;
+  std::optional<int> trials;
+  std::optional<unsigned> seed;
+  bool faults = false;           //!< inject sensor faults (case_study.faults.enabled)
+  std::string plant = "mujoco";  //!< "mujoco" (the simulated iiwa) or "ideal" (robot = command)
+  std::vector<std::string> modes{"shared", "passive"};  //!< names from case_study_modes()
+  //! The shared mode's prediction rule: "" (targets.prediction), "paper", "belief", or "both"
+  //! (shared_paper and shared_belief in place of shared).
+  std::string prediction;
+  int threads = 0;  //!< worker threads, 0: one per core (the results do not depend on it)
+};
+
+//! The run for `doc`, `model` and `overrides` (progress, out_dir unset). Throws io::InputError for a bad
+//! document (at the offending key), ConfigError for an override out of range (`case_study.users`) and
+//! std::invalid_argument for an unknown plant, mode or prediction rule.
+[[nodiscard]] CaseStudyRun case_study_run(const io::ConfigDocument& doc, std::optional<MlpModel> model,
+                                          const CaseStudyOverrides& overrides);
+
+//! What ran, as summary.json's `config` and run.json: the configuration and model (as named by the front
+//! end), plant, users, trials, seed, faults, modes, prediction.
+[[nodiscard]] nlohmann::json case_study_options(const CaseStudyRun& run, const std::string& config,
+                                                const std::string& model, const std::string& plant);
+
+}  // namespace sharc::sim

@@ -3,7 +3,7 @@
 # present are skipped by apt. Run as root (or with sudo).
 set -euo pipefail
 
-# Required: the core, the CLI, learning, the simulator, plots, tests and benchmarks.
+# Required: the core, the CLI, learning, the simulator, plots, tests, benchmarks and the Python package.
 core_pkgs=(
   build-essential cmake pkg-config
   libeigen3-dev            # core linear algebra (fixed-size, allocation-free)
@@ -16,6 +16,8 @@ core_pkgs=(
   libbenchmark-dev
   emscripten               # the browser page: the core compiled to WebAssembly (web/, scripts/build_web.sh)
   chromium                 # the browser page's test, headless (web/test/browser_test.mjs)
+  # The Python package (docs/PYTHON.md), for Debian's /usr/bin/python3: the bindings, arrays, its tests.
+  python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest
 )
 # Optional: OpenCV's ANN_MLP as a benchmark reference, ROS 1 for the adapters, libFuzzer.
 extra_pkgs=(

@@ -14,7 +14,8 @@ namespace {
 
 py::object case_study(const py::object& config, const py::object& model, const py::object& users,
                       const py::object& trials, const py::object& seed, const std::string& plant, bool faults,
-                      const py::object& out, const py::kwargs& options) {
+                      const py::object& modes, const std::string& prediction, int threads, const py::object& out,
+                      const py::kwargs& options) {
   std::string config_source;
   io::ConfigDocument doc;
   if (py::isinstance<PyConfig>(config)) {
@@ -45,6 +46,12 @@ py::object case_study(const py::object& config, const py::object& model, const p
   if (!seed.is_none()) o.seed = seed.cast<unsigned>();
   o.faults = faults;
   o.plant = plant;
+  if (!modes.is_none()) {
+    if (py::isinstance<py::str>(modes)) throw py::type_error("modes: expected a list of mode names, got a string");
+    o.modes = modes.cast<std::vector<std::string>>();
+  }
+  o.prediction = prediction;
+  o.threads = threads;
   sim::CaseStudyRun cs;
   try {
     cs = sim::case_study_run(doc, std::move(m), o);
@@ -65,13 +72,7 @@ py::object case_study(const py::object& config, const py::object& model, const p
     py::gil_scoped_release release;
     summary = sim::summary_json(sim::run_case_study(cs));
   }
-  summary["config"] = {{"config", config_source},
-                       {"model", model_source.empty() ? nlohmann::json(nullptr) : nlohmann::json(model_source)},
-                       {"plant", plant},
-                       {"users", cs.config.users},
-                       {"trials", cs.config.trials},
-                       {"seed", cs.config.seed},
-                       {"faults", cs.config.faults.enabled}};
+  summary["config"] = sim::case_study_options(cs, config_source, model_source, plant);
   return to_python(summary);
 }
 
@@ -81,15 +82,18 @@ void bind_sim(py::module_& m) {
   m.doc() = "Simulation: the paper's case study (sharc case-study).";
   m.def("case_study", &case_study, py::arg("config") = py::none(), py::arg("model") = "default", py::kw_only(),
         py::arg("users") = py::none(), py::arg("trials") = py::none(), py::arg("seed") = py::none(),
-        py::arg("plant") = "mujoco", py::arg("faults") = false, py::arg("out") = py::none(),
+        py::arg("plant") = "mujoco", py::arg("faults") = false, py::arg("modes") = py::none(),
+        py::arg("prediction") = "", py::arg("threads") = 0, py::arg("out") = py::none(),
         R"doc(The paper's pick-and-place case study (Sec. 7), shared vs passive, on held-out simulated users, as
-`sharc case-study` runs it (src/sim/case_study.hpp). Returns the summary.json object as a dict: shared
-and passive with force_mean, force_max, fatigue_*, path_length, completion_time, tasks_completed, ...,
-target prediction figures, and config (what ran).
+`sharc case-study` runs it (src/sim/case_study.hpp). Returns the summary.json object as a dict: one
+entry per mode (shared and passive by default) with force_mean, force_max, fatigue_*, path_length,
+completion_time, tasks_completed, ..., the statistics across modes, and config (what ran).
 
 config: a path, a dict (a whole document: its case_study and operator sections apply too), a sharc.Config
 (the core's sections) or None (config/default.yaml). model: a sharc.Model, a path, 'default'
-(models/default.json) or None (no intention estimation). users, trials, seed, faults as the CLI's options;
+(models/default.json) or None (no intention estimation). users, trials, seed, faults, modes (a list:
+passive, shared, shared_paper, shared_belief), prediction ('paper', 'belief', 'both'; '' for
+targets.prediction) and threads (0: one per core; the results do not depend on it) as the CLI's options;
 plant: 'mujoco' (the simulated iiwa) or 'ideal'. Any other keyword is a key of the case_study section
 (goal_tolerance=0.03, dwell_time=0.5, ...). out: a directory for the per-step logs. The GIL is released
 while it runs; deterministic for a given configuration.)doc");

@@ -1,6 +1,7 @@
 """Shared fixtures of the sharc Python tests (run by ctest as `python`, or by hand:
 PYTHONPATH=build/python SHARC_CLI=build/bin/sharc /usr/bin/python3 -m pytest python/tests)."""
 
+import math
 import os
 import subprocess
 
@@ -37,3 +38,21 @@ def sample_stream():
 @pytest.fixture(scope="session")
 def default_model():
     return sharc.Model.default()
+
+
+def assert_same(a, b, where):
+    """Equal structures; numbers to 1e-12 (JSON writes doubles to round-trip precision)."""
+    if isinstance(b, dict):
+        assert isinstance(a, dict) and set(a) == set(b), where
+        for k in b:
+            assert_same(a[k], b[k], f"{where}.{k}")
+    elif isinstance(b, list):
+        assert isinstance(a, list) and len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b)):
+            assert_same(x, y, f"{where}[{i}]")
+    elif b is None and isinstance(a, float):
+        assert math.isnan(a), where  # JSON writes NaN as null
+    elif isinstance(b, float) or isinstance(a, float):
+        assert a == pytest.approx(b, abs=1e-12, nan_ok=True), where
+    else:
+        assert a == b, where

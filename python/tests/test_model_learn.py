@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from conftest import np, run_cli, sharc
+from conftest import assert_same, np, run_cli, sharc
 
 
 def forward(model, x):
@@ -67,24 +67,6 @@ def test_features_by_hand():
     np.testing.assert_allclose(f[:, 2], [0.3, 0.0, 0.4, 0.0, 0.0], atol=1e-15)                # to C_p
     with pytest.raises(ValueError, match="x_c: expected 1 or 5 rows, got 2"):
         sharc.features(np.zeros((5, 3)), np.zeros((2, 3)), start, end)
-
-
-def assert_same(a, b, where):
-    """Equal structures; numbers to 1e-12 (JSON writes doubles to round-trip precision)."""
-    if isinstance(b, dict):
-        assert isinstance(a, dict) and set(a) == set(b), where
-        for k in b:
-            assert_same(a[k], b[k], f"{where}.{k}")
-    elif isinstance(b, list):
-        assert isinstance(a, list) and len(a) == len(b), where
-        for i, (x, y) in enumerate(zip(a, b)):
-            assert_same(x, y, f"{where}[{i}]")
-    elif b is None and isinstance(a, float):
-        assert math.isnan(a), where  # JSON writes NaN as null
-    elif isinstance(b, float) or isinstance(a, float):
-        assert a == pytest.approx(b, abs=1e-12, nan_ok=True), where
-    else:
-        assert a == b, where
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from conftest import run_cli, sharc
+from conftest import assert_same, run_cli, sharc
 
 
 def test_case_study_equals_cli(cli, tmp_path):
@@ -12,12 +12,8 @@ def test_case_study_equals_cli(cli, tmp_path):
     ref = json.loads(run_cli(cli, "case-study", "--users", "1", "--trials", "1", "--plant", "ideal", "--out", str(out),
                              "--json").stdout)
     ours = sharc.sim.case_study(users=1, trials=1, plant="ideal")
-    assert set(ours) == set(ref)
-    for mode in ("shared", "passive"):
-        assert set(ours[mode]) == set(ref[mode])
-        for key, value in ref[mode].items():
-            assert ours[mode][key] == pytest.approx(value, rel=1e-12, abs=1e-12), f"{mode}.{key}"
-    assert ours["config"] == ref["config"]
+    # Every key and number of summary.json (the case study is deterministic).
+    assert_same(ours, ref, "summary")
     # The six actions of one trial, in both modes.
     assert ours["shared"]["tasks_attempted"] == 6 and ours["passive"]["tasks_attempted"] == 6
     assert ours["passive"]["force_mean"] > 0.0
@@ -44,3 +40,13 @@ def test_case_study_config_object_and_logs(tmp_path):
     b = sharc.sim.case_study(None, users=1, trials=1, plant="ideal")
     assert a["shared"] == b["shared"] and a["config"]["config"] == "<Config>"
     assert any((tmp_path / "logs").iterdir())
+
+
+def test_case_study_modes_and_prediction():
+    s = sharc.sim.case_study(users=1, trials=1, plant="ideal", modes=["passive", "shared"], prediction="both")
+    assert s["config"]["modes"] == ["passive", "shared_paper", "shared_belief"]
+    assert {"passive", "shared_paper", "shared_belief"} <= set(s)
+    with pytest.raises(ValueError, match="flying"):
+        sharc.sim.case_study(plant="ideal", modes=["flying"])
+    with pytest.raises(ValueError, match="'vote' is not one of paper, belief, both"):
+        sharc.sim.case_study(plant="ideal", prediction="vote")

@@ -26,12 +26,14 @@ void register_inference();
 void register_controller();
 void register_training();
 void register_closed_loop();
+void register_replay();
 
 inline void register_all() {
   register_inference();
   register_controller();
   register_training();
   register_closed_loop();
+  register_replay();
 }
 
 }  // namespace sharc::bench

@@ -75,7 +75,15 @@ if(SHARC_BUILD_TESTS)
     add_test(NAME python COMMAND ${Python_EXECUTABLE} -B -m pytest -q -p no:cacheprovider -rs
              ${CMAKE_CURRENT_SOURCE_DIR}/tests)
     set_tests_properties(python PROPERTIES
-      ENVIRONMENT "PYTHONPATH=${SHARC_PYTHON_DIR};SHARC_CLI=$<TARGET_FILE:sharc>;SHARC_TEST_WORK=${CMAKE_CURRENT_BINARY_DIR}/test_work;PYTHONDONTWRITEBYTECODE=1"
+      ENVIRONMENT "PYTHONPATH=${SHARC_PYTHON_DIR};SHARC_CLI=$<TARGET_FILE:sharc>;PYTHONDONTWRITEBYTECODE=1"
       TIMEOUT 600)
   endif()
+  # pip install into a venv, as docs/PYTHON.md says.
+  add_test(NAME python_pip_install COMMAND ${CMAKE_COMMAND} -DPYTHON=${Python_EXECUTABLE} -DPACKAGE=${SHARC_PYTHON_DIR}
+           -DWORK=${PROJECT_BINARY_DIR}/python_pip_install -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/pip_install.cmake)
+  # The README's Python step: the quickstart runs (a figure with matplotlib, a table without).
+  add_test(NAME python_quickstart COMMAND ${Python_EXECUTABLE} -B ${PROJECT_SOURCE_DIR}/examples/python/quickstart.py
+           --out ${CMAKE_CURRENT_BINARY_DIR}/quickstart.png)
+  set_tests_properties(python_quickstart PROPERTIES ENVIRONMENT "PYTHONPATH=${SHARC_PYTHON_DIR}"
+                       PASS_REGULAR_EXPRESSION "replayed 2000 cycles.*reached candidate")
 endif()

@@ -19,13 +19,14 @@ core_pkgs=(
   # The Python package (docs/PYTHON.md), for Debian's /usr/bin/python3: the bindings, arrays, its tests.
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest
 )
-# Optional: OpenCV's ANN_MLP as a benchmark reference, ROS 1 for the adapters, libFuzzer.
+# Optional: OpenCV's ANN_MLP as a benchmark reference, ROS 1 for the adapters, libFuzzer, matplotlib.
 extra_pkgs=(
   libopencv-ml-dev
   ros-core-dev libroscpp-dev catkin libgeometry-msgs-dev libvisualization-msgs-dev
   libstd-srvs-dev librosbag-dev python3-roslaunch rosout python3-rosnode python3-rostopic
   python3-rospy python3-std-msgs python3-geometry-msgs python3-std-srvs python3-visualization-msgs  # ROS test
   clang libfuzzer-14-dev libclang-rt-14-dev
+  python3-matplotlib       # the figure of examples/python/quickstart.py (it prints a table without)
 )
 
 SUDO=""

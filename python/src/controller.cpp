@@ -227,7 +227,7 @@ class PyController {
     const auto n = static_cast<py::ssize_t>(s.view.rows);
     const std::size_t classes = num_classes();
     const auto c = static_cast<py::ssize_t>(classes);
-    // Outputs, allocated before the loop; the loop writes raw memory only.
+    // Outputs, allocated before the loop (io::replay_into writes raw memory only).
     py::array_t<double> t(n), position({n, py::ssize_t{3}}), orientation({n, py::ssize_t{4}}),
         velocity({n, py::ssize_t{3}}), angular_velocity({n, py::ssize_t{3}}), acceleration({n, py::ssize_t{3}}),
         force({n, py::ssize_t{3}}), force_measured({n, py::ssize_t{3}}), x_target({n, py::ssize_t{3}}),
@@ -235,57 +235,36 @@ class PyController {
     py::array_t<std::uint8_t> status(n), mode(n), behaviour(n), latch(n);
     py::array_t<std::int32_t> selected(n), reached(n), features_target(n);
     py::array_t<bool> saturated(n);
-    struct Out {
-      double *t, *p, *q, *v, *w, *a, *f, *fm, *xt, *fn, *an, *di, *post, *g, *te, *re;
-      std::uint8_t *st, *mo, *be, *la;
-      std::int32_t *se, *rc, *ft;
-      bool* sa;
-    } o{t.mutable_data(), position.mutable_data(), orientation.mutable_data(), velocity.mutable_data(),
-        angular_velocity.mutable_data(), acceleration.mutable_data(), force.mutable_data(),
-        force_measured.mutable_data(), x_target.mutable_data(), force_norm.mutable_data(), angle.mutable_data(),
-        distance.mutable_data(), posteriors.mutable_data(), guidance.mutable_data(), tracking_error.mutable_data(),
-        release_elapsed.mutable_data(), status.mutable_data(), mode.mutable_data(), behaviour.mutable_data(),
-        latch.mutable_data(), selected.mutable_data(), reached.mutable_data(), features_target.mutable_data(),
-        saturated.mutable_data()};
+    io::ReplayColumns o;
+    o.t = t.mutable_data();
+    o.position = position.mutable_data();
+    o.orientation = orientation.mutable_data();
+    o.velocity = velocity.mutable_data();
+    o.angular_velocity = angular_velocity.mutable_data();
+    o.acceleration = acceleration.mutable_data();
+    o.force = force.mutable_data();
+    o.force_measured = force_measured.mutable_data();
+    o.x_target = x_target.mutable_data();
+    o.force_norm = force_norm.mutable_data();
+    o.angle = angle.mutable_data();
+    o.distance = distance.mutable_data();
+    o.posteriors = posteriors.mutable_data();
+    o.num_classes = classes;
+    o.guidance = guidance.mutable_data();
+    o.tracking_error = tracking_error.mutable_data();
+    o.release_elapsed = release_elapsed.mutable_data();
+    o.status = status.mutable_data();
+    o.mode = mode.mutable_data();
+    o.behaviour = behaviour.mutable_data();
+    o.latch = latch.mutable_data();
+    o.selected_target = selected.mutable_data();
+    o.reached_target = reached.mutable_data();
+    o.features_target = features_target.mutable_data();
+    o.saturated = saturated.mutable_data();
     io::ReplaySummary summary;
     {
       py::gil_scoped_release release;
-      const io::StreamView& view = s.view;
-      summary = io::replay_stream(*controller_, view, source, [&](std::size_t i, const Output& out) {
-        const auto put3 = [i](double* dst, const Vec3& x) {
-          dst[3 * i] = x.x();
-          dst[3 * i + 1] = x.y();
-          dst[3 * i + 2] = x.z();
-        };
-        o.t[i] = view.t[i];
-        put3(o.p, out.pose_command.position);
-        const Quat& q = out.pose_command.orientation;
-        o.q[4 * i] = q.x();
-        o.q[4 * i + 1] = q.y();
-        o.q[4 * i + 2] = q.z();
-        o.q[4 * i + 3] = q.w();
-        put3(o.v, out.twist_command.linear);
-        put3(o.w, out.twist_command.angular);
-        put3(o.a, out.acceleration_command);
-        put3(o.f, out.force_base);
-        put3(o.fm, out.force_measured_base);
-        put3(o.xt, out.x_target);
-        o.fn[i] = out.features.force_norm;
-        o.an[i] = out.features.angle;
-        o.di[i] = out.features.distance;
-        for (std::size_t k = 0; k < classes; ++k) o.post[classes * i + k] = out.posteriors[k];
-        o.g[i] = out.guidance;
-        o.te[i] = out.tracking_error;
-        o.re[i] = out.release_elapsed;
-        o.st[i] = static_cast<std::uint8_t>(out.status);
-        o.mo[i] = static_cast<std::uint8_t>(out.mode);
-        o.be[i] = static_cast<std::uint8_t>(out.behaviour);
-        o.la[i] = static_cast<std::uint8_t>(out.latch);
-        o.se[i] = out.selected_target;
-        o.rc[i] = out.reached_target;
-        o.ft[i] = out.features_target;
-        o.sa[i] = out.saturated;
-      });
+      summary = io::replay_into(*controller_, s.view, source, o);
     }
     py::dict d;
     d["t"] = t;

@@ -117,6 +117,46 @@ void write_step_row(std::ostream& out, double t, const Output& o) {
   out << ',' << to_string(o.status) << '\n';
 }
 
+ReplaySummary replay_into(Controller& controller, const StreamView& stream, PoseSource pose_source,
+                          const ReplayColumns& o) {
+  const std::size_t classes = o.num_classes;
+  return replay_stream(controller, stream, pose_source, [&](std::size_t i, const Output& out) {
+    const auto put3 = [i](double* dst, const Vec3& x) {
+      dst[3 * i] = x.x();
+      dst[3 * i + 1] = x.y();
+      dst[3 * i + 2] = x.z();
+    };
+    o.t[i] = stream.t[i];
+    put3(o.position, out.pose_command.position);
+    const Quat& q = out.pose_command.orientation;
+    o.orientation[4 * i] = q.x();
+    o.orientation[4 * i + 1] = q.y();
+    o.orientation[4 * i + 2] = q.z();
+    o.orientation[4 * i + 3] = q.w();
+    put3(o.velocity, out.twist_command.linear);
+    put3(o.angular_velocity, out.twist_command.angular);
+    put3(o.acceleration, out.acceleration_command);
+    put3(o.force, out.force_base);
+    put3(o.force_measured, out.force_measured_base);
+    put3(o.x_target, out.x_target);
+    o.force_norm[i] = out.features.force_norm;
+    o.angle[i] = out.features.angle;
+    o.distance[i] = out.features.distance;
+    for (std::size_t k = 0; k < classes; ++k) o.posteriors[classes * i + k] = out.posteriors[k];
+    o.guidance[i] = out.guidance;
+    o.tracking_error[i] = out.tracking_error;
+    o.release_elapsed[i] = out.release_elapsed;
+    o.status[i] = static_cast<std::uint8_t>(out.status);
+    o.mode[i] = static_cast<std::uint8_t>(out.mode);
+    o.behaviour[i] = static_cast<std::uint8_t>(out.behaviour);
+    o.latch[i] = static_cast<std::uint8_t>(out.latch);
+    o.selected_target[i] = out.selected_target;
+    o.reached_target[i] = out.reached_target;
+    o.features_target[i] = out.features_target;
+    o.saturated[i] = out.saturated;
+  });
+}
+
 ReplaySummary replay(Controller& controller, const CsvTable& stream, std::ostream& out, PoseSource pose_source) {
   std::vector<std::string> classes;
   if (const auto* c = controller.intention().classifier()) classes = c->model().class_names;

@@ -7,6 +7,7 @@
 #include "sharc/controller.hpp"
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -125,6 +126,42 @@ ReplaySummary replay_stream(Controller& controller, const StreamView& stream, Po
   summary.counters = output.counters;
   return summary;
 }
+
+//! Where replay_into() writes each cycle: row-major arrays of `rows` rows, supplied by the caller (the
+//! Python binding's numpy arrays). Vectors take 3 values per row, the orientation 4 [x, y, z, w], the
+//! posteriors `num_classes` (the model's); enums as their codes.
+struct ReplayColumns {
+  double* t = nullptr;
+  double* position = nullptr;          //!< X_c [m]
+  double* orientation = nullptr;       //!< [x, y, z, w]
+  double* velocity = nullptr;          //!< [m/s]
+  double* angular_velocity = nullptr;  //!< [rad/s]
+  double* acceleration = nullptr;      //!< [m/s^2]
+  double* force = nullptr;             //!< F_t acted on [N]
+  double* force_measured = nullptr;    //!< [N]
+  double* x_target = nullptr;          //!< [m]
+  double* force_norm = nullptr;
+  double* angle = nullptr;
+  double* distance = nullptr;
+  double* posteriors = nullptr;
+  std::size_t num_classes = 0;
+  double* guidance = nullptr;
+  double* tracking_error = nullptr;    //!< [m]
+  double* release_elapsed = nullptr;   //!< [s]
+  std::uint8_t* status = nullptr;
+  std::uint8_t* mode = nullptr;
+  std::uint8_t* behaviour = nullptr;
+  std::uint8_t* latch = nullptr;
+  std::int32_t* selected_target = nullptr;
+  std::int32_t* reached_target = nullptr;
+  std::int32_t* features_target = nullptr;
+  bool* saturated = nullptr;
+};
+
+//! Runs `controller` over `stream` writing every cycle's output into `out` (every pointer set, each
+//! array holding stream.rows rows). Allocates nothing.
+ReplaySummary replay_into(Controller& controller, const StreamView& stream, PoseSource pose_source,
+                          const ReplayColumns& out);
 
 //! Runs `controller` over `stream` writing the per-step table to `out`.
 ReplaySummary replay(Controller& controller, const CsvTable& stream, std::ostream& out,

@@ -1,0 +1,10 @@
+import os
+from typing import Any, Dict, Optional, Sequence, Union
+
+from . import ConfigLike, Model
+
+def case_study(config: ConfigLike = None, model: Union[Model, str, "os.PathLike[str]", None] = "default", *,
+               users: Optional[int] = None, trials: Optional[int] = None, seed: Optional[int] = None,
+               plant: str = "mujoco", faults: bool = False, modes: Optional[Sequence[str]] = None,
+               prediction: str = "", threads: int = 0, out: Union[str, "os.PathLike[str]", None] = None,
+               **kwargs: Any) -> Dict[str, Any]: ...  # kwargs: keys of the case_study section

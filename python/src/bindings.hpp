@@ -32,9 +32,6 @@ void require_finite(const Array& a, const std::string& what);
 //! A unit quaternion [x, y, z, w] (normalised; its norm must be within 1e-3 of 1, as in a stream).
 [[nodiscard]] Quat quaternion(const py::handle& obj, const std::string& what);
 
-//! New float64 arrays.
-[[nodiscard]] py::array_t<double> new_array(py::ssize_t rows);
-[[nodiscard]] py::array_t<double> new_array(py::ssize_t rows, py::ssize_t cols);
 [[nodiscard]] py::array_t<double> to_numpy(const Vec3& v);
 [[nodiscard]] py::array_t<double> to_numpy(const Quat& q);  //!< [x, y, z, w]
 
@@ -48,8 +45,6 @@ void make_enums(py::module_& m);
 //! sharc.InputError (a ValueError) and sharc.ConfigError (an InputError naming the field), and the
 //! translation of io::InputError and ConfigError into them.
 void make_exceptions(py::module_& m);
-//! Raises sharc.ConfigError for `field` with `message` ("field: what").
-[[noreturn]] void throw_config_error(const std::string& field, const std::string& message);
 
 //! A Python object (dict, list, number, bool, string, None, numpy array) as a YAML node, to be read by
 //! the same readers as a YAML file. `path` names it in TypeErrors.

@@ -84,9 +84,6 @@ Quat quaternion(const py::handle& obj, const std::string& what) {
   return q.normalized();
 }
 
-py::array_t<double> new_array(py::ssize_t rows) { return py::array_t<double>(rows); }
-py::array_t<double> new_array(py::ssize_t rows, py::ssize_t cols) { return py::array_t<double>({rows, cols}); }
-
 py::array_t<double> to_numpy(const Vec3& v) {
   py::array_t<double> a(3);
   auto m = a.mutable_unchecked<1>();
@@ -172,11 +169,6 @@ void set_error(PyObject* type, const std::string& text, const std::string& messa
   PyErr_SetObject(type, exc.ptr());
 }
 }  // namespace
-
-void throw_config_error(const std::string& field, const std::string& message) {
-  set_error(g_config_error, message, message, field, "", 0, 0);
-  throw py::error_already_set();
-}
 
 void make_exceptions(py::module_& m) {
   g_input_error = PyErr_NewExceptionWithDoc(

@@ -91,11 +91,11 @@ struct OutputBuffers {
   std::unique_ptr<bool[]> flags;
   io::ReplayColumns columns;
 
-  OutputBuffers(std::size_t n, std::size_t classes, bool touch)
-      : doubles(new double[n * (7 + 3 * 7 + 4 + classes)]), codes(new std::uint8_t[n * 4]),
+  OutputBuffers(std::size_t n, std::size_t classes, std::size_t candidates, bool touch)
+      : doubles(new double[n * (7 + 3 * 7 + 4 + classes + candidates)]), codes(new std::uint8_t[n * 4]),
         indices(new std::int32_t[n * 3]), flags(new bool[n]) {
     if (touch) {
-      std::fill_n(doubles.get(), n * (7 + 3 * 7 + 4 + classes), 0.0);
+      std::fill_n(doubles.get(), n * (7 + 3 * 7 + 4 + classes + candidates), 0.0);
       std::fill_n(codes.get(), n * 4, std::uint8_t{0});
       std::fill_n(indices.get(), n * 3, 0);
       std::fill_n(flags.get(), n, false);
@@ -115,6 +115,9 @@ struct OutputBuffers {
     d += 4 * n;
     o.posteriors = d;
     o.num_classes = classes;
+    d += classes * n;
+    o.belief = d;
+    o.num_candidates = candidates;
     o.status = codes.get();
     o.mode = codes.get() + n;
     o.behaviour = codes.get() + 2 * n;
@@ -134,12 +137,13 @@ void BM_ReplayArrays(benchmark::State& state) {
   const io::StreamColumns columns = io::stream_columns(table);
   const BenchModel model = default_model();
   const std::size_t n = table.rows.size(), c = model.model.num_classes();
+  const std::size_t k = default_config().targets.candidates.size();
   std::optional<OutputBuffers> reused;
-  if (!fresh) reused.emplace(n, c, true);
+  if (!fresh) reused.emplace(n, c, k, true);
   io::ReplaySummary s;
   for (auto _ : state) {
     std::optional<OutputBuffers> buffers;
-    if (fresh) buffers.emplace(n, c, false);
+    if (fresh) buffers.emplace(n, c, k, false);
     const io::ReplayColumns& o = fresh ? buffers->columns : reused->columns;
     Controller controller(default_config(), model.model);
     s = io::replay_into(controller, columns.view, io::PoseSource::Command, o);

@@ -231,7 +231,8 @@ class PyController {
     py::array_t<double> t(n), position({n, py::ssize_t{3}}), orientation({n, py::ssize_t{4}}),
         velocity({n, py::ssize_t{3}}), angular_velocity({n, py::ssize_t{3}}), acceleration({n, py::ssize_t{3}}),
         force({n, py::ssize_t{3}}), force_measured({n, py::ssize_t{3}}), x_target({n, py::ssize_t{3}}),
-        force_norm(n), angle(n), distance(n), posteriors({n, c}), guidance(n), tracking_error(n), release_elapsed(n);
+        force_norm(n), angle(n), distance(n), posteriors({n, c}), guidance(n), tracking_error(n), release_elapsed(n),
+        belief({n, static_cast<py::ssize_t>(controller_->candidates().size())});
     py::array_t<std::uint8_t> status(n), mode(n), behaviour(n), latch(n);
     py::array_t<std::int32_t> selected(n), reached(n), features_target(n);
     py::array_t<bool> saturated(n);
@@ -250,6 +251,8 @@ class PyController {
     o.distance = distance.mutable_data();
     o.posteriors = posteriors.mutable_data();
     o.num_classes = classes;
+    o.belief = belief.mutable_data();
+    o.num_candidates = controller_->candidates().size();
     o.guidance = guidance.mutable_data();
     o.tracking_error = tracking_error.mutable_data();
     o.release_elapsed = release_elapsed.mutable_data();
@@ -280,6 +283,7 @@ class PyController {
     d["angle"] = angle;
     d["distance"] = distance;
     d["posteriors"] = posteriors;
+    d["belief"] = belief;
     d["guidance"] = guidance;
     d["tracking_error"] = tracking_error;
     d["release_elapsed"] = release_elapsed;
@@ -465,7 +469,8 @@ recorded under another controller), as `sharc replay --pose`.
 
 Returns a dict of arrays, one row per cycle: t, position (n, 3), orientation (n, 4), velocity,
 angular_velocity, acceleration, force, force_measured, x_target (n, 3), force_norm, angle, distance,
-posteriors (n, num_classes), guidance, tracking_error, release_elapsed, status, mode, behaviour, latch
+posteriors (n, num_classes), belief (n, candidates), guidance, tracking_error, release_elapsed, status,
+mode, behaviour, latch
 (uint8 codes of sharc.Status, Mode, Behaviour, Latch), selected_target, reached_target, features_target
 (int32), saturated (bool); and class_names and summary (rows, rows_not_ok, mode_switches, seconds,
 mode_switches_per_minute, counters). Raises ValueError for a bad shape, a non-finite value (unless

@@ -9,6 +9,7 @@
 #include "learn/stream.hpp"
 #include "learn/trainer.hpp"
 #include "sim/dataset.hpp"
+#include "sim/population_config.hpp"
 
 #include <cmath>
 #include <ctime>
@@ -195,9 +196,15 @@ py::object evaluate(const PyModel& model, const py::handle& x, const py::handle&
 
 py::dict generate(int users, std::uint64_t seed, std::size_t samples, double rate, int first_user,
                   const py::object& config, const py::object& model_obj) {
-  const PyConfig cfg = PyConfig::from(config);
+  // The whole document: its core sections and the simulated users' population (`operator`).
+  io::ConfigDocument doc;
+  if (py::isinstance<PyConfig>(config)) doc = io::parse_yaml(config.cast<const PyConfig&>().to_yaml(false), "");
+  else doc = config_document(config);
+  const ControllerConfig controller = io::controller_config(doc);
+  const sim::UserPopulation population = sim::population_config(doc);
   const std::optional<MlpModel> model = optional_model(model_obj);
   sim::DatasetOptions o;
+  o.population = population;
   o.users = users;
   o.first_user = first_user;
   o.seed = seed;
@@ -209,7 +216,7 @@ py::dict generate(int users, std::uint64_t seed, std::size_t samples, double rat
   std::vector<sim::DatasetRow> rows;
   {
     py::gil_scoped_release release;
-    rows = sim::generate_dataset(cfg.config, model, o);
+    rows = sim::generate_dataset(controller, model, o);
   }
   std::vector<std::string> labels;
   labels.reserve(rows.size());
@@ -271,7 +278,8 @@ also evaluates the spliced stream (chunks of min-max seconds per class, shuffled
         py::arg("rate") = 100.0, py::arg("first_user") = 0, py::arg("config") = py::none(), py::arg("model") = py::none(),
         R"doc(A labelled dataset from simulated users acting out each class in closed loop with the real controller
 (sim/dataset.hpp; `sharc generate`), as arrays: X (n, 3) force_norm, angle, distance; y (indices into
-class_names); class_names; user; t [s]. model: run this classifier in the loop (the robot then reacts as
+class_names); class_names; user; t [s]. config: a path, a dict (its operator section sets the users'
+population), a sharc.Config or None. model: run this classifier in the loop (the robot then reacts as
 online). Deterministic for a given seed.)doc");
 }
 

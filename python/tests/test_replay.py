@@ -12,15 +12,15 @@ def read_cli_output(path):
     return np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding=None)
 
 
-@pytest.mark.parametrize("pose", ["recorded", "command"])
-def test_replay_equals_cli(cli, tmp_path, sample_stream, default_model, pose):
+def compare_with_cli(cli, tmp_path, csv_path, stream, pose, model):
+    """Replays `stream` (read from `csv_path`) in Python and with `sharc replay`; every column equal."""
     out_csv = tmp_path / f"replay_{pose}.csv"
-    run_cli(cli, "replay", "--input", sharc.data_path("data/sample_stream.csv"), "--out", str(out_csv), "--pose", pose)
+    run_cli(cli, "replay", "--input", str(csv_path), "--out", str(out_csv), "--pose", pose)
     ref = read_cli_output(out_csv)
-    controller = sharc.Controller(sharc.Config.load(sharc.data_path("config/default.yaml")), default_model)
-    out = controller.replay(sample_stream, pose=pose)
+    controller = sharc.Controller(sharc.Config.load(sharc.data_path("config/default.yaml")), model)
+    out = controller.replay(stream, pose=pose)
     n = len(ref)
-    assert n == 2000 and out["summary"]["rows"] == n
+    assert out["summary"]["rows"] == n
     columns = {
         "t": out["t"],
         "x": out["position"][:, 0], "y": out["position"][:, 1], "z": out["position"][:, 2],
@@ -31,7 +31,11 @@ def test_replay_equals_cli(cli, tmp_path, sample_stream, default_model, pose):
         "fx": out["force"][:, 0], "fy": out["force"][:, 1], "fz": out["force"][:, 2],
         "force_norm": out["force_norm"], "distance": out["distance"], "angle": out["angle"],
         "selected_target": out["selected_target"], "features_target": out["features_target"],
+        "guidance": out["guidance"], "tracking_error": out["tracking_error"],
     }
+    assert out["belief"].shape == (n, len(controller.candidates)) and len(controller.candidates) == 4
+    for k in range(out["belief"].shape[1]):
+        columns[f"belief_{k}"] = out["belief"][:, k]
     for k, name in enumerate(out["class_names"]):
         columns["p_" + name] = out["posteriors"][:, k]
     assert set(columns) | {"behaviour", "mode", "status"} == set(ref.dtype.names)
@@ -39,12 +43,37 @@ def test_replay_equals_cli(cli, tmp_path, sample_stream, default_model, pose):
         np.testing.assert_allclose(values, ref[name].astype(float), rtol=0, atol=1e-12, err_msg=name)
     for name, enum in (("behaviour", sharc.Behaviour), ("mode", sharc.Mode), ("status", sharc.Status)):
         assert [enum(v).name.lower() for v in out[name]] == list(ref[name]), name
-    # The run does something: a target is selected in both; the recorded poses (pure admittance, not
-    # this controller's commands) trip the tracking check, an ideal robot does not.
-    counters = out["summary"]["counters"]
-    assert counters["targets_selected"] >= 1
-    assert (counters["tracking_holds"] > 0) == (pose == "recorded")
     assert out["summary"]["rows_not_ok"] == int(np.count_nonzero(out["status"] != sharc.Status.OK))
+    return out
+
+
+@pytest.mark.parametrize("pose", ["recorded", "command"])
+def test_replay_equals_cli(cli, tmp_path, sample_stream, default_model, pose):
+    out = compare_with_cli(cli, tmp_path, sharc.data_path("data/sample_stream.csv"), sample_stream, pose, default_model)
+    assert len(out["t"]) == 2000
+    # The run does something: the operator's push selects a target.
+    assert out["summary"]["counters"]["targets_selected"] >= 1
+
+
+@pytest.mark.parametrize("pose", ["recorded", "command"])
+def test_tracking_hold_equals_cli(cli, tmp_path, default_model, pose):
+    # Hands off at 1 kHz (0.2 s of taring, 0.2 s of release check), then the measured x jumps by 0.3 m:
+    # with the recorded poses the robot is far from its command (beyond safety.tracking_error_limit,
+    # 0.05 m), so the controller holds; an ideal robot (pose 'command') never leaves its command.
+    n = 700
+    stream = {"t": np.arange(n) * 0.001, "x": np.where(np.arange(n) < 500, 0.5, 0.8), "y": np.zeros(n),
+              "z": np.full(n, 0.3), "fx": np.zeros(n), "fy": np.zeros(n), "fz": np.zeros(n)}
+    path = tmp_path / "jump.csv"
+    np.savetxt(path, np.column_stack([stream[k] for k in ("t", "x", "y", "z", "fx", "fy", "fz")]), delimiter=",",
+               fmt="%.17g", header="t,x,y,z,fx,fy,fz", comments="")
+    out = compare_with_cli(cli, tmp_path, path, stream, pose, default_model)
+    status = out["status"]
+    if pose == "recorded":
+        assert np.all(status[:400] != sharc.Status.TRACKING_ERROR)
+        assert status[500] == sharc.Status.TRACKING_ERROR and out["summary"]["counters"]["tracking_holds"] == 1
+        assert out["tracking_error"][500] == pytest.approx(0.3, abs=1e-9)
+    else:
+        assert not np.any(status == sharc.Status.TRACKING_ERROR)
 
 
 def test_grouped_columns_and_dtypes(sample_stream, default_model):

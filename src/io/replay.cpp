@@ -143,6 +143,8 @@ ReplaySummary replay_into(Controller& controller, const StreamView& stream, Pose
     o.angle[i] = out.features.angle;
     o.distance[i] = out.features.distance;
     for (std::size_t k = 0; k < classes; ++k) o.posteriors[classes * i + k] = out.posteriors[k];
+    for (std::size_t k = 0; k < o.num_candidates; ++k)
+      o.belief[o.num_candidates * i + k] = k < out.candidates.size() ? out.candidates[k].belief : 0.0;
     o.guidance[i] = out.guidance;
     o.tracking_error[i] = out.tracking_error;
     o.release_elapsed[i] = out.release_elapsed;

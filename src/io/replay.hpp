@@ -145,6 +145,8 @@ struct ReplayColumns {
   double* distance = nullptr;
   double* posteriors = nullptr;
   std::size_t num_classes = 0;
+  double* belief = nullptr;            //!< of each candidate, `num_candidates` per row
+  std::size_t num_candidates = 0;      //!< the controller's (a replay does not change them)
   double* guidance = nullptr;
   double* tracking_error = nullptr;    //!< [m]
   double* release_elapsed = nullptr;   //!< [s]

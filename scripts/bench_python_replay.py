@@ -62,15 +62,17 @@ def cpp_times(bench, stream_csv, repetitions):
     return times
 
 
-def python_times(stream, repetitions):
+def python_times(stream, repetitions, reuse):
+    """Controller.replay, into new arrays each time, or (reuse) into the previous result's (out=)."""
     model = sharc.Model.default()
     config = sharc.Config.load(sharc.data_path("config/default.yaml"))
     out, system = [], []
+    previous = sharc.Controller(config, model).replay(stream, pose="command") if reuse else None
     for _ in range(repetitions):
         controller = sharc.Controller(config, model)
         usage = resource.getrusage(resource.RUSAGE_THREAD)
         wall, cpu = time.perf_counter(), time.thread_time()
-        result = controller.replay(stream, pose="command")
+        result = controller.replay(stream, pose="command", out=previous)
         out.append((time.perf_counter() - wall, time.thread_time() - cpu))
         system.append(resource.getrusage(resource.RUSAGE_THREAD).ru_stime - usage.ru_stime)
         assert result["summary"]["rows"] == len(stream["t"])
@@ -88,28 +90,32 @@ def main():
         sys.exit(f"bench_python_replay: {args.bench} not found (cmake --build build --target sharc_bench)")
     stream = long_stream(args.rows)
     refs = ("BM_ReplayCsv", "BM_ReplayArrays/fresh:0", "BM_ReplayArrays/fresh:1")
-    results = {k: [] for k in refs + ("python",)}
-    system = []
+    ours = ("python", "python_out")
+    results = {k: [] for k in refs + ours}
+    system = {k: [] for k in ours}
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "stream.csv")
         write_csv(stream, path)
         for _ in range(args.rounds):
             for name, values in cpp_times(args.bench, path, args.repetitions).items():
                 results[name] += values
-            times, sys_times = python_times(stream, args.repetitions)
-            results["python"] += times
-            system += sys_times
+            for k in ours:
+                times, sys_times = python_times(stream, args.repetitions, reuse=k == "python_out")
+                results[k] += times
+                system[k] += sys_times
     med = {k: (statistics.median(w for w, _ in v), statistics.median(c for _, c in v)) for k, v in results.items()}
-    print(f"{args.rows} cycles, {len(results['python'])} replays per side (median wall / CPU seconds):")
+    print(f"{args.rows} cycles, {len(results['python'])} replays each (median wall / CPU seconds):")
     labels = {"BM_ReplayCsv": "C++ io::replay (sharc replay without file I/O)",
               "BM_ReplayArrays/fresh:0": "C++ io::replay_into, reused buffers",
               "BM_ReplayArrays/fresh:1": "C++ io::replay_into, fresh buffers",
-              "python": "Python Controller.replay (numpy)"}
-    for k in refs + ("python",):
-        print(f"  {labels[k]:48s} {med[k][0]:8.3f} s wall {med[k][1]:8.3f} s CPU")
-    print(f"  (Python: {statistics.median(system):.3f} s of its CPU time in the kernel)")
-    for ref in refs:
-        print(f"  Python / {ref:24s} wall {med['python'][0] / med[ref][0]:.3f}x, CPU {med['python'][1] / med[ref][1]:.3f}x")
+              "python": "Python Controller.replay (new arrays)",
+              "python_out": "Python Controller.replay(out=previous)"}
+    for k in refs + ours:
+        extra = f"  ({statistics.median(system[k]):.3f} s of it in the kernel)" if k in ours else ""
+        print(f"  {labels[k]:48s} {med[k][0]:8.3f} s wall {med[k][1]:8.3f} s CPU{extra}")
+    for k in ours:
+        for ref in refs:
+            print(f"  {k:10s} / {ref:24s} wall {med[k][0] / med[ref][0]:.3f}x, CPU {med[k][1] / med[ref][1]:.3f}x")
 
 if __name__ == "__main__":
     main()

@@ -7,6 +7,7 @@
 #include "io/csv.hpp"
 #include "io/replay.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <memory>
 #include <vector>
@@ -220,81 +221,69 @@ class PyController {
     return out;
   }
 
-  py::dict replay(const py::handle& stream, const std::string& pose, bool allow_invalid) {
+  py::dict replay(const py::handle& stream, const std::string& pose, bool allow_invalid, const py::object& reuse) {
     InUse guard(busy_);
     const io::PoseSource source = pose_source(pose);
     const StreamArrays s = stream_arrays(stream, allow_invalid);
     const auto n = static_cast<py::ssize_t>(s.view.rows);
-    const std::size_t classes = num_classes();
-    const auto c = static_cast<py::ssize_t>(classes);
-    // Outputs, allocated before the loop (io::replay_into writes raw memory only).
-    py::array_t<double> t(n), position({n, py::ssize_t{3}}), orientation({n, py::ssize_t{4}}),
-        velocity({n, py::ssize_t{3}}), angular_velocity({n, py::ssize_t{3}}), acceleration({n, py::ssize_t{3}}),
-        force({n, py::ssize_t{3}}), force_measured({n, py::ssize_t{3}}), x_target({n, py::ssize_t{3}}),
-        force_norm(n), angle(n), distance(n), posteriors({n, c}), guidance(n), tracking_error(n), release_elapsed(n),
-        belief({n, static_cast<py::ssize_t>(controller_->candidates().size())});
-    py::array_t<std::uint8_t> status(n), mode(n), behaviour(n), latch(n);
-    py::array_t<std::int32_t> selected(n), reached(n), features_target(n);
-    py::array_t<bool> saturated(n);
+    const std::size_t classes = num_classes(), candidates = controller_->candidates().size();
+    // The outputs: new arrays, or those of `out` (a previous result of the same shape) written over,
+    // which spares the kernel mapping and zeroing fresh pages for every replay of a sweep.
+    py::dict d = reuse.is_none() ? py::dict() : reuse.cast<py::dict>();
+    const auto column = [&](const char* name, auto tag, py::ssize_t cols) {
+      using T = decltype(tag);
+      std::vector<py::ssize_t> shape{n};
+      if (cols >= 0) shape.push_back(cols);
+      if (reuse.is_none()) {
+        py::array_t<T> a(shape);
+        d[name] = a;
+        return a.mutable_data();
+      }
+      const std::string what = std::string("out['") + name + "']";
+      if (!d.contains(name)) value_error(what + ": missing (out= takes a previous result of replay)");
+      py::object item = d[name];
+      if (!py::isinstance<py::array_t<T>>(item)) value_error(what + ": not an array of the replay's dtype");
+      auto a = item.cast<py::array>();
+      const bool same_shape = a.ndim() == static_cast<py::ssize_t>(shape.size()) &&
+                              std::equal(shape.begin(), shape.end(), a.shape());
+      if (!same_shape || !a.dtype().equal(py::dtype::of<T>()) || !(a.flags() & py::array::c_style) || !a.writeable())
+        value_error(what + ": expected a writeable C-contiguous array of the replay's shape and dtype (" +
+                    std::to_string(n) + " rows); out= takes a previous result of a replay of as many rows");
+      return static_cast<T*>(a.mutable_data());
+    };
     io::ReplayColumns o;
-    o.t = t.mutable_data();
-    o.position = position.mutable_data();
-    o.orientation = orientation.mutable_data();
-    o.velocity = velocity.mutable_data();
-    o.angular_velocity = angular_velocity.mutable_data();
-    o.acceleration = acceleration.mutable_data();
-    o.force = force.mutable_data();
-    o.force_measured = force_measured.mutable_data();
-    o.x_target = x_target.mutable_data();
-    o.force_norm = force_norm.mutable_data();
-    o.angle = angle.mutable_data();
-    o.distance = distance.mutable_data();
-    o.posteriors = posteriors.mutable_data();
+    o.t = column("t", double{}, -1);
+    o.position = column("position", double{}, 3);
+    o.orientation = column("orientation", double{}, 4);
+    o.velocity = column("velocity", double{}, 3);
+    o.angular_velocity = column("angular_velocity", double{}, 3);
+    o.acceleration = column("acceleration", double{}, 3);
+    o.force = column("force", double{}, 3);
+    o.force_measured = column("force_measured", double{}, 3);
+    o.x_target = column("x_target", double{}, 3);
+    o.force_norm = column("force_norm", double{}, -1);
+    o.angle = column("angle", double{}, -1);
+    o.distance = column("distance", double{}, -1);
+    o.posteriors = column("posteriors", double{}, static_cast<py::ssize_t>(classes));
     o.num_classes = classes;
-    o.belief = belief.mutable_data();
-    o.num_candidates = controller_->candidates().size();
-    o.guidance = guidance.mutable_data();
-    o.tracking_error = tracking_error.mutable_data();
-    o.release_elapsed = release_elapsed.mutable_data();
-    o.status = status.mutable_data();
-    o.mode = mode.mutable_data();
-    o.behaviour = behaviour.mutable_data();
-    o.latch = latch.mutable_data();
-    o.selected_target = selected.mutable_data();
-    o.reached_target = reached.mutable_data();
-    o.features_target = features_target.mutable_data();
-    o.saturated = saturated.mutable_data();
+    o.belief = column("belief", double{}, static_cast<py::ssize_t>(candidates));
+    o.num_candidates = candidates;
+    o.guidance = column("guidance", double{}, -1);
+    o.tracking_error = column("tracking_error", double{}, -1);
+    o.release_elapsed = column("release_elapsed", double{}, -1);
+    o.status = column("status", std::uint8_t{}, -1);
+    o.mode = column("mode", std::uint8_t{}, -1);
+    o.behaviour = column("behaviour", std::uint8_t{}, -1);
+    o.latch = column("latch", std::uint8_t{}, -1);
+    o.selected_target = column("selected_target", std::int32_t{}, -1);
+    o.reached_target = column("reached_target", std::int32_t{}, -1);
+    o.features_target = column("features_target", std::int32_t{}, -1);
+    o.saturated = column("saturated", bool{}, -1);
     io::ReplaySummary summary;
     {
       py::gil_scoped_release release;
       summary = io::replay_into(*controller_, s.view, source, o);
     }
-    py::dict d;
-    d["t"] = t;
-    d["position"] = position;
-    d["orientation"] = orientation;
-    d["velocity"] = velocity;
-    d["angular_velocity"] = angular_velocity;
-    d["acceleration"] = acceleration;
-    d["force"] = force;
-    d["force_measured"] = force_measured;
-    d["x_target"] = x_target;
-    d["force_norm"] = force_norm;
-    d["angle"] = angle;
-    d["distance"] = distance;
-    d["posteriors"] = posteriors;
-    d["belief"] = belief;
-    d["guidance"] = guidance;
-    d["tracking_error"] = tracking_error;
-    d["release_elapsed"] = release_elapsed;
-    d["status"] = status;
-    d["mode"] = mode;
-    d["behaviour"] = behaviour;
-    d["latch"] = latch;
-    d["selected_target"] = selected;
-    d["reached_target"] = reached;
-    d["features_target"] = features_target;
-    d["saturated"] = saturated;
     d["class_names"] = class_names();
     py::dict sum;
     sum["rows"] = summary.rows;
@@ -457,7 +446,7 @@ previous cycle (default: the configured period), the sample's age [s]. Returns a
 A non-finite value raises ValueError naming it; with allow_invalid=True it is passed to the controller,
 which holds (Status.INVALID_INPUT), as it would on the robot.)doc")
       .def("replay", &PyController::replay, py::arg("stream"), py::kw_only(), py::arg("pose") = "recorded",
-           py::arg("allow_invalid") = false,
+           py::arg("allow_invalid") = false, py::arg("out") = py::none(),
            R"doc(Runs the controller over a whole stream in C++ (the loop of `sharc replay`, without the GIL).
 
 stream: a mapping of column -> array: t [s], the measured position (x, y, z or 'position' (n, 3)), the
@@ -474,7 +463,10 @@ mode, behaviour, latch
 (uint8 codes of sharc.Status, Mode, Behaviour, Latch), selected_target, reached_target, features_target
 (int32), saturated (bool); and class_names and summary (rows, rows_not_ok, mode_switches, seconds,
 mode_switches_per_minute, counters). Raises ValueError for a bad shape, a non-finite value (unless
-allow_invalid), t not increasing or a non-unit quaternion, naming the row.)doc")
+allow_invalid), t not increasing or a non-unit quaternion, naming the row.
+
+out: a previous result of a replay of as many rows (same model and candidates): its arrays are written
+over and the same dict is returned, instead of new arrays (for sweeps: no fresh memory per replay).)doc")
       .def("set_candidates", &PyController::set_candidates, py::arg("positions"),
            "Replaces the candidate targets (k, 3) [m], base frame, at most 32; a new decision starts.")
       .def("select_target", &PyController::select_target, py::arg("index"),

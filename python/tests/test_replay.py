@@ -98,6 +98,22 @@ def test_grouped_columns_and_dtypes(sample_stream, default_model):
         np.testing.assert_array_equal(a[key], c[key])
 
 
+def test_out_reuses_the_arrays(sample_stream, default_model):
+    fresh = sharc.Controller(None, default_model).replay(sample_stream, pose="command")
+    previous = sharc.Controller(None, default_model).replay(long_stream(sample_stream, 1), pose="recorded")
+    position = previous["position"]
+    again = sharc.Controller(None, default_model).replay(sample_stream, pose="command", out=previous)
+    assert again is previous and again["position"] is position
+    for key in ("position", "posteriors", "belief", "status", "mode", "selected_target", "saturated"):
+        np.testing.assert_array_equal(again[key], fresh[key])
+    assert again["summary"] == fresh["summary"]
+    short = {k: v[:100] for k, v in sample_stream.items()}
+    with pytest.raises(ValueError, match=r"out\['t'\]: expected a writeable C-contiguous array"):
+        sharc.Controller(None, default_model).replay(short, out=previous)
+    with pytest.raises(ValueError, match=r"out\['t'\]: missing"):
+        sharc.Controller(None, default_model).replay(sample_stream, out={})
+
+
 def test_no_model(sample_stream):
     out = sharc.Controller().replay(sample_stream)
     assert out["posteriors"].shape == (2000, 0) and out["class_names"] == []

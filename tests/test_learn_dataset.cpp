@@ -117,3 +117,35 @@ TEST(LearnDataset, WriteReadRoundTripAndConcatenate) {
 TEST(LearnDataset, MissingFileIsAnInputError) {
   EXPECT_THROW((void)read_dataset("/nonexistent/x.csv"), io::InputError);
 }
+
+TEST(DatasetArrays, MakeDatasetChecksRowsAsTheFileReaderDoes) {
+  Eigen::MatrixXd x(3, 3);
+  x << 1.0, 0.5, 0.1, 2.0, 3.0, 0.0, 0.0, 1.5, 0.2;
+  const std::vector<std::string> labels{"opposite", "wave", "accompany"};
+  const sharc::learn::Dataset d = sharc::learn::make_dataset(x, labels, {0, 0, 1}, {0.0, 0.01, 0.0});
+  // The known classes first, in the canonical order, then the others as they appear.
+  EXPECT_EQ(d.class_names, (std::vector<std::string>{"accompany", "opposite", "wave"}));
+  EXPECT_EQ(d.y, (std::vector<int>{1, 2, 0}));
+  EXPECT_EQ(d.user, (std::vector<int>{0, 0, 1}));
+  EXPECT_EQ(sharc::learn::class_names_of(labels), d.class_names);
+  Eigen::MatrixXd bad = x;
+  bad(1, 1) = 4.0;
+  try {
+    (void)sharc::learn::make_dataset(bad, labels);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "row 1: angle must be in [0, pi] [rad]");  // parse_dataset's message
+  }
+  bad = x;
+  bad(2, 0) = -1.0;
+  EXPECT_THROW((void)sharc::learn::make_dataset(bad, labels), std::invalid_argument);
+  EXPECT_THROW((void)sharc::learn::make_dataset(x, labels, {0.0, 0.5, 1.0}), std::invalid_argument);  // user id
+  const std::vector<std::string> model_classes{"accompany", "opposite"};
+  try {
+    (void)sharc::learn::make_dataset(x, labels, {}, {}, &model_classes);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "row 1: label 'wave' is not a class of the model (accompany, opposite)");
+  }
+  EXPECT_THROW((void)sharc::learn::make_dataset(x.leftCols(2), labels), std::invalid_argument);
+}

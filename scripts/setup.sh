@@ -18,6 +18,7 @@ core_pkgs=(
   chromium                 # the browser page's test, headless (web/test/browser_test.mjs)
   # The Python package (docs/PYTHON.md), for Debian's /usr/bin/python3: the bindings, arrays, its tests.
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest
+  python3-venv python3-setuptools python3-wheel   # the offline `pip install --no-build-isolation` into a venv (its test)
 )
 # Optional: OpenCV's ANN_MLP as a benchmark reference, ROS 1 for the adapters, libFuzzer, matplotlib.
 extra_pkgs=(

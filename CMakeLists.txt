@@ -36,6 +36,7 @@ add_library(sharc_core
   src/core/admittance.cpp
   src/core/controller.cpp
   src/core/decision.cpp
+  src/core/energy_tank.cpp
   src/core/features.cpp
   src/core/intention.cpp
   src/core/latch.cpp
@@ -45,6 +46,7 @@ add_library(sharc_core
   src/core/path.cpp
   src/core/safety.cpp
   src/core/targets.cpp
+  src/core/variable_admittance.cpp
   src/core/wrench.cpp)
 add_library(sharc::core ALIAS sharc_core)
 # The browser page's build (web/CMakeLists.txt) compiles every src/core/*.cpp: a file there that is not

@@ -11,7 +11,7 @@
 
 #include <map>
 #include <optional>
-#include <utility>
+#include <string>
 
 namespace sharc::bench {
 namespace {
@@ -43,17 +43,13 @@ std::vector<Vec3> record_forces(const ControllerConfig& config, const MlpModel& 
   return forces;
 }
 
-void run_controller(benchmark::State& state, std::optional<PredictionRule> rule) {
-  const int n_targets = static_cast<int>(state.range(0));
-  ControllerConfig config = default_config();
-  config.targets.candidates = candidate_targets(n_targets);
-  if (rule) config.targets.prediction = *rule;
+// Times update() for `config` against the force profile recorded for it (once per label).
+void time_updates(benchmark::State& state, const ControllerConfig& config, const std::string& label) {
   const BenchModel model = default_model();
   // Google Benchmark calls this function several times per argument; record each profile once.
-  static std::map<std::pair<int, int>, std::vector<Vec3>> recorded;
-  const std::pair<int, int> key{n_targets, static_cast<int>(config.targets.prediction)};
-  if (!recorded.contains(key)) recorded[key] = record_forces(config, model.model, config.targets.candidates);
-  const std::vector<Vec3>& forces = recorded[key];
+  static std::map<std::string, std::vector<Vec3>> recorded;
+  if (!recorded.contains(label)) recorded[label] = record_forces(config, model.model, config.targets.candidates);
+  const std::vector<Vec3>& forces = recorded[label];
 
   Controller controller(config, model.model);
   Input in;
@@ -75,18 +71,50 @@ void run_controller(benchmark::State& state, std::optional<PredictionRule> rule)
   state.counters["ok_fraction"] = static_cast<double>(ok) / n;
   state.counters["target_fraction"] = static_cast<double>(selected) / n;
   state.counters["targets_reached"] = static_cast<double>(out.counters.targets_reached);
+  state.counters["tank_depletions"] = static_cast<double>(out.counters.tank_depletions);
   state.SetLabel(model.source);
 }
 
-// The configured rule (the target belief by default), and Sec. 6's rule alone: the paper's controller.
+// Shared control (constant admittance) with N candidates: the configured prediction rule (the target
+// belief by default), or Sec. 6's rule alone: the paper's controller.
+void run_controller(benchmark::State& state, std::optional<PredictionRule> rule) {
+  const int n_targets = static_cast<int>(state.range(0));
+  ControllerConfig config = default_config();
+  config.targets.candidates = candidate_targets(n_targets);
+  if (rule) config.targets.prediction = *rule;
+  time_updates(state, config,
+               "shared/" + std::to_string(n_targets) + "/" + std::string(to_string(config.targets.prediction)));
+}
 void BM_ControllerUpdate(benchmark::State& state) { run_controller(state, std::nullopt); }
 void BM_ControllerUpdatePaperRule(benchmark::State& state) { run_controller(state, PredictionRule::Paper); }
+
+// The case study's baselines with 8 candidates: passive mode (H-L control off) with the admittance law
+// 0 constant, 1 duchaine, 2 lecours. The candidates are still classified (the intention is reported).
+void BM_ControllerLaw(benchmark::State& state) {
+  const auto law = static_cast<AdmittanceLaw>(state.range(0));
+  ControllerConfig config = default_config();
+  config.targets.candidates = candidate_targets(8);
+  config.shared.enabled = false;
+  config.admittance.law = law;
+  time_updates(state, config, "law/" + std::string(to_string(law)));
+  state.SetLabel(std::string(to_string(law)));
+}
+
+// The shared mode with 8 candidates and the energy tank off (0) or on (1): what the tank costs.
+void BM_ControllerTank(benchmark::State& state) {
+  ControllerConfig config = default_config();
+  config.targets.candidates = candidate_targets(8);
+  config.tank.enabled = state.range(0) != 0;
+  time_updates(state, config, "tank/" + std::to_string(state.range(0)));
+}
 
 }  // namespace
 
 void register_controller() {
   benchmark::RegisterBenchmark("BM_ControllerUpdate", BM_ControllerUpdate)->Arg(1)->Arg(4)->Arg(8)->Arg(16);
   benchmark::RegisterBenchmark("BM_ControllerUpdatePaperRule", BM_ControllerUpdatePaperRule)->Arg(8);
+  benchmark::RegisterBenchmark("BM_ControllerLaw", BM_ControllerLaw)->Arg(0)->Arg(1)->Arg(2);
+  benchmark::RegisterBenchmark("BM_ControllerTank", BM_ControllerTank)->Arg(0)->Arg(1);
 }
 
 }  // namespace sharc::bench

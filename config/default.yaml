@@ -23,6 +23,19 @@ admittance:  # the admittance law, Eq. 2 / Eq. 6
   rotation_enabled: [false, false, false]  # rotational admittance per tool axis, driven by the measured torque; a disabled axis holds
   rotational_inertia: [1, 1, 1]            # rotational inertia per tool axis (authors: 1) [kg m^2]
   rotational_damping: [50, 50, 50]         # rotational damping per tool axis (authors: 50) [N m s/rad]
+  law: constant                            # constant: M and D fixed (Eq. 6); duchaine / lecours: the variable-admittance baselines (docs/SIMULATION.md)
+
+  duchaine:  # law duchaine: damping from the force derivative (Duchaine & Gosselin 2007)
+    alpha: 4                        # c = c0 - alpha f' sgn(x'); 4 = (c0 - damping_min) / 50 N/s: a brisk push (10 N in 0.2 s) reaches the floor [s^2/m]
+    damping_min: 51                 # lower clamp of c; 51 = c0 / 5: a 10 N push then moves at 0.2 m/s, under the 0.25 m/s speed limit [N s/m]
+    damping_max: 510                # upper clamp of c; 510 = 2 c0: braking halves the speed [N s/m]
+    force_rate_time_constant: 0.05  # first-order low-pass on f' (corner 3 Hz: voluntary force changes pass, tremor at 8-12 Hz does not) [s]
+
+  lecours:  # law lecours: damping and mass from velocity and acceleration (Lecours et al. 2012)
+    alpha: 200        # c = c0 -/+ alpha |x''|; 200 ~ (c0 - damping_min) / 1 m/s^2, the autonomy's own acceleration limit [N s^3/m^2]
+    damping_min: 51   # lower clamp of c (c0 / 5, as for duchaine) [N s/m]
+    damping_max: 510  # upper clamp of c (2 c0, as for duchaine) [N s/m]
+    scale_mass: true  # the mass follows the damping, m = m0 c / c0 (the paper's option)
 
 motion:  # the autonomous motion generator, Eq. 3-5
   omega: 2             # natural frequency w of the motion generator (Eq. 3) [rad/s]
@@ -66,6 +79,15 @@ shared:  # the shared controller, Sec. 5 / Algorithm 1
   yield_onset: 10            # guidance yields once the operator's force against it exceeds this ... [N]
   yield_full: 25             # ... and is gone at this force: the robot then only follows the operator [N]
   override_time: 1           # guidance yielding this long (net of the time it does not) is an override: the selection is dropped, the decision restarts [s]
+
+tank:  # passivity guard: an energy tank on the autonomous motion
+  enabled: false     # fade the autonomy to passive when the tank is empty; false: the tank is only measured (docs/SAFETY.md)
+  capacity: 6.25     # largest level; 6.25 = 1 s of the strongest guidance push (shared.yield_full 25 N) at the 0.25 m/s speed limit [J]
+  initial: 6.25      # level at start and after reset() [J]
+  fade_level: 1.25   # at or below: depleted, the autonomy fades to passive; 1.25 = that push over one Eq. 7 fade (0.2 s) [J]
+  resume_level: 2.5  # a depleted tank lets the autonomy resume above this level ... [J]
+  resume_force: 2    # ... once the operator's force is at most this (as safety.release_force): a person still resisting is not pushed again [N]
+  harvest: 1         # share sigma of the admittance's dissipated power stored in the tank
 
 safety:  # the safety envelope, enforced inside the loop
   max_velocity: 0.25                # Cartesian speed limit (ISO 10218 reduced speed for hand guiding) [m/s]

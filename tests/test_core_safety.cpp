@@ -822,6 +822,7 @@ TEST(CoreSafetyLimits, StartingOutsideTheWorkspaceDoesNotJump) {
 struct SessionOptions {
   bool jitter_dt = true;   //!< random dt within (0, max_dt]; false: dt = period
   long steps = 20000;
+  bool variable_laws = false;  //!< a variable-admittance law and (mostly) an energy tank of random size
 };
 
 Monitor run_session(std::uint64_t seed, const SessionOptions& opt, Counters& counters_out) {
@@ -840,6 +841,21 @@ Monitor run_session(std::uint64_t seed, const SessionOptions& opt, Counters& cou
   c.shared.transition_time = chance(0.2) ? 0.0 : uniform(0.05, 0.5);
   c.targets.decision_time = uniform(0.0, 0.2);
   const bool with_model = chance(0.8);
+  if (opt.variable_laws) {
+    c.admittance.law = chance(0.5) ? AdmittanceLaw::Duchaine : AdmittanceLaw::Lecours;
+    const double c0 = c.admittance.damping.x();
+    c.admittance.duchaine.damping_min = c.admittance.lecours.damping_min = c0 / 5.0;
+    c.admittance.duchaine.damping_max = c.admittance.lecours.damping_max = 2.0 * c0;
+    c.admittance.duchaine.alpha = uniform(0.0, 10.0);
+    c.admittance.lecours.alpha = uniform(0.0, 400.0);
+    c.admittance.lecours.scale_mass = chance(0.7);
+    c.tank.enabled = chance(0.7);
+    c.tank.capacity = uniform(0.1, 10.0);
+    c.tank.initial = uniform(0.0, c.tank.capacity);
+    c.tank.fade_level = uniform(0.0, 0.3) * c.tank.capacity;
+    c.tank.resume_level = c.tank.fade_level + uniform(0.05, 1.0) * (c.tank.capacity - c.tank.fade_level);
+    c.tank.harvest = uniform(0.0, 1.0);
+  }
 
   const SafetyConfig& s = c.safety;
   auto random_point = [&](double margin) {
@@ -957,6 +973,13 @@ TEST(CoreSafetyProperty, MillionCyclesWithRandomDtNeverBreakTheEnvelope) {
   SessionOptions opt;
   opt.jitter_dt = true;
   run_property(2000, 50, opt);
+}
+
+TEST(CoreSafetyProperty, MillionCyclesWithTheVariableLawsAndTheTankNeverBreakTheEnvelope) {
+  SessionOptions opt;
+  opt.jitter_dt = true;
+  opt.variable_laws = true;
+  run_property(3000, 50, opt);
 }
 
 // Issue 18: hold steps brake within max_acceleration over the time that elapsed, for any spacing of

@@ -125,6 +125,48 @@ TEST(RealTime, UpdateNeverAllocates) {
   EXPECT_GT(out.counters.cycles, 99999u);
 }
 
+TEST(RealTime, UpdateWithTheVariableLawsAndTheTankNeverAllocates) {
+  // Both variable-admittance laws, with a small energy tank that the pushes empty: depletion, the fade,
+  // the last-resort share of the autonomy and the refused mass increases all run inside the loop.
+  for (AdmittanceLaw law : {AdmittanceLaw::Duchaine, AdmittanceLaw::Lecours}) {
+    ControllerConfig cfg = test::test_config();
+    cfg.wrench.lowpass_cutoff = 15.0;
+    cfg.admittance.law = law;
+    cfg.tank.enabled = true;
+    cfg.tank.capacity = 0.3;
+    cfg.tank.initial = 0.3;
+    cfg.tank.fade_level = 0.05;
+    cfg.tank.resume_level = 0.1;
+    std::vector<Vec3> targets;
+    for (int i = 0; i < 8; ++i)
+      targets.emplace_back(0.4 * std::cos(i * 0.785), 0.4 * std::sin(i * 0.785), 0.1 * (i % 3));
+    cfg.targets.candidates = targets;
+    Controller controller(cfg, test::rule_model());
+    Rng rng(11);
+    const auto n = [&rng] { return rng.normal(0.0, 8.0); };
+    Input in;
+    Output out;
+    Vec3 push(10.0, 0.0, 0.0);
+    std::uint64_t depleted = 0;
+    g_news = 0;
+    g_mallocs = 0;
+    g_counting = true;
+    for (int i = 0; i < 50000; ++i) {
+      if (i % 1000 == 0) push = Vec3(n(), n(), 0.3 * n());
+      in.wrench_sensor.force = push + Vec3(0.3 * n(), 0.3 * n(), 0.0);
+      if (i % 9973 == 0) in.wrench_sensor.force.x() = std::nan("");
+      if (i % 5003 == 0) controller.select_target(i % 8);
+      controller.update(in, out);
+      depleted += out.tank_depleted;
+      in.pose_measured = out.pose_command;
+    }
+    g_counting = false;
+    EXPECT_EQ(g_news.load(), 0) << "operator new called inside update(), law " << to_string(law);
+    EXPECT_EQ(g_mallocs.load(), 0) << "malloc called inside update(), law " << to_string(law);
+    EXPECT_GT(depleted, 0u) << "the run should empty the tank";
+  }
+}
+
 TEST(RealTime, UpdateWithTheDirectionMemoryNeverAllocates) {
   // A model reading the direction memory: every candidate's memory lives in its classification state.
   ControllerConfig cfg = test::test_config();

@@ -4,6 +4,7 @@
 
 #include "sharc/parameters.hpp"
 #include "sharc/types.hpp"
+#include "sharc/variable_admittance.hpp"
 
 namespace sharc {
 
@@ -17,12 +18,25 @@ namespace sharc {
     "rotational admittance per tool axis, driven by the measured torque; a disabled axis holds")        \
   P(rotational_inertia, Vec3, (Vec3(1.0, 1.0, 1.0)), "kg m^2", above(0.0), "rotational inertia per tool axis (authors: 1)") \
   P(rotational_damping, Vec3, (Vec3(50.0, 50.0, 50.0)), "N m s/rad", at_least(0.0),                      \
-    "rotational damping per tool axis (authors: 50)")
+    "rotational damping per tool axis (authors: 50)")                                                  \
+  P(law, AdmittanceLaw, AdmittanceLaw::Constant, "", finite(),                                            \
+    "constant: M and D fixed (Eq. 6); duchaine / lecours: the variable-admittance baselines (docs/SIMULATION.md)")
 
 struct AdmittanceConfig {
   SHARC_PARAMETERS(SHARC_ADMITTANCE_PARAMETERS)
+  DuchaineConfig duchaine{};
+  LecoursConfig lecours{};
 
-  //! Bounds, and the discretisation's limit D tau / M < 1 at the control period `period` [s].
+  template <class Self, class Visitor>
+  static void visit_sections(Self& self, Visitor&& visitor) {
+    visitor.section(SectionInfo{"duchaine", "law duchaine: damping from the force derivative (Duchaine & Gosselin 2007)"},
+                    self.duchaine);
+    visitor.section(SectionInfo{"lecours", "law lecours: damping and mass from velocity and acceleration (Lecours et al. 2012)"},
+                    self.lecours);
+  }
+
+  //! Bounds, and the discretisation's limit D tau / M < 1 at the control period `period` [s], for every
+  //! damping and mass the selected law can reach.
   void validate(double period) const;
 };
 
@@ -46,6 +60,10 @@ struct CompliantState {
 //! Pure: returns the acceleration the law asks for; the caller limits and integrates it.
 [[nodiscard]] Vec3 admittance_acceleration(const AdmittanceConfig& config, const CompliantState& state,
                                            const DesiredMotion& desired, const Vec3& force_base) noexcept;
+//! The same with this cycle's mass [kg] and damping [N s/m] per axis (a variable-admittance law's).
+[[nodiscard]] Vec3 admittance_acceleration(const Vec3& mass, const Vec3& damping, const Vec3& stiffness,
+                                           const CompliantState& state, const DesiredMotion& desired,
+                                           const Vec3& force_base) noexcept;
 
 //! Rotational admittance J w' + D_o w = tau per enabled tool axis; returns the angular acceleration in
 //! the base frame. Disabled axes get the acceleration that brings their velocity to zero this cycle.

@@ -2,19 +2,22 @@
 //! The shared admittance controller (Fig. 2): one object that owns the whole pipeline
 //!   input check -> wrench preprocessing -> safety latch -> decision layer (intention estimation, target
 //!   prediction, Algorithm 1: mode and X_t) -> motion generator (Eq. 3-5) -> Eq. 7 blending ->
-//!   admittance (Eq. 6) -> safety envelope
+//!   admittance law (constant, or a variable-admittance baseline) -> energy tank -> admittance (Eq. 6)
+//!   -> safety envelope
 //! and every buffer it needs. Construct once (validates, may throw ConfigError); then call
 //! `update()` every cycle: noexcept, allocation-free, returns a Status.
 
 #include "sharc/admittance.hpp"
 #include "sharc/blend.hpp"
 #include "sharc/decision.hpp"
+#include "sharc/energy_tank.hpp"
 #include "sharc/intention.hpp"
 #include "sharc/latch.hpp"
 #include "sharc/motion.hpp"
 #include "sharc/safety.hpp"
 #include "sharc/status.hpp"
 #include "sharc/targets.hpp"
+#include "sharc/variable_admittance.hpp"
 #include "sharc/wrench.hpp"
 
 #include <optional>
@@ -36,6 +39,7 @@ struct ControllerConfig {
   IntentionConfig intention;
   TargetConfig targets;
   SharedConfig shared;
+  TankConfig tank;
   SafetyConfig safety;
 
   //! The sections in document order, for the YAML reader, the dump and the docs.
@@ -47,6 +51,7 @@ struct ControllerConfig {
     visitor.section(SectionInfo{"intention", "operator intention estimation, Sec. 4"}, self.intention);
     visitor.section(SectionInfo{"targets", "target prediction, Sec. 6"}, self.targets);
     visitor.section(SectionInfo{"shared", "the shared controller, Sec. 5 / Algorithm 1"}, self.shared);
+    visitor.section(SectionInfo{"tank", "passivity guard: an energy tank on the autonomous motion"}, self.tank);
     visitor.section(SectionInfo{"safety", "the safety envelope, enforced inside the loop"}, self.safety);
   }
 
@@ -77,6 +82,7 @@ struct Counters {
   std::uint64_t target_switches = 0;    //!< belief rule: another candidate replaced the selected one
   std::uint64_t targets_released = 0;   //!< belief rule: the selected candidate lost the belief
   std::uint64_t overrides = 0;          //!< the operator kept the guidance yielded: selection dropped
+  std::uint64_t tank_depletions = 0;    //!< the energy tank ran empty: the autonomy faded to passive
 };
 
 //! Outputs of one cycle.
@@ -101,6 +107,14 @@ struct Output {
   int features_target = -1;       //!< candidate whose path `features` refer to, -1: none
   double guidance = 1.0;          //!< share of the guidance kept (1: none yielded to the operator)
   double tracking_error = 0.0;    //!< |measured - last commanded position| [m]
+  Vec3 desired_velocity{Vec3::Zero()};  //!< X_d' the admittance followed this cycle (blended, tank-scaled) [m/s]
+  Vec3 damping{Vec3::Zero()};     //!< D of Eq. 6 this cycle, per base axis [N s/m] (the law's)
+  Vec3 mass{Vec3::Zero()};        //!< M of Eq. 6 this cycle, per base axis [kg]
+  double tank_level = 0.0;        //!< energy tank level [J] (measured even when tank.enabled is false)
+  bool tank_depleted = false;     //!< the tank is empty: the autonomy is faded to passive
+  //! Net energy the robot gave the operator's hand since reset, -sum F . v_bar dt [J]: negative while
+  //! the operator does the work, positive only by what the controller (autonomy, a growing mass) added.
+  double port_energy = 0.0;
   bool saturated = false;         //!< a safety limit shaped this cycle's motion
   std::span<const CandidateState> candidates{};  //!< with their classification and belief
   Counters counters{};
@@ -139,6 +153,7 @@ class Controller {
   [[nodiscard]] const ControllerConfig& config() const noexcept { return config_; }
   [[nodiscard]] const IntentionEstimator& intention() const noexcept { return intention_; }
   [[nodiscard]] const DecisionLayer& decision() const noexcept { return decision_; }
+  [[nodiscard]] const EnergyTank& tank() const noexcept { return tank_; }
   [[nodiscard]] bool shared_enabled() const noexcept { return decision_.shared_enabled(); }
   [[nodiscard]] std::span<const CandidateState> candidates() const noexcept { return decision_.candidates().states(); }
 
@@ -147,6 +162,16 @@ class Controller {
   [[nodiscard]] bool check(const Input& input, double& dt) const noexcept;
   //! Limits and integrates the state; false if it had to recover from a non-finite value.
   bool envelope(const Vec3& acceleration_request, const Vec3& alpha_request, double dt, Status status) noexcept;
+  //! The energy tank before the step: refuses a mass increase the level cannot pay for.
+  void guard_mass() noexcept;
+  //! While the tank is depleted: the share in [0, 1] of `autonomy` (the acceleration X_d adds) that keeps
+  //! the level non-negative over this step, given the rest of the request `operator_part`.
+  [[nodiscard]] double admissible_autonomy(const Vec3& operator_part, const Vec3& autonomy, const Vec3& force_base,
+                                           double dt) const noexcept;
+  //! The flows of the step from `v_before` to `v_after` with acceleration `a` under `force_base`, the
+  //! autonomy having asked for `autonomy_force` (M X_d'' + D X_d' - K (X_c - X_d), scaled by its share).
+  [[nodiscard]] EnergyTank::Flows step_flows(const Vec3& v_before, const Vec3& v_after, const Vec3& a,
+                                             const Vec3& force_base, const Vec3& autonomy_force) const noexcept;
   void fill_output(Output& output, Status status) noexcept;
 
   ControllerConfig config_;
@@ -156,10 +181,14 @@ class Controller {
   MotionGenerator motion_;
   SwitchBlender blender_;
   SafetyLatch latch_;
+  VariableAdmittance variable_;
+  EnergyTank tank_;
 
   bool initialised_ = false;
   CompliantState state_{};
   DesiredMotion desired_command_{};  //!< blended X_d motion fed to the admittance
+  Vec3 mass_previous_{Vec3::Zero()}; //!< M of the previous Ok cycle, for the energy a mass change creates
+  double port_energy_ = 0.0;         //!< see Output::port_energy
   Wrench operator_wrench_base_{};
   Mode mode_ = Mode::Idle;           //!< of the previous cycle: a change starts an Eq. 7 transition
   double tracking_error_ = 0.0;

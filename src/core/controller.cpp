@@ -16,6 +16,7 @@ void ControllerConfig::validate() const {
   intention.validate();
   targets.validate();
   shared.validate();
+  tank.validate();
   safety.validate(period);
 }
 
@@ -33,7 +34,11 @@ Controller::Controller(const ControllerConfig& config, std::optional<MlpModel> m
       decision_(config_.targets, config_.shared, intention_),
       motion_(config_.motion),
       blender_(config_.shared.transition_time),
-      latch_(config_.safety) {}
+      latch_(config_.safety),
+      variable_(config_.admittance.law, config_.admittance.duchaine, config_.admittance.lecours,
+                config_.admittance.mass, config_.admittance.damping),
+      tank_(config_.tank),
+      mass_previous_(config_.admittance.mass) {}
 
 void Controller::initialise(const Pose& pose) noexcept {
   state_ = CompliantState{};
@@ -48,11 +53,16 @@ void Controller::initialise(const Pose& pose) noexcept {
   tracking_error_ = 0.0;
   latch_.reset();
   wrench_.reset();
+  variable_.reset();
+  mass_previous_ = config_.admittance.mass;
+  tank_.reset();
   initialised_ = true;
 }
 
 void Controller::reset(const Pose& pose) noexcept {
   counters_ = Counters{};
+  tank_.reset_counters();
+  port_energy_ = 0.0;
   decision_.reset(pose.position);
   if (all_finite(pose) && pose.orientation.norm() > 0.5) {
     initialise(pose);
@@ -154,7 +164,9 @@ Status Controller::update(const Input& input, Output& output) noexcept {
     w_op = Wrench{};
     decision_.hold(x_c);
   }
-  const Mode mode = decision_.mode();
+  Mode mode = decision_.mode();
+  // An empty energy tank: the autonomy fades to passive (the switch below starts the Eq. 7 blend).
+  if (tank_.depleted() && mode != Mode::Hold) mode = Mode::Passive;
 
   // 5. Motion generator (Eq. 3-5); passive and hold: Xd'' = Xd' = 0, X_d = X_c.
   if (mode == Mode::Passive || mode == Mode::Hold) {
@@ -171,20 +183,92 @@ Status Controller::update(const Input& input, Output& output) noexcept {
 
   // 7. Admittance (Eq. 6); a hold decelerates to rest within the limits instead.
   Vec3 acceleration_request, alpha_request;
+  Vec3 autonomy_force = Vec3::Zero();  // M X_d'' + D X_d' - K (X_c - X_d), as far as the tank admits it
   if (status == Status::Ok) {
-    acceleration_request = admittance_acceleration(config_.admittance, state_, desired_command_, w_op.force);
+    // The law's damping and mass for this cycle, from the force and the motion so far.
+    variable_.update(dt, w_op.force, state_.velocity, state_.acceleration);
+    guard_mass();
+    const Vec3& m = variable_.mass();
+    acceleration_request = admittance_acceleration(m, variable_.damping(), config_.admittance.stiffness, state_,
+                                                   desired_command_, w_op.force);
+    // What X_d adds to Eq. 6, X_d'' + (D X_d' - K (X_c - X_d)) / M: the autonomy's share, F_a / M.
+    const Vec3 autonomy =
+        desired_command_.acceleration +
+        (variable_.damping().cwiseProduct(desired_command_.velocity) -
+         config_.admittance.stiffness.cwiseProduct(state_.position - desired_command_.position))
+            .cwiseQuotient(m);
+    // The level must pay for the autonomy's work: checked when depleted, or when this step's work could
+    // exceed the level (|F_a| |v_bar| dt, |v_bar| <= |X_c'| + a_max dt).
+    const double work_bound = dt * m.cwiseProduct(autonomy).norm() *
+                              (state_.velocity.norm() + config_.safety.max_acceleration * dt);
+    double share = 1.0;
+    if (tank_.enabled() && (tank_.depleted() || tank_.level() < work_bound)) {
+      const Vec3 operator_part = acceleration_request - autonomy;  // the hand and the damper
+      share = admissible_autonomy(operator_part, autonomy, w_op.force, dt);
+      if (share < 1.0) acceleration_request = operator_part + share * autonomy;
+    }
+    autonomy_force = share * m.cwiseProduct(autonomy);
     alpha_request = rotational_acceleration(config_.admittance, state_, w_op.torque, dt);
   } else {
+    // The force the law was following is gone: start again from the nominal admittance.
+    variable_.reset();
+    mass_previous_ = config_.admittance.mass;
     acceleration_request = -state_.velocity / dt;
     alpha_request = -state_.angular_velocity / dt;
   }
   mode_ = mode;
   operator_wrench_base_ = w_op;
 
-  // 8. Safety envelope, then integration of the limited state.
+  // 8. Safety envelope, then integration of the limited state; the energy tank books the step taken.
+  const Vec3 velocity_before = state_.velocity;
   if (!envelope(acceleration_request, alpha_request, dt, status)) status = Status::NonFiniteRecovered;
+  if (status == Status::Ok) {
+    const EnergyTank::Flows flows =
+        step_flows(velocity_before, state_.velocity, state_.acceleration, w_op.force, autonomy_force);
+    tank_.integrate(dt, flows, w_op.force.norm());
+    counters_.tank_depletions = tank_.depletions();
+    mass_previous_ = variable_.mass();
+    port_energy_ -= dt * w_op.force.dot(0.5 * (velocity_before + state_.velocity));
+  }
   fill_output(output, status);
   return status;
+}
+
+void Controller::guard_mass() noexcept {
+  if (!tank_.enabled()) return;
+  const Vec3 v2 = state_.velocity.cwiseProduct(state_.velocity);
+  const double work = 0.5 * (variable_.mass() - mass_previous_).dot(v2);
+  if (work <= 0.0 || tank_.level() - work >= 0.0) return;
+  for (int i = 0; i < 3; ++i)
+    if (variable_.mass()[i] > mass_previous_[i]) variable_.hold_mass(i, mass_previous_[i]);
+}
+
+EnergyTank::Flows Controller::step_flows(const Vec3& v_before, const Vec3& v_after, const Vec3& a,
+                                         const Vec3& force_base, const Vec3& autonomy_force) const noexcept {
+  const Vec3& m = variable_.mass();
+  const Vec3 v_bar = 0.5 * (v_before + v_after);
+  // What neither the hand nor the autonomy explains of M a: the damper, and the envelope's limiting.
+  const Vec3 rest = m.cwiseProduct(a) - force_base - autonomy_force;
+  return EnergyTank::Flows{-rest.dot(v_bar), autonomy_force.dot(v_bar),
+                           0.5 * (m - mass_previous_).dot(v_before.cwiseProduct(v_before))};
+}
+
+double Controller::admissible_autonomy(const Vec3& operator_part, const Vec3& autonomy, const Vec3& force_base,
+                                       double dt) const noexcept {
+  // The level after the step the envelope would take with a share s of the autonomy.
+  const auto level = [&](double s) {
+    const LimitedStep step = limit_translation(config_.safety, state_.position, state_.velocity,
+                                               operator_part + s * autonomy, dt);
+    const Vec3 autonomy_force = s * variable_.mass().cwiseProduct(autonomy);
+    return tank_.level_after(dt, step_flows(state_.velocity, step.velocity, step.acceleration, force_base,
+                                            autonomy_force));
+  };
+  const double full = level(1.0);
+  if (full >= 0.0) return 1.0;
+  const double none = level(0.0);
+  if (!(none > 0.0)) return 0.0;
+  const double share = std::clamp(none / (none - full), 0.0, 1.0);  // linear between the two
+  return level(share) >= 0.0 ? share : 0.0;
 }
 
 bool Controller::envelope(const Vec3& acceleration_request, const Vec3& alpha_request, double dt,
@@ -247,6 +331,12 @@ void Controller::fill_output(Output& out, Status status) noexcept {
   out.reached_target = decision_.reached();
   out.guidance = decision_.guidance();
   out.tracking_error = tracking_error_;
+  out.desired_velocity = desired_command_.velocity;
+  out.damping = variable_.damping();
+  out.mass = variable_.mass();
+  out.tank_level = tank_.level();
+  out.tank_depleted = tank_.depleted();
+  out.port_energy = port_energy_;
   out.saturated = saturated_;
   out.candidates = decision_.candidates().states();
   out.num_classes = intention_.num_classes();

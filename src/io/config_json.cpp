@@ -31,6 +31,7 @@ json to_value(const Points& list) {
   return j;
 }
 json to_value(PredictionRule r) { return std::string(to_string(r)); }
+json to_value(AdmittanceLaw law) { return std::string(to_string(law)); }
 json to_value(const BehaviourMap& map) {
   // An array of pairs, not an object: the order of the class -> behaviour list is kept.
   json j = json::array();
@@ -83,6 +84,11 @@ struct Reader {
     if (!j.is_string()) fail(path, "expected a string");
     const auto text = j.get<std::string>();
     if (!prediction_rule_from_string(text, v)) fail(path, "'" + text + "' is not one of paper, belief");
+  }
+  void read(const json& j, const std::string& path, AdmittanceLaw& v) const {
+    if (!j.is_string()) fail(path, "expected a string");
+    const auto text = j.get<std::string>();
+    if (!admittance_law_from_string(text, v)) fail(path, "'" + text + "' is not one of constant, duchaine, lecours");
   }
   void read(const json& j, const std::string& path, Vec3& v) const {
     array(j, path, 3);

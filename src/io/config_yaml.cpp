@@ -234,6 +234,11 @@ void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::strin
   const std::string name = get_string(doc, n, path);
   if (!prediction_rule_from_string(name, v)) fail_at(doc, n, path + ": '" + name + "' is not one of paper, belief");
 }
+void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, AdmittanceLaw& v) {
+  const std::string name = get_string(doc, n, path);
+  if (!admittance_law_from_string(name, v))
+    fail_at(doc, n, path + ": '" + name + "' is not one of constant, duchaine, lecours");
+}
 
 namespace {
 // Shortest decimal text that reads back as the same double.
@@ -278,6 +283,7 @@ ValueText value_text(const BehaviourMap& v) {
 }
 
 ValueText value_text(PredictionRule v) { return {std::string(to_string(v)), {}}; }
+ValueText value_text(AdmittanceLaw v) { return {std::string(to_string(v)), {}}; }
 
 std::string_view type_name(double) { return "number"; }
 std::string_view type_name(int) { return "integer"; }
@@ -291,5 +297,6 @@ std::string_view type_name(const AxisFlags&) { return "[bool, bool, bool]"; }
 std::string_view type_name(const Points&) { return "list of [x, y, z]"; }
 std::string_view type_name(const BehaviourMap&) { return "map: class name -> behaviour"; }
 std::string_view type_name(PredictionRule) { return "paper | belief"; }
+std::string_view type_name(AdmittanceLaw) { return "constant | duchaine | lecours"; }
 
 }  // namespace sharc::io

@@ -65,6 +65,7 @@ void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::strin
 void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, Points& v);
 void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, BehaviourMap& v);
 void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, PredictionRule& v);
+void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, AdmittanceLaw& v);
 
 //! One value of each parameter type as YAML text ("0.001", "[0.2, -0.6, 0.15]"); lists and maps as
 //! indented block lines (`block` gets them, `inline_text` is then empty).
@@ -84,6 +85,7 @@ struct ValueText {
 [[nodiscard]] ValueText value_text(const Points& v);
 [[nodiscard]] ValueText value_text(const BehaviourMap& v);
 [[nodiscard]] ValueText value_text(PredictionRule v);
+[[nodiscard]] ValueText value_text(AdmittanceLaw v);
 //! The type as docs/PARAMETERS.md names it.
 [[nodiscard]] std::string_view type_name(double);
 [[nodiscard]] std::string_view type_name(int);
@@ -97,6 +99,7 @@ struct ValueText {
 [[nodiscard]] std::string_view type_name(const Points&);
 [[nodiscard]] std::string_view type_name(const BehaviourMap&);
 [[nodiscard]] std::string_view type_name(PredictionRule);
+[[nodiscard]] std::string_view type_name(AdmittanceLaw);
 
 namespace detail {
 

@@ -39,12 +39,13 @@ void add_case_study(CLI::App& app, Run& run) {
     unsigned seed = defaults.seed;
     bool json = false, faults = false, force = false;
     std::vector<std::string> modes{"shared", "passive"};
-    std::string prediction;
+    std::string prediction, tank;
     int threads = 0;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
-      "case-study", "the paper's pick-and-place case study (Sec. 7), shared vs passive, on simulated users");
+      "case-study", "the paper's pick-and-place case study (Sec. 7), shared vs passive and the variable-admittance "
+      "baselines, on simulated users");
   cmd->add_option("--config", opt->config, "YAML configuration (default: config/default.yaml)");
   cmd->add_option("--model", opt->model, "classifier model JSON (default: models/default.json)");
   cmd->add_option("--trials", opt->trials, "trials per user and mode (overrides case_study.trials)")->check(in_range(1, 100));
@@ -74,6 +75,8 @@ void add_case_study(CLI::App& app, Run& run) {
                   "target prediction rule of the shared mode: paper (Sec. 6), belief, or both (shared_paper and "
                   "shared_belief in place of shared); default: targets.prediction")
       ->check(CLI::IsMember({"paper", "belief", "both"}));
+  cmd->add_option("--tank", opt->tank, "energy tank on the autonomy: on or off (overrides tank.enabled)")
+      ->check(CLI::IsMember({"on", "off"}));
   cmd->add_option("--threads", opt->threads, "worker threads (0: one per core); the results do not depend on it")
       ->check(in_range(0, 256));
   cmd->add_flag("--faults", opt->faults,
@@ -126,6 +129,10 @@ void add_case_study(CLI::App& app, Run& run) {
         cs.controller.targets.prediction = opt->prediction == "paper" ? PredictionRule::Paper : PredictionRule::Belief;
       }
       if (!opt->prediction.empty()) changed.push_back("prediction_" + opt->prediction);
+      if (!opt->tank.empty()) {
+        cs.controller.tank.enabled = opt->tank == "on";
+        changed.push_back("tank_" + opt->tank);
+      }
       cs.threads = opt->threads;
       cs.model = io::load_model(or_default(opt->model, "models/default.json")).model;
       const bool mujoco = opt->plant == "mujoco";
@@ -148,7 +155,8 @@ void add_case_study(CLI::App& app, Run& run) {
                                 {"plant", opt->plant}, {"users", cs.config.users}, {"trials", cs.config.trials},
                                 {"seed", cs.config.seed}, {"faults", cs.config.faults.enabled},
                                 {"modes", cs.modes},
-                                {"prediction", io::value_text(cs.controller.targets.prediction).inline_text}};
+                                {"prediction", io::value_text(cs.controller.targets.prediction).inline_text},
+                                {"tank", cs.controller.tank.enabled}};
       // A folder of another run is not overwritten by accident (the same run again is: it is deterministic).
       const std::filesystem::path run_file = dir / "run.json";
       if (!opt->force && std::filesystem::exists(run_file)) {

@@ -214,3 +214,50 @@ TEST(CaseStudyReport, FiguresShowAChosenTrialAndTheirScriptsRegenerateThem) {
   }
   std::filesystem::remove_all(dir);
 }
+
+TEST(CaseStudy, VariableAdmittanceBaselinesMeetTheSamePeopleAndReportTheirEnergy) {
+  CaseStudyRun run = small_run(false);
+  run.modes = {"passive", "variable_duchaine", "variable_lecours", "shared"};
+  const CaseStudyResult r = run_case_study(run);
+  const nlohmann::json j = summary_json(r);
+  for (const char* mode : {"passive", "variable_duchaine", "variable_lecours", "shared"}) {
+    EXPECT_EQ(at(r, mode).tasks_completed, 6) << mode;
+    EXPECT_EQ(at(r, mode).limit_violations, 0u) << mode;
+    for (const char* key : {"force_mean", "force_mean_ci95", "force_max", "fatigue_mean", "path_length",
+                            "completion_time", "failed_actions", "fight_time", "tank_depletions"})
+      EXPECT_TRUE(j[mode].contains(key)) << mode << " " << key;
+    for (const char* key : {"total", "per_action", "max"})
+      EXPECT_TRUE(j[mode]["energy_injected"].contains(key)) << mode << " " << key;
+    EXPECT_EQ(at(r, mode).energy_actions, 6) << mode;
+  }
+  // The baselines are H-L control off: nothing predicted, and they differ from the constant admittance.
+  EXPECT_EQ(at(r, "variable_duchaine").predictions, 0);
+  EXPECT_NE(at(r, "variable_duchaine").force.mean, at(r, "passive").force.mean);
+  EXPECT_NE(at(r, "variable_lecours").force.mean, at(r, "passive").force.mean);
+  // Physics: a passive admittance can give the hand back at most the kinetic energy it holds, here
+  // 1/2 * 10 kg * (0.25 m/s)^2 = 0.31 J; over an action the operator does net work on it.
+  EXPECT_LT(at(r, "passive").energy_injected_max, 0.32);
+  EXPECT_LT(at(r, "passive").energy_injected_total, 0.0);
+  EXPECT_LT(at(r, "variable_duchaine").energy_injected_max, 0.32);  // varying D keeps it passive
+  // The autonomy does part of the work: the hand supplies less, net, than with the passive robot.
+  EXPECT_GT(at(r, "shared").energy_injected_total, at(r, "passive").energy_injected_total);
+  // The passive mode does not depend on which other modes ran.
+  CaseStudyRun alone = small_run(false);
+  alone.modes = {"passive"};
+  EXPECT_EQ(summary_json(run_case_study(alone))["passive"], j["passive"]);
+  EXPECT_NE(format_table(r).find("variable_lecours"), std::string::npos);
+}
+
+TEST(CaseStudy, TheTankOnTheSharedModeIsMeasuredAndCounted) {
+  CaseStudyRun run = small_run(false);
+  run.modes = {"shared"};
+  run.controller.tank.enabled = true;
+  run.controller.tank.capacity = 0.3;  // small enough for the operator's corrections to empty it
+  run.controller.tank.initial = 0.3;
+  run.controller.tank.fade_level = 0.05;
+  run.controller.tank.resume_level = 0.1;
+  const CaseStudyResult r = run_case_study(run);
+  EXPECT_GT(at(r, "shared").tank_depletions, 0u);
+  EXPECT_EQ(summary_json(r)["shared"]["tank_depletions"].get<std::uint64_t>(), at(r, "shared").tank_depletions);
+  EXPECT_EQ(at(r, "shared").limit_violations, 0u);
+}

@@ -44,10 +44,14 @@ CaseStudyConfig case_study_config(const io::ConfigDocument& doc) {
 
 const std::vector<CaseStudyMode>& case_study_modes() {
   static const std::vector<CaseStudyMode> modes{
-      {"passive", false, std::nullopt, "pure admittance (H-L control disabled)"},
-      {"shared", true, std::nullopt, "the shared controller, targets.prediction as configured"},
-      {"shared_paper", true, PredictionRule::Paper, "the shared controller, Sec. 6's prediction rule"},
-      {"shared_belief", true, PredictionRule::Belief, "the shared controller, the target belief"},
+      {"passive", false, std::nullopt, "pure admittance (H-L control disabled), constant M and D", AdmittanceLaw::Constant},
+      {"variable_duchaine", false, std::nullopt, "variable admittance, Duchaine & Gosselin 2007 (H-L control disabled)",
+       AdmittanceLaw::Duchaine},
+      {"variable_lecours", false, std::nullopt, "variable admittance, Lecours et al. 2012 (H-L control disabled)",
+       AdmittanceLaw::Lecours},
+      {"shared", true, std::nullopt, "the shared controller, targets.prediction as configured", std::nullopt},
+      {"shared_paper", true, PredictionRule::Paper, "the shared controller, Sec. 6's prediction rule", std::nullopt},
+      {"shared_belief", true, PredictionRule::Belief, "the shared controller, the target belief", std::nullopt},
   };
   return modes;
 }
@@ -202,6 +206,7 @@ void run_trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc)
   const bool shared = spec.mode->shared;
   ControllerConfig controller_config = run.controller;
   if (spec.mode->prediction) controller_config.targets.prediction = *spec.mode->prediction;
+  if (spec.mode->law) controller_config.admittance.law = *spec.mode->law;
   std::unique_ptr<Plant> plant;
   std::unique_ptr<GoalOperator> op;
   {
@@ -246,11 +251,14 @@ void run_trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc)
   Vec3 v_prev = Vec3::Zero();
 
   bool in_task = false;
+  double action_energy = 0.0;  // into the hand during the current action [J]
   auto step = [&](bool measure) {
     const Pose pose = plant->pose();
     const Twist twist = plant->twist();
     const Wrench hand = op->hand_wrench(t, dt, pose, twist);
     plant->step(dt, hand);
+    // The real port: the hand's force over the step, at the handle's mean velocity.
+    action_energy -= dt * hand.force.dot(0.5 * (twist.linear + plant->twist().linear));
     in.dt = dt;
     in.pose_measured = plant->pose();
     in.wrench_sensor = plant->sensed_wrench();
@@ -319,6 +327,7 @@ void run_trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc)
     op->set_goal(t, goal, plant->pose());
 
     const double action_start = t;
+    action_energy = 0.0;
     double first_push = -1.0, dwell = 0.0;
     int first_selection = -1;
     bool done = false;
@@ -374,6 +383,10 @@ void run_trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc)
         break;
       }
     }
+    acc.counts.energy_injected_total += action_energy;
+    acc.counts.energy_injected_max =
+        acc.counts.energy_actions ? std::max(acc.counts.energy_injected_max, action_energy) : action_energy;
+    ++acc.counts.energy_actions;
     if (shared && candidates.size() >= 2) {
       ++acc.counts.predictions;
       if (first_selection == choice) ++acc.counts.predictions_correct;
@@ -398,6 +411,7 @@ void run_trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc)
   acc.counts.target_switches += out.counters.target_switches;
   acc.counts.decision_restarts += out.counters.decision_restarts;
   acc.counts.overrides += out.counters.overrides;
+  acc.counts.tank_depletions += out.counters.tank_depletions;
   ++acc.counts.trials;
   if (log) log->commit();
   if (decisions) decisions->commit();
@@ -436,6 +450,12 @@ ModeResult merge_trials(const CaseStudyMode& mode, const std::vector<TrialResult
       r.nonfinite_outputs += c.nonfinite_outputs;
       r.safe_stops += c.safe_stops;
       r.tracking_holds += c.tracking_holds;
+      if (c.energy_actions > 0)
+        r.energy_injected_max = r.energy_actions ? std::max(r.energy_injected_max, c.energy_injected_max)
+                                                 : c.energy_injected_max;
+      r.energy_injected_total += c.energy_injected_total;
+      r.energy_actions += c.energy_actions;
+      r.tank_depletions += c.tank_depletions;
       r.faults.injected += c.faults.injected;
       r.faults.dropouts += c.faults.dropouts;
       r.faults.nan_bursts += c.faults.nan_bursts;
@@ -529,6 +549,10 @@ std::pair<const ModeResult*, const ModeResult*> shared_and_passive(const CaseStu
 double prediction_accuracy(const ModeResult& m) {
   return m.predictions ? static_cast<double>(m.predictions_correct) / m.predictions : 0.0;
 }
+
+double energy_per_action(const ModeResult& m) {
+  return m.energy_actions ? m.energy_injected_total / m.energy_actions : 0.0;
+}
 }  // namespace
 
 std::string format_table(const CaseStudyResult& r) {
@@ -549,7 +573,8 @@ std::string format_table(const CaseStudyResult& r) {
     o << "\n";
   }
   // One column per mode; the change against passive where there is one.
-  const int width = 15;
+  int width = 15;  // wide enough for the longest mode name and a space
+  for (const ModeResult& m : r.modes) width = std::max(width, static_cast<int>(m.mode.size()) + 2);
   auto header = [&] {
     std::snprintf(buf, sizeof buf, "%-26s", "");
     o << buf;
@@ -621,6 +646,17 @@ std::string format_table(const CaseStudyResult& r) {
   line("safety holds", [&](const ModeResult& m) {
     return std::to_string(m.safe_stops + m.tracking_holds);
   });
+  line("energy into hand [J/act]", [&](const ModeResult& m) {
+    char cell[32];
+    std::snprintf(cell, sizeof cell, "%.3f", energy_per_action(m));
+    return std::string(cell);
+  });
+  line("  max over actions [J]", [&](const ModeResult& m) {
+    char cell[32];
+    std::snprintf(cell, sizeof cell, "%.3f", m.energy_injected_max);
+    return std::string(cell);
+  });
+  line("tank depletions", [&](const ModeResult& m) { return std::to_string(m.tank_depletions); });
   if (shared && passive) {
     std::snprintf(buf, sizeof buf,
                   "mean force per user, %s vs passive: paired Wilcoxon signed-rank p = %.3g (%zu users)\n",
@@ -655,6 +691,11 @@ nlohmann::json summary_json(const CaseStudyResult& r) {
     j["nonfinite_outputs"] = m.nonfinite_outputs;
     j["safe_stops"] = m.safe_stops;
     j["tracking_holds"] = m.tracking_holds;
+    j["energy_injected"] = {{"total", m.energy_injected_total},
+                            {"per_action", energy_per_action(m)},
+                            {"max", m.energy_injected_max},
+                            {"actions", m.energy_actions}};
+    j["tank_depletions"] = m.tank_depletions;
     j["faults"] = {{"injected", m.faults.injected},
                    {"dropouts", m.faults.dropouts},
                    {"nan_bursts", m.faults.nan_bursts},

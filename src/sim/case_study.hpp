@@ -124,10 +124,12 @@ struct CaseStudyMode {
   bool shared = true;  //!< H-L control on (false: pure admittance)
   std::optional<PredictionRule> prediction;  //!< overrides targets.prediction; none: the configuration's
   std::string description;
+  std::optional<AdmittanceLaw> law;  //!< overrides admittance.law; none: the configuration's
 };
 
-//! The modes `--modes` accepts: passive, shared (the configuration's prediction rule), shared_paper
-//! (Sec. 6's rule), shared_belief (the target belief).
+//! The modes `--modes` accepts: passive (constant admittance), variable_duchaine and variable_lecours
+//! (the variable-admittance baselines, H-L control off), shared (the configuration's prediction rule),
+//! shared_paper (Sec. 6's rule), shared_belief (the target belief).
 [[nodiscard]] const std::vector<CaseStudyMode>& case_study_modes();
 //! The mode called `name`; throws std::invalid_argument listing the known names otherwise.
 [[nodiscard]] const CaseStudyMode& case_study_mode(std::string_view name);
@@ -158,6 +160,12 @@ struct ModeResult {
   std::uint64_t nonfinite_outputs = 0;
   std::uint64_t safe_stops = 0;         //!< protective stops + stale holds
   std::uint64_t tracking_holds = 0;     //!< holds for a measured pose too far from the command
+  //! Energy the robot put into the operator's hand during each action: -integral of F_hand . v dt at the
+  //! real port (the simulated hand's force, the plant's velocity), net over the action [J].
+  double energy_injected_total = 0.0;   //!< summed over all actions
+  double energy_injected_max = 0.0;     //!< of the action with the most (-inf: no action)
+  int energy_actions = 0;               //!< actions measured
+  std::uint64_t tank_depletions = 0;    //!< Counters::tank_depletions, summed
   FaultCounts faults{};
 };
 
@@ -206,9 +214,9 @@ struct CaseStudyRun {
 //! comparison of every mode (force with its CI, path, time, failures, fight time, prediction).
 [[nodiscard]] std::string format_table(const CaseStudyResult& r);
 //! The summary.json object: one object per mode (force_mean, force_mean_ci95, force_max, path_length,
-//! completion_time, tasks_completed, failed_actions, fight_time, ...; shared modes also
-//! target_prediction_accuracy), and at the top level force_mean_p: the paired Wilcoxon signed-rank
-//! test over users of the first shared mode against passive.
+//! completion_time, tasks_completed, failed_actions, fight_time, energy_injected {total, per_action,
+//! max}, tank_depletions, ...; shared modes also target_prediction_accuracy), and at the top level
+//! force_mean_p: the paired Wilcoxon signed-rank test over users of the first shared mode against passive.
 [[nodiscard]] nlohmann::json summary_json(const CaseStudyResult& r);
 
 }  // namespace sharc::sim

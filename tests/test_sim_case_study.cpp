@@ -252,10 +252,12 @@ TEST(CaseStudy, TheTankOnTheSharedModeIsMeasuredAndCounted) {
   CaseStudyRun run = small_run(false);
   run.modes = {"shared"};
   run.controller.tank.enabled = true;
-  run.controller.tank.capacity = 0.3;  // small enough for the operator's corrections to empty it
-  run.controller.tank.initial = 0.3;
-  run.controller.tank.fade_level = 0.05;
-  run.controller.tank.resume_level = 0.1;
+  // A tank far smaller than the virtual mass's kinetic energy at speed (0.31 J): the autonomy's
+  // accelerations alone empty it.
+  run.controller.tank.capacity = 0.05;
+  run.controller.tank.initial = 0.05;
+  run.controller.tank.fade_level = 0.01;
+  run.controller.tank.resume_level = 0.02;
   const CaseStudyResult r = run_case_study(run);
   EXPECT_GT(at(r, "shared").tank_depletions, 0u);
   EXPECT_EQ(summary_json(r)["shared"]["tank_depletions"].get<std::uint64_t>(), at(r, "shared").tank_depletions);

@@ -50,3 +50,18 @@ def test_case_study_modes_and_prediction():
         sharc.sim.case_study(plant="ideal", modes=["flying"])
     with pytest.raises(ValueError, match="'vote' is not one of paper, belief, both"):
         sharc.sim.case_study(plant="ideal", prediction="vote")
+
+
+def test_case_study_baselines_and_tank(cli, tmp_path):
+    # The variable-admittance baselines and the tank override, as `sharc case-study --modes ... --tank off`.
+    ref = json.loads(run_cli(cli, "case-study", "--users", "1", "--trials", "1", "--plant", "ideal", "--modes",
+                             "variable_duchaine,variable_lecours", "--tank", "off", "--out", str(tmp_path / "cli"),
+                             "--json").stdout)
+    ours = sharc.sim.case_study(users=1, trials=1, plant="ideal", modes=["variable_duchaine", "variable_lecours"],
+                                tank="off")
+    assert_same(ours, ref, "summary")
+    assert ours["config"]["tank"] is False
+    assert ours["variable_lecours"]["tank_depletions"] == 0
+    assert ours["variable_duchaine"]["energy_injected"]["actions"] == 6
+    with pytest.raises(ValueError, match="'maybe' is not one of on, off"):
+        sharc.sim.case_study(plant="ideal", tank="maybe")

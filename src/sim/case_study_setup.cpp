@@ -17,6 +17,8 @@ CaseStudyRun case_study_run(const io::ConfigDocument& doc, std::optional<MlpMode
   if (!rule.empty() && rule != "paper" && rule != "belief" && rule != "both")
     throw std::invalid_argument("prediction: '" + rule + "' is not one of paper, belief, both");
   for (const auto& m : overrides.modes) (void)case_study_mode(m);  // std::invalid_argument naming the known ones
+  if (!overrides.tank.empty() && overrides.tank != "on" && overrides.tank != "off")
+    throw std::invalid_argument("tank: '" + overrides.tank + "' is not one of on, off");
   if (overrides.threads < 0) throw std::invalid_argument("threads: must be >= 0");
   CaseStudyRun cs;
   cs.controller = io::controller_config(doc);
@@ -40,6 +42,7 @@ CaseStudyRun case_study_run(const io::ConfigDocument& doc, std::optional<MlpMode
   } else if (!rule.empty()) {
     cs.controller.targets.prediction = rule == "paper" ? PredictionRule::Paper : PredictionRule::Belief;
   }
+  if (!overrides.tank.empty()) cs.controller.tank.enabled = overrides.tank == "on";
   cs.threads = overrides.threads;
   cs.model = std::move(model);
   const bool mujoco = overrides.plant == "mujoco";
@@ -69,7 +72,8 @@ nlohmann::json case_study_options(const CaseStudyRun& cs, const std::string& con
           {"seed", cs.config.seed},
           {"faults", cs.config.faults.enabled},
           {"modes", cs.modes},
-          {"prediction", io::value_text(cs.controller.targets.prediction).inline_text}};
+          {"prediction", io::value_text(cs.controller.targets.prediction).inline_text},
+          {"tank", cs.controller.tank.enabled}};
 }
 
 }  // namespace sharc::sim

@@ -25,6 +25,7 @@ struct CaseStudyOverrides {
   //! The shared mode's prediction rule: "" (targets.prediction), "paper", "belief", or "both"
   //! (shared_paper and shared_belief in place of shared).
   std::string prediction;
+  std::string tank;  //!< "" (tank.enabled), "on" or "off": the energy tank in every mode
   int threads = 0;  //!< worker threads, 0: one per core (the results do not depend on it)
 };
 
@@ -35,7 +36,7 @@ struct CaseStudyOverrides {
                                           const CaseStudyOverrides& overrides);
 
 //! What ran, as summary.json's `config` and run.json: the configuration and model (as named by the front
-//! end), plant, users, trials, seed, faults, modes, prediction.
+//! end), plant, users, trials, seed, faults, modes, prediction, tank.
 [[nodiscard]] nlohmann::json case_study_options(const CaseStudyRun& run, const std::string& config,
                                                 const std::string& model, const std::string& plant);
 

@@ -4,12 +4,11 @@
 #include "bench_config.hpp"
 #include "bench_registry.hpp"
 
-#if defined(SHARC_BENCH_HAVE_TOOLS) && __has_include("sim/mujoco_plant.hpp") && \
-    __has_include("sim/case_study_operator.hpp")
+// The simulator is part of the tool layers (SHARC_BUILD_TOOLS); a core-only build has no closed loop.
+#ifdef SHARC_BENCH_HAVE_TOOLS
 #include "sim/case_study.hpp"
 #include "sim/case_study_operator.hpp"
 #include "sim/mujoco_plant.hpp"
-#define SHARC_BENCH_HAVE_MUJOCO 1
 #endif
 
 #include <benchmark/benchmark.h>
@@ -20,7 +19,7 @@
 
 namespace sharc::bench {
 
-#ifdef SHARC_BENCH_HAVE_MUJOCO
+#ifdef SHARC_BENCH_HAVE_TOOLS
 namespace {
 
 double cpu_seconds() {
@@ -94,7 +93,7 @@ void BM_MujocoClosedLoop(benchmark::State& state) {
 #endif
 
 void register_closed_loop() {
-#ifdef SHARC_BENCH_HAVE_MUJOCO
+#ifdef SHARC_BENCH_HAVE_TOOLS
   // 20 s of simulated time per run: several reaches, each a mix of modes.
   benchmark::RegisterBenchmark("BM_MujocoClosedLoop", BM_MujocoClosedLoop)->Iterations(20000)->UseRealTime();
 #endif

@@ -5,10 +5,9 @@
 #include "bench_registry.hpp"
 #include "opencv_ann.hpp"
 
-// The trainer is built with the tool layers; until it exists, BM_Train is not registered.
-#if defined(SHARC_BENCH_HAVE_TOOLS) && __has_include("learn/trainer.hpp")
+// The trainer is part of the tool layers (SHARC_BUILD_TOOLS); a core-only build has no BM_Train.
+#ifdef SHARC_BENCH_HAVE_TOOLS
 #include "learn/trainer.hpp"
-#define SHARC_BENCH_HAVE_TRAINER 1
 #endif
 
 #include <benchmark/benchmark.h>
@@ -44,7 +43,7 @@ void BM_OpenCvTrain(benchmark::State& state) {
 }
 #endif
 
-#ifdef SHARC_BENCH_HAVE_TRAINER
+#ifdef SHARC_BENCH_HAVE_TOOLS
 learn::Dataset to_learn(const Dataset& d) {
   learn::Dataset out;
   out.file = "synthetic";
@@ -107,7 +106,7 @@ void register_training() {
       ->UseRealTime()
       ->Iterations(1);
 #endif
-#ifdef SHARC_BENCH_HAVE_TRAINER
+#ifdef SHARC_BENCH_HAVE_TOOLS
   using Fn = void (*)(benchmark::State&);
   for (const auto& [name, fn] : {std::pair<const char*, Fn>{"BM_Train", BM_Train}, {"BM_TrainFast", BM_TrainFast}})
     benchmark::RegisterBenchmark(name, fn)

@@ -31,6 +31,7 @@ py::object value(const BehaviourMap& map) {
   return d;
 }
 py::object value(PredictionRule r) { return py::str(std::string(to_string(r))); }
+py::object value(AdmittanceLaw law) { return py::str(std::string(to_string(law))); }
 
 // The tables as nested dicts.
 struct DictWriter {

@@ -24,10 +24,12 @@ def test_defaults_are_the_bundled_file():
 def test_round_trip_is_exact():
     d = sharc.Config().to_dict()
     d["safety"]["force_limit"] = 100.0 / 3.0  # not a short decimal: must survive exactly
-    d["admittance"]["damping"] = [100.0, 200.0, 1.0 / 3.0]
+    d["admittance"]["damping"] = [100.0, 200.0, 100.0 + 1.0 / 3.0]
     d["targets"]["candidates"] = [[0.5, 0.1, 0.3], [0.4, -0.2, 0.35]]
     d["admittance"]["rotation_enabled"] = [True, False, True]
     d["shared"]["enabled"] = False
+    d["admittance"]["law"] = "lecours"  # an enum, written back as its name
+    d["tank"]["enabled"] = False
     c = sharc.Config.from_dict(d)
     back = c.to_dict()
     assert back == d

@@ -25,8 +25,9 @@
 #include <std_msgs/String.h>
 #include <std_srvs/SetBool.h>
 
+#include <nlohmann/json.hpp>
+
 #include <atomic>
-#include <cstdio>
 #include <memory>
 #include <stdexcept>
 
@@ -269,17 +270,18 @@ class SimNode {
   }
 
   void publish_status(const SimState& st) {
-    const Vec3 x = st.pose_base.position;
-    const Wrench& hand = st.hand_base;
-    const bool hand_on = st.hand_on;
-    char buf[512];
-    std::snprintf(buf, sizeof buf,
-                  "{\"t\":%.4f,\"plant\":\"%s\",\"hand_enabled\":%s,\"wrench_paused\":%s,\"goal\":[%.4f,%.4f,%.4f],"
-                  "\"goal_index\":%d,\"position\":[%.4f,%.4f,%.4f],\"distance_to_goal\":%.4f,\"hand_force\":[%.3f,%.3f,%.3f]}",
-                  st.t, plant_name_.c_str(), hand_on ? "true" : "false",
-                  wrench_paused_.load() ? "true" : "false", goal_base_.x(), goal_base_.y(), goal_base_.z(), goal_index_,
-                  x.x(), x.y(), x.z(), (goal_base_ - x).norm(), hand.force.x(), hand.force.y(), hand.force.z());
-    status_msg_.data = buf;
+    const Vec3& x = st.pose_base.position;
+    const auto vec3 = [](const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
+    const nlohmann::json status = {{"t", st.t},
+                                   {"plant", plant_name_},
+                                   {"hand_enabled", st.hand_on},
+                                   {"wrench_paused", wrench_paused_.load()},
+                                   {"goal", vec3(goal_base_)},
+                                   {"goal_index", goal_index_},
+                                   {"position", vec3(x)},
+                                   {"distance_to_goal", (goal_base_ - x).norm()},
+                                   {"hand_force", vec3(st.hand_base.force)}};
+    status_msg_.data = status.dump();
     status_pub_.publish(status_msg_);
   }
 

@@ -129,4 +129,54 @@ TEST(RosConfig, ShippedFilesLoad) {
   }
 }
 
+// One declaration per key: docs/ROS.md's table is what SHARC_ROS_PARAMETERS says, and an unknown key
+// lists every key of the table.
+TEST(RosConfig, DocsTableIsTheParameterTable) {
+  const std::string doc = io::read_text_file(std::string(SHARC_SOURCE_DIR) + "/docs/ROS.md");
+  const std::string table = ros_parameters_markdown();
+  EXPECT_NE(doc.find(table), std::string::npos) << "docs/ROS.md's ros: table should read:\n" << table;
+  EXPECT_NE(table.find("| `namespace` | `/iiwa` |  | robot namespace"), std::string::npos);
+  EXPECT_NE(table.find("| `watchdog_timeout` | unset | s | no wrench"), std::string::npos);
+  EXPECT_NE(table.find("| `rate` | 100 | Hz | control loop and command rate"), std::string::npos);
+  try {
+    (void)ros_config(io::parse_yaml("ros:\n  rat: 5\n", "t.yaml"));
+    FAIL() << "unknown key accepted";
+  } catch (const io::InputError& e) {
+    const std::string what = e.what();
+    for (const char* key : {"rate", "namespace", "watchdog_timeout", "state_pose_frame", "log_period"})
+      EXPECT_NE(what.find(key), std::string::npos) << key << " missing from: " << what;
+  }
+}
+
+TEST(RosConfig, EveryKeyIsReadAndCheckedByItsRow) {
+  const RosConfig c = ros_config(io::parse_yaml(
+      "ros:\n  namespace: ''\n  state_wrench_topic: /ft/wrench\n  command_pose_topic: cmd\n  status_rate: 4\n"
+      "  marker_rate: 3\n  state_pose_frame: world\n",
+      "t.yaml"));
+  EXPECT_EQ(c.robot_namespace, "");  // the node's own namespace
+  EXPECT_EQ(resolve_topic(c.robot_namespace, c.command_pose_topic), "cmd");
+  EXPECT_EQ(c.state_wrench_topic, "/ft/wrench");
+  EXPECT_DOUBLE_EQ(c.status_rate, 4.0);
+  EXPECT_DOUBLE_EQ(c.marker_rate, 3.0);
+  EXPECT_EQ(c.pose_frame(), "world");
+  // Each row's check, at the key: bounds of numbers (with the unit), names of strings.
+  const std::pair<const char*, const char*> bad[] = {
+      {"ros:\n  rate: 20000\n", "ros.rate: must be in (0, 10000] [Hz]"},
+      {"ros:\n  watchdog_timeout: 0\n", "ros.watchdog_timeout: must be > 0 [s]"},
+      {"ros:\n  rt_priority: -1\n", "ros.rt_priority: must be in [0, 99]"},
+      {"ros:\n  state_pose_topic: ''\n", "ros.state_pose_topic: must not be empty"},
+      {"ros:\n  frame_id: 'a b'\n", "ros.frame_id: 'a b' is not a valid frame name"},
+      {"ros:\n  require_rt: maybe\n", "ros.require_rt"},
+  };
+  for (const auto& [yaml, message] : bad) {
+    try {
+      (void)ros_config(io::parse_yaml(yaml, "t.yaml"));
+      ADD_FAILURE() << "accepted: " << yaml;
+    } catch (const io::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+      EXPECT_EQ(e.line(), 2) << yaml;
+    }
+  }
+}
+
 }  // namespace

@@ -2,7 +2,9 @@
 
 #include "sharc/config_error.hpp"
 
-#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
 
 namespace sharc::ros1 {
 
@@ -20,24 +22,78 @@ void merge_into(YAML::Node target, const YAML::Node& source) {
   }
 }
 
-std::string topic_string(const io::ConfigDocument& doc, const YAML::Node& n, const std::string& path) {
-  std::string s = io::get_string(doc, n, path);
-  if (s.empty()) io::fail_at(doc, n, path + ": must not be empty");
+// A ROS name (topic, namespace) or tf frame: letters, digits, _ and /.
+bool is_name(const std::string& s) {
   for (char c : s) {
     const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '/';
-    if (!ok) io::fail_at(doc, n, path + ": '" + s + "' is not a valid ROS name (letters, digits, _ and /)");
+    if (!ok) return false;
   }
-  return s;
+  return true;
 }
 
-// A tf frame name: may be empty (where that means "any"), else no spaces or quotes.
-std::string frame_string(const io::ConfigDocument& doc, const YAML::Node& n, const std::string& path) {
-  std::string s = io::get_string(doc, n, path);
-  for (char c : s) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '/';
-    if (!ok) io::fail_at(doc, n, path + ": '" + s + "' is not a valid frame name (letters, digits, _ and /)");
+std::string with_unit(const RosParameterInfo& p, const std::string& what) {
+  return p.unit.empty() ? what : what + " [" + std::string(p.unit) + "]";
+}
+
+// Reads one key of the section, checked by its row (io::InputError at the key).
+struct Reader {
+  const io::ConfigDocument& doc;
+  const YAML::Node& section;
+
+  [[nodiscard]] std::string path(const RosParameterInfo& p) const { return "ros." + std::string(p.key); }
+  void number(const RosParameterInfo& p, const YAML::Node& n, double v) const {
+    if (!p.bounds.contains(v)) io::fail_at(doc, n, path(p) + ": " + with_unit(p, p.bounds.requirement()));
   }
-  return s;
+  void read(const RosParameterInfo& p, const YAML::Node& n, double& v) const {
+    v = io::get_double(doc, n, path(p));
+    number(p, n, v);
+  }
+  void read(const RosParameterInfo& p, const YAML::Node& n, int& v) const {
+    v = io::get_int(doc, n, path(p));
+    number(p, n, v);
+  }
+  void read(const RosParameterInfo& p, const YAML::Node& n, bool& v) const { v = io::get_bool(doc, n, path(p)); }
+  void read(const RosParameterInfo& p, const YAML::Node& n, std::string& v) const {
+    v = io::get_string(doc, n, path(p));
+    if (p.names == RosName::None) return;
+    if (p.names == RosName::Topic && v.empty()) io::fail_at(doc, n, path(p) + ": must not be empty");
+    if (!is_name(v)) {
+      const char* what = p.names == RosName::Frame ? "frame name" : "ROS name";
+      io::fail_at(doc, n, path(p) + ": '" + v + "' is not a valid " + what + " (letters, digits, _ and /)");
+    }
+  }
+  void read(const RosParameterInfo& p, const YAML::Node& n, StampPolicy& v) const {
+    const std::string name = io::get_string(doc, n, path(p));
+    if (name == to_string(StampPolicy::Arrival)) {
+      v = StampPolicy::Arrival;
+    } else if (name == to_string(StampPolicy::Sensor)) {
+      v = StampPolicy::Sensor;
+    } else {
+      io::fail_at(doc, n, path(p) + ": '" + name + "' is neither 'arrival' nor 'sensor'");
+    }
+  }
+  template <class T>
+  void read(const RosParameterInfo& p, const YAML::Node& n, std::optional<T>& v) const {
+    T value{};
+    read(p, n, value);
+    v = value;
+  }
+  template <class T>
+  void operator()(const RosParameterInfo& p, T& field) const {
+    const YAML::Node n = section[std::string(p.key)];
+    if (n) read(p, n, field);
+  }
+};
+
+// The default column of docs/ROS.md.
+std::string default_text(double v) { return io::value_text(v).inline_text; }
+std::string default_text(int v) { return std::to_string(v); }
+std::string default_text(bool v) { return v ? "true" : "false"; }
+std::string default_text(const std::string& v) { return "`" + v + "`"; }
+std::string default_text(StampPolicy v) { return "`" + std::string(to_string(v)) + "`"; }
+template <class T>
+std::string default_text(const std::optional<T>& v) {
+  return v ? default_text(*v) : "unset";
 }
 
 }  // namespace
@@ -46,60 +102,21 @@ RosConfig ros_config(const io::ConfigDocument& doc) {
   RosConfig c;
   const YAML::Node n = doc.root["ros"];
   if (!n || n.IsNull()) return c;
-  io::check_keys(doc, n, "ros",
-                 {"rate", "namespace", "state_pose_topic", "state_wrench_topic", "command_pose_topic",
-                  "watchdog_timeout", "frame_id", "status_rate", "marker_rate", "rt_priority", "require_rt",
-                  "state_pose_frame", "state_wrench_frame", "stamp_policy", "stamp_tolerance", "max_reach",
-                  "workspace_margin", "log_period"});
-  auto positive = [&](const char* key, double& v) {
-    if (!n[key]) return;
-    v = io::get_double(doc, n[key], std::string("ros.") + key);
-    if (!(v > 0.0)) io::fail_at(doc, n[key], std::string("ros.") + key + ": must be > 0");
-  };
-  positive("rate", c.rate);
-  positive("status_rate", c.status_rate);
-  positive("marker_rate", c.marker_rate);
-  positive("stamp_tolerance", c.stamp_tolerance);
-  positive("max_reach", c.max_reach);
-  positive("log_period", c.log_period);
-  if (n["workspace_margin"]) {
-    c.workspace_margin = io::get_double(doc, n["workspace_margin"], "ros.workspace_margin");
-    if (!(c.workspace_margin >= 0.0 && std::isfinite(c.workspace_margin)))
-      io::fail_at(doc, n["workspace_margin"], "ros.workspace_margin: must be >= 0 [m]");
-  }
-  if (n["stamp_policy"]) {
-    const std::string p = io::get_string(doc, n["stamp_policy"], "ros.stamp_policy");
-    if (p == "arrival") {
-      c.stamp_policy = StampPolicy::Arrival;
-    } else if (p == "sensor") {
-      c.stamp_policy = StampPolicy::Sensor;
-    } else {
-      io::fail_at(doc, n["stamp_policy"], "ros.stamp_policy: '" + p + "' is neither 'arrival' nor 'sensor'");
-    }
-  }
-  if (n["state_pose_frame"]) c.state_pose_frame = frame_string(doc, n["state_pose_frame"], "ros.state_pose_frame");
-  if (n["state_wrench_frame"])
-    c.state_wrench_frame = frame_string(doc, n["state_wrench_frame"], "ros.state_wrench_frame");
-  if (n["rate"] && c.rate > 10000.0) io::fail_at(doc, n["rate"], "ros.rate: at most 10000 Hz");
-  if (n["watchdog_timeout"]) {
-    double t = 0.0;
-    positive("watchdog_timeout", t);
-    c.watchdog_timeout = t;
-  }
-  if (n["namespace"]) {
-    c.robot_namespace = io::get_string(doc, n["namespace"], "ros.namespace");
-    if (!c.robot_namespace.empty()) c.robot_namespace = topic_string(doc, n["namespace"], "ros.namespace");
-  }
-  if (n["state_pose_topic"]) c.state_pose_topic = topic_string(doc, n["state_pose_topic"], "ros.state_pose_topic");
-  if (n["state_wrench_topic"]) c.state_wrench_topic = topic_string(doc, n["state_wrench_topic"], "ros.state_wrench_topic");
-  if (n["command_pose_topic"]) c.command_pose_topic = topic_string(doc, n["command_pose_topic"], "ros.command_pose_topic");
-  if (n["frame_id"]) c.frame_id = io::get_string(doc, n["frame_id"], "ros.frame_id");
-  if (n["rt_priority"]) {
-    c.rt_priority = io::get_int(doc, n["rt_priority"], "ros.rt_priority");
-    if (c.rt_priority < 0 || c.rt_priority > 99) io::fail_at(doc, n["rt_priority"], "ros.rt_priority: must be in [0, 99]");
-  }
-  if (n["require_rt"]) c.require_rt = io::get_bool(doc, n["require_rt"], "ros.require_rt");
+  std::vector<std::string> keys;
+  RosConfig::visit_parameters(c, [&](const RosParameterInfo& p, const auto&) { keys.emplace_back(p.key); });
+  io::check_keys(doc, n, "ros", keys);
+  RosConfig::visit_parameters(c, Reader{doc, n});
   return c;
+}
+
+std::string ros_parameters_markdown() {
+  std::string out = "| key (`ros:`) | default | unit | meaning |\n| --- | --- | --- | --- |\n";
+  const RosConfig defaults;
+  RosConfig::visit_parameters(defaults, [&](const RosParameterInfo& p, const auto& value) {
+    out += "| `" + std::string(p.key) + "` | " + default_text(value) + " | " + std::string(p.unit) + " | " +
+           std::string(p.description) + " |\n";
+  });
+  return out;
 }
 
 void apply_ros_config(const RosConfig& ros, ControllerConfig& config) {

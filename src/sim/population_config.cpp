@@ -69,8 +69,11 @@ UserPopulation population_config(const io::ConfigDocument& doc) {
     if (!n.IsMap()) io::fail_at(doc, n, path + ": expected a map of parameter: value");
     for (const auto& kv : n) {
       const std::string key = kv.first.as<std::string>();
-      if (std::find(names.begin(), names.end(), key) == names.end())
-        io::fail_at(doc, kv.first, path + "." + key + ": unknown operator parameter");
+      if (std::find(names.begin(), names.end(), key) == names.end()) {
+        std::string list;
+        for (const auto& name : names) list += (list.empty() ? "" : ", ") + name;
+        io::fail_at(doc, kv.first, path + "." + key + ": unknown operator parameter (expected one of: " + list + ")");
+      }
     }
     for (const auto& [key, member] : fields) {
       if (!n[key]) continue;

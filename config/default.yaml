@@ -45,6 +45,7 @@ motion:  # the autonomous motion generator, Eq. 3-5
 
 intention:  # operator intention estimation, Sec. 4
   posterior_time_constant: 0.05  # time constant T of the causal filter on the class posteriors, p_f += dt / (T + dt) (p - p_f); 0 = off [s]
+  decision_margin: 0             # hysteresis of the decided class: another class replaces it only once its filtered posterior exceeds the decided one's by more than this; 0 = the argmax
   no_contact_time: 0.1           # not touching: once the preprocessed force has been zero (inside the deadband) this long, the behaviour is Accompany; 0 = off [s]
   behaviours:                    # class name in the model -> controller behaviour (Table 1; opposite_deviation: the lab recordings' extra class)
     accompany: accompany

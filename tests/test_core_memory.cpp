@@ -7,8 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 using namespace sharc;
 
@@ -185,4 +187,34 @@ TEST(Intention, NoContactGateSaysAccompanyAfterTheForceStaysZero) {
   EXPECT_EQ(g.no_force_time, 0.0);
   cfg.no_contact_time = -1.0;
   EXPECT_THROW(cfg.validate(), ConfigError);
+}
+
+TEST(Intention, DecisionMarginHoldsTheDecidedClassAgainstNearEqualPosteriors) {
+  // Raw posteriors given by hand, no filter (T = 0): the filtered ones are the raw ones.
+  const auto run = [](double margin, const std::vector<std::array<double, 4>>& raws) {
+    IntentionConfig cfg;
+    cfg.posterior_time_constant = 0.0;
+    cfg.no_contact_time = 0.0;
+    cfg.decision_margin = margin;
+    const IntentionEstimator est(cfg, test::rule_model());
+    ClassificationState s;
+    std::vector<int> decided;
+    const Features f{.force_norm = 5.0, .angle = 1.0, .distance = 0.0};
+    for (const auto& r : raws) {
+      Posteriors raw{};
+      for (std::size_t k = 0; k < 4; ++k) raw[k] = r[k];
+      est.update_state(0.001, f, raw.data(), s);
+      decided.push_back(s.decided);
+      EXPECT_EQ(s.behaviour, est.behaviour_of(static_cast<std::size_t>(s.decided)));
+    }
+    return decided;
+  };
+  const std::vector<std::array<double, 4>> raws{{0.6, 0.4, 0.0, 0.0},    // first decision: the argmax
+                                                {0.45, 0.55, 0.0, 0.0},  // 0.55 - 0.45 = 0.10 < 0.2: held
+                                                {0.39, 0.61, 0.0, 0.0},  // 0.22 > 0.2: switches
+                                                {0.5, 0.5, 0.0, 0.0},    // a tie: held
+                                                {0.41, 0.3, 0.29, 0.0}}; // class 0 leads class 1 by 0.11: held
+  EXPECT_EQ(run(0.2, raws), (std::vector<int>{0, 0, 1, 1, 1}));
+  // Margin 0 is the argmax, as before the margin existed.
+  EXPECT_EQ(run(0.0, raws), (std::vector<int>{0, 1, 1, 0, 0}));
 }

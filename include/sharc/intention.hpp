@@ -23,6 +23,8 @@ using BehaviourMap = std::vector<std::pair<std::string, Behaviour>>;
 #define SHARC_INTENTION_PARAMETERS(P)                                                                       \
   P(posterior_time_constant, double, 0.05, "s", at_least(0.0),                                            \
     "time constant T of the causal filter on the class posteriors, p_f += dt / (T + dt) (p - p_f); 0 = off") \
+  P(decision_margin, double, 0.0, "", from_below(0.0, 1.0),                                                 \
+    "hysteresis of the decided class: another class replaces it only once its filtered posterior exceeds the decided one's by more than this; 0 = the argmax") \
   P(no_contact_time, double, 0.1, "s", at_least(0.0),                                                      \
     "not touching: once the preprocessed force has been zero (inside the deadband) this long, the behaviour is Accompany; 0 = off") \
   P(behaviours, BehaviourMap,                                                                              \
@@ -46,6 +48,7 @@ struct ClassificationState {
   Features features{};
   Posteriors posteriors{};  //!< filtered; the first num_classes entries are valid
   Behaviour behaviour = Behaviour::None;
+  int decided = -1;          //!< the decided class (IntentionConfig::decision_margin); -1 before the first
   bool primed = false;       //!< false until the first classification (filter and memory start from it)
   //! Direction memory (DirectionMemoryConfig): impulse-weighted mean of cos and sin of the angle.
   double memory_cos = 0.0;

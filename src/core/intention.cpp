@@ -145,7 +145,13 @@ void IntentionEstimator::update_state(double dt, const Features& features, const
     if (state.posteriors[c] > state.posteriors[best]) best = c;
   }
   state.primed = true;
-  state.behaviour = behaviour_of_class_[best];
+  // Hysteresis against chatter (docs/LEARNING.md 6f): near-equal posteriors, as at low force where the
+  // angle is noise, do not flip the decision back and forth; a clear change still does at once.
+  const auto decided = static_cast<std::size_t>(state.decided);
+  if (config_.decision_margin <= 0.0 || state.decided < 0 || decided >= n ||
+      state.posteriors[best] > state.posteriors[decided] + config_.decision_margin)
+    state.decided = static_cast<int>(best);
+  state.behaviour = behaviour_of_class_[static_cast<std::size_t>(state.decided)];
   // Not touching (docs/LEARNING.md): a force inside the deadband for no_contact_time carries no intention.
   if (config_.no_contact_time > 0.0 && state.no_force_time + 1e-12 >= config_.no_contact_time)
     state.behaviour = Behaviour::Accompany;

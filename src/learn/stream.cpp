@@ -252,6 +252,8 @@ StreamReport evaluate_stream(const MlpModel& model, const Dataset& data, const S
       if (raw[c] > raw[sample]) sample = c;
       if (state.posteriors[c] > state.posteriors[best]) best = c;
     }
+    // The streamed decision is the controller's: the argmax, or the class the hysteresis holds.
+    if (state.decided >= 0) best = static_cast<std::size_t>(state.decided);
     const int y = data.y[i];
     report.per_sample.add(y, static_cast<int>(sample));
     report.streamed.add(y, static_cast<int>(best));

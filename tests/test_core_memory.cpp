@@ -215,6 +215,27 @@ TEST(Intention, DecisionMarginHoldsTheDecidedClassAgainstNearEqualPosteriors) {
                                                 {0.5, 0.5, 0.0, 0.0},    // a tie: held
                                                 {0.41, 0.3, 0.29, 0.0}}; // class 0 leads class 1 by 0.11: held
   EXPECT_EQ(run(0.2, raws), (std::vector<int>{0, 0, 1, 1, 1}));
+  // A new decision (CandidateSet::restart clears `primed`) decides afresh: the previous decision's class
+  // is not held against the new posteriors.
+  {
+    IntentionConfig cfg;
+    cfg.posterior_time_constant = 0.0;
+    cfg.no_contact_time = 0.0;
+    cfg.decision_margin = 0.2;
+    const IntentionEstimator est(cfg, test::rule_model());
+    ClassificationState s;
+    const Features f{.force_norm = 5.0, .angle = 1.0, .distance = 0.0};
+    Posteriors raw{};
+    raw[0] = 0.6;
+    raw[1] = 0.4;
+    est.update_state(0.001, f, raw.data(), s);
+    ASSERT_EQ(s.decided, 0);
+    s.primed = false;
+    raw[0] = 0.45;
+    raw[1] = 0.55;
+    est.update_state(0.001, f, raw.data(), s);
+    EXPECT_EQ(s.decided, 1);
+  }
   // Margin 0 is the argmax, as before the margin existed.
   EXPECT_EQ(run(0.0, raws), (std::vector<int>{0, 1, 1, 0, 0}));
 }

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 using namespace sharc;
 using test::Loop;
@@ -251,4 +252,21 @@ TEST(EnergyTank, ValidationNamesTheField) {
   t = TankConfig{};
   t.capacity = -1.0;
   EXPECT_EQ(field(t), "tank.capacity");
+}
+
+TEST(EnergyTank, ANonFiniteFlowStopsTheAutonomyAndKeepsTheLevel) {
+  // Unreachable from finite inputs (the controller checks its state first); should it happen, a NaN level
+  // would never compare as empty and would switch the guard off for good.
+  TankConfig cfg;
+  cfg.enabled = true;
+  EnergyTank tank(cfg);
+  const double before = tank.level();
+  ASSERT_FALSE(tank.depleted());
+  tank.integrate(0.001, EnergyTank::Flows{std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0}, 0.0);
+  EXPECT_TRUE(tank.depleted());
+  EXPECT_EQ(tank.depletions(), 1u);
+  EXPECT_EQ(tank.level(), before);
+  tank.integrate(0.001, EnergyTank::Flows{0.0, std::numeric_limits<double>::infinity(), 0.0}, 0.0);
+  EXPECT_EQ(tank.depletions(), 1u);  // one depletion, not one per cycle
+  EXPECT_TRUE(std::isfinite(tank.level()));
 }

@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <ostream>
 #include <string>
 
 using namespace sharc;
@@ -20,6 +21,8 @@ struct PropertyCase {
   AdmittanceLaw law;
   bool tank;
 };
+// Readable test names in ctest and gtest output ("duchaine, tank on"), not the struct's bytes.
+void PrintTo(const PropertyCase& c, std::ostream* os) { *os << to_string(c.law) << (c.tank ? ", tank on" : ", tank off"); }
 
 class Property : public ::testing::TestWithParam<PropertyCase> {};
 

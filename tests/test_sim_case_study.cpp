@@ -2,7 +2,6 @@
 #include "rule_model.hpp"
 
 #include "sim/case_study.hpp"
-#include "sim/mujoco_plant.hpp"
 #include "sim/case_study_operator.hpp"
 #include "sim/case_study_report.hpp"
 #include "io/gnuplot.hpp"
@@ -30,16 +29,7 @@ CaseStudyRun small_run(bool mujoco) {
   run.config.trials = 1;
   run.config.seed = 5;
   if (const char* d = std::getenv("SHARC_CASE_STUDY_DEBUG_DIR")) run.out_dir = d;
-  run.plant = [mujoco](unsigned seed) -> std::unique_ptr<Plant> {
-    SensorModel sensor;
-    sensor.seed = seed;
-    if (mujoco) {
-      MujocoIiwaConfig c;
-      c.sensor = sensor;
-      return std::make_unique<MujocoIiwaPlant>(c);
-    }
-    return std::make_unique<IdealPlant>(sensor);
-  };
+  run.plant = plant_factory(mujoco);
   run.make_operator = case_study_operators(run.config);
   return run;
 }

@@ -44,7 +44,7 @@ namespace sharc {
   P(resume_level, double, 2.5, "J", at_least(0.0), "a depleted tank lets the autonomy resume above this level ...") \
   P(resume_force, double, 2.0, "N", above(0.0),                                                            \
     "... once the operator's force is at most this (as safety.release_force): a person still resisting is not pushed again") \
-  P(harvest, double, 1.0, "", in(0.0, 1.0), "share sigma of the admittance's dissipated power stored in the tank")
+  P(harvest, double, 1.0, "", in(0.0, 1.0), "share sigma of the admittance's dissipated power stored in the tank; 0 = a fixed budget that only a falling mass refills")
 
 struct TankConfig {
   SHARC_PARAMETERS(SHARC_TANK_PARAMETERS)

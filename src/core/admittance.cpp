@@ -38,7 +38,8 @@ void AdmittanceConfig::validate(double period) const {
   validate_parameters(lecours, "admittance.lecours");
   validate_law(*this, period);
   // Explicit integration of m x'' + d x' = f is stable while d tau / m < 2 and free of oscillation
-  // while d tau / m < 1: require the latter.
+  // while d tau / m < 1: require the latter, at the nominal period. A late cycle (dt up to
+  // safety.max_dt) can exceed it; the safety envelope, not this check, bounds that step.
   for (int i = 0; i < 3; ++i) {
     if (damping[i] * period / mass[i] >= 1.0) {
       throw ConfigError("admittance.damping[" + std::to_string(i) + "]",

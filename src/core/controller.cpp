@@ -156,9 +156,10 @@ Status Controller::update(const Input& input, Output& output) noexcept {
   // 4. Decide (Algorithm 1, Sec. 6): mode and X_t.
   const Vec3 x_c = state_.position;
   if (status == Status::Ok) {
-    // The motion the operator's force alone induces through the admittance (its free-motion speed).
+    // The motion the operator's force alone induces through the admittance (its free-motion speed), with
+    // the damping the law has been applying (the nominal one for the constant law).
     const Vec3 operator_velocity =
-        clamp_norm(w_op.force.cwiseQuotient(config_.admittance.damping.cwiseMax(1e-6)), config_.safety.max_velocity);
+        clamp_norm(w_op.force.cwiseQuotient(variable_.damping().cwiseMax(1e-6)), config_.safety.max_velocity);
     decision_.update(DecisionInput{dt, x_c, w_op.force, operator_velocity}, intention_);
   } else {
     w_op = Wrench{};
@@ -198,11 +199,14 @@ Status Controller::update(const Input& input, Output& output) noexcept {
          config_.admittance.stiffness.cwiseProduct(state_.position - desired_command_.position))
             .cwiseQuotient(m);
     // The level must pay for the autonomy's work: checked when depleted, or when this step's work could
-    // exceed the level (|F_a| |v_bar| dt, |v_bar| <= |X_c'| + a_max dt).
+    // exceed what the level holds after the mass change guard_mass() let through (|F_a| |v_bar| dt,
+    // |v_bar| <= |X_c'| + a_max dt).
     const double work_bound = dt * m.cwiseProduct(autonomy).norm() *
                               (state_.velocity.norm() + config_.safety.max_acceleration * dt);
+    const double mass_work =
+        std::max(0.0, 0.5 * (m - mass_previous_).dot(state_.velocity.cwiseProduct(state_.velocity)));
     double share = 1.0;
-    if (tank_.enabled() && (tank_.depleted() || tank_.level() < work_bound)) {
+    if (tank_.enabled() && (tank_.depleted() || tank_.level() - mass_work < work_bound)) {
       const Vec3 operator_part = acceleration_request - autonomy;  // the hand and the damper
       share = admissible_autonomy(operator_part, autonomy, w_op.force, dt);
       if (share < 1.0) acceleration_request = operator_part + share * autonomy;

@@ -3,6 +3,7 @@
 #include "sharc/config_error.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace sharc {
 
@@ -28,6 +29,15 @@ void EnergyTank::reset_counters() noexcept {
 
 void EnergyTank::integrate(double dt, const Flows& f, double operator_force) noexcept {
   const double next = level_after(dt, f);
+  if (!std::isfinite(next)) {
+    // Unreachable from finite inputs; should it happen, the level stays and the autonomy stops (a NaN
+    // level would never compare as empty and would switch the guard off for good).
+    if (config_.enabled && !depleted_) {
+      depleted_ = true;
+      ++depletions_;
+    }
+    return;
+  }
   control_work_ += dt * f.control;
   spilled_ += std::max(0.0, next - config_.capacity);
   level_ = std::min(next, config_.capacity);

@@ -133,7 +133,8 @@ void IntentionEstimator::update_state(double dt, const Features& features, const
       return;
     }
   }
-  const double k = (!state.primed || config_.posterior_time_constant <= 0.0)
+  const bool fresh = !state.primed;  // a new path or decision: nothing to hold on to
+  const double k = (fresh || config_.posterior_time_constant <= 0.0)
                        ? 1.0
                        : dt / (config_.posterior_time_constant + dt);
   std::size_t best = 0;
@@ -148,7 +149,7 @@ void IntentionEstimator::update_state(double dt, const Features& features, const
   // Hysteresis against chatter (docs/LEARNING.md 6f): near-equal posteriors, as at low force where the
   // angle is noise, do not flip the decision back and forth; a clear change still does at once.
   const auto decided = static_cast<std::size_t>(state.decided);
-  if (config_.decision_margin <= 0.0 || state.decided < 0 || decided >= n ||
+  if (fresh || config_.decision_margin <= 0.0 || state.decided < 0 || decided >= n ||
       state.posteriors[best] > state.posteriors[decided] + config_.decision_margin)
     state.decided = static_cast<int>(best);
   state.behaviour = behaviour_of_class_[static_cast<std::size_t>(state.decided)];

@@ -43,6 +43,9 @@ class GoalOperator {
 using OperatorFactory = std::function<std::unique_ptr<GoalOperator>(int user, unsigned seed)>;
 //! Builds a fresh plant for one trial.
 using PlantFactory = std::function<std::unique_ptr<Plant>(unsigned seed)>;
+//! The simulated robot of every front end: the MuJoCo iiwa (`mujoco`) or the ideal plant (robot =
+//! command), each with the F/T sensor model seeded by the trial's seed.
+[[nodiscard]] PlantFactory plant_factory(bool mujoco);
 
 //! Sensor faults injected between the simulated sensor and the controller (`sharc case-study --faults`).
 //! Events arrive as Poisson processes; rates are per second of simulated time.

@@ -9,6 +9,19 @@
 
 namespace sharc::sim {
 
+PlantFactory plant_factory(bool mujoco) {
+  return [mujoco](unsigned seed) -> std::unique_ptr<Plant> {
+    SensorModel sensor;
+    sensor.seed = seed;
+    if (mujoco) {
+      MujocoIiwaConfig mc;
+      mc.sensor = sensor;
+      return std::make_unique<MujocoIiwaPlant>(mc);
+    }
+    return std::make_unique<IdealPlant>(sensor);
+  };
+}
+
 CaseStudyRun case_study_run(const io::ConfigDocument& doc, std::optional<MlpModel> model,
                             const CaseStudyOverrides& overrides) {
   if (overrides.plant != "mujoco" && overrides.plant != "ideal")
@@ -45,17 +58,7 @@ CaseStudyRun case_study_run(const io::ConfigDocument& doc, std::optional<MlpMode
   if (!overrides.tank.empty()) cs.controller.tank.enabled = overrides.tank == "on";
   cs.threads = overrides.threads;
   cs.model = std::move(model);
-  const bool mujoco = overrides.plant == "mujoco";
-  cs.plant = [mujoco](unsigned seed) -> std::unique_ptr<Plant> {
-    SensorModel sensor;
-    sensor.seed = seed;
-    if (mujoco) {
-      MujocoIiwaConfig mc;
-      mc.sensor = sensor;
-      return std::make_unique<MujocoIiwaPlant>(mc);
-    }
-    return std::make_unique<IdealPlant>(sensor);
-  };
+  cs.plant = plant_factory(overrides.plant == "mujoco");
   // Held-out users: not those the default model was trained or tested on; the population of the
   // document's `operator` section.
   cs.make_operator = case_study_operators(cs.config, cs.controller, 1, population_config(doc));

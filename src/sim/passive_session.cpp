@@ -2,7 +2,6 @@
 
 #include "sim/case_study_operator.hpp"
 #include "sim/feature_compare.hpp"
-#include "sim/mujoco_plant.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -145,16 +144,7 @@ PassiveSession simulate_passive_session(const ControllerConfig& controller, cons
   run.config.users = 1;  // one user at a time, so the population's ids can be chosen freely
   run.config.trials = o.trials;
   run.modes = {"passive"};
-  run.plant = [mujoco = o.mujoco](unsigned seed) -> std::unique_ptr<Plant> {
-    SensorModel sensor;
-    sensor.seed = seed;
-    if (mujoco) {
-      MujocoIiwaConfig mc;
-      mc.sensor = sensor;
-      return std::make_unique<MujocoIiwaPlant>(mc);
-    }
-    return std::make_unique<IdealPlant>(sensor);
-  };
+  run.plant = plant_factory(o.mujoco);
   const auto decimation = std::max<long>(1, std::lround(1.0 / (o.sample_rate * controller.period)));
   PassiveSession session;
   for (int u = 0; u < o.users; ++u) {

@@ -88,7 +88,7 @@ tank:  # passivity guard: an energy tank on the autonomous motion
   fade_level: 1.25   # at or below: depleted, the autonomy fades to passive; 1.25 = that push over one Eq. 7 fade (0.2 s) [J]
   resume_level: 2.5  # a depleted tank lets the autonomy resume above this level ... [J]
   resume_force: 2    # ... once the operator's force is at most this (as safety.release_force): a person still resisting is not pushed again [N]
-  harvest: 1         # share sigma of the admittance's dissipated power stored in the tank
+  harvest: 1         # share sigma of the admittance's dissipated power stored in the tank; 0 = a fixed budget that only a falling mass refills
 
 safety:  # the safety envelope, enforced inside the loop
   max_velocity: 0.25                # Cartesian speed limit (ISO 10218 reduced speed for hand guiding) [m/s]

@@ -81,53 +81,6 @@ void BM_ReplayCsv(benchmark::State& state) {
   state.SetLabel(model.source);
 }
 
-// The output of io::replay_into for n rows, in one block per type. `touch`: written once before use (a
-// buffer reused from replay to replay); otherwise fresh from the allocator, as numpy's arrays are, so the
-// kernel maps and zeroes its pages during the replay.
-struct OutputBuffers {
-  std::unique_ptr<double[]> doubles;
-  std::unique_ptr<std::uint8_t[]> codes;
-  std::unique_ptr<std::int32_t[]> indices;
-  std::unique_ptr<bool[]> flags;
-  io::ReplayColumns columns;
-
-  OutputBuffers(std::size_t n, std::size_t classes, std::size_t candidates, bool touch)
-      : doubles(new double[n * (7 + 3 * 7 + 4 + classes + candidates)]), codes(new std::uint8_t[n * 4]),
-        indices(new std::int32_t[n * 3]), flags(new bool[n]) {
-    if (touch) {
-      std::fill_n(doubles.get(), n * (7 + 3 * 7 + 4 + classes + candidates), 0.0);
-      std::fill_n(codes.get(), n * 4, std::uint8_t{0});
-      std::fill_n(indices.get(), n * 3, 0);
-      std::fill_n(flags.get(), n, false);
-    }
-    double* d = doubles.get();
-    io::ReplayColumns& o = columns;
-    for (double** one : {&o.t, &o.force_norm, &o.angle, &o.distance, &o.guidance, &o.tracking_error, &o.release_elapsed}) {
-      *one = d;
-      d += n;
-    }
-    for (double** three : {&o.position, &o.velocity, &o.angular_velocity, &o.acceleration, &o.force, &o.force_measured,
-                           &o.x_target}) {
-      *three = d;
-      d += 3 * n;
-    }
-    o.orientation = d;
-    d += 4 * n;
-    o.posteriors = d;
-    o.num_classes = classes;
-    d += classes * n;
-    o.belief = d;
-    o.num_candidates = candidates;
-    o.status = codes.get();
-    o.mode = codes.get() + n;
-    o.behaviour = codes.get() + 2 * n;
-    o.latch = codes.get() + 3 * n;
-    o.selected_target = indices.get();
-    o.reached_target = indices.get() + n;
-    o.features_target = indices.get() + 2 * n;
-    o.saturated = flags.get();
-  }
-};
 
 // Arg 0: the outputs in buffers reused from replay to replay; 1: in fresh memory each replay (the
 // Python binding's case: new numpy arrays every call).
@@ -138,11 +91,11 @@ void BM_ReplayArrays(benchmark::State& state) {
   const BenchModel model = default_model();
   const std::size_t n = table.rows.size(), c = model.model.num_classes();
   const std::size_t k = default_config().targets.candidates.size();
-  std::optional<OutputBuffers> reused;
+  std::optional<io::ReplayBuffers> reused;
   if (!fresh) reused.emplace(n, c, k, true);
   io::ReplaySummary s;
   for (auto _ : state) {
-    std::optional<OutputBuffers> buffers;
+    std::optional<io::ReplayBuffers> buffers;
     if (fresh) buffers.emplace(n, c, k, false);
     const io::ReplayColumns& o = fresh ? buffers->columns : reused->columns;
     Controller controller(default_config(), model.model);

@@ -2,6 +2,7 @@
 
 #include "io/error.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <system_error>
@@ -166,6 +167,43 @@ ReplaySummary replay(Controller& controller, const CsvTable& stream, std::ostrea
   const StreamColumns columns = stream_columns(stream);
   return replay_stream(controller, columns.view, pose_source,
                        [&](std::size_t i, const Output& o) { write_step_row(out, columns.view.t[i], o); });
+}
+
+ReplayBuffers::ReplayBuffers(std::size_t n, std::size_t classes, std::size_t candidates, bool touch)
+    : doubles(new double[n * (7 + 3 * 7 + 4 + classes + candidates)]), codes(new std::uint8_t[n * 4]),
+      indices(new std::int32_t[n * 3]), flags(new bool[n]) {
+  if (touch) {
+    std::fill_n(doubles.get(), n * (7 + 3 * 7 + 4 + classes + candidates), 0.0);
+    std::fill_n(codes.get(), n * 4, std::uint8_t{0});
+    std::fill_n(indices.get(), n * 3, 0);
+    std::fill_n(flags.get(), n, false);
+  }
+  double* d = doubles.get();
+  ReplayColumns& o = columns;
+  for (double** one : {&o.t, &o.force_norm, &o.angle, &o.distance, &o.guidance, &o.tracking_error, &o.release_elapsed}) {
+    *one = d;
+    d += n;
+  }
+  for (double** three : {&o.position, &o.velocity, &o.angular_velocity, &o.acceleration, &o.force, &o.force_measured,
+                         &o.x_target}) {
+    *three = d;
+    d += 3 * n;
+  }
+  o.orientation = d;
+  d += 4 * n;
+  o.posteriors = d;
+  o.num_classes = classes;
+  d += classes * n;
+  o.belief = d;
+  o.num_candidates = candidates;
+  o.status = codes.get();
+  o.mode = codes.get() + n;
+  o.behaviour = codes.get() + 2 * n;
+  o.latch = codes.get() + 3 * n;
+  o.selected_target = indices.get();
+  o.reached_target = indices.get() + n;
+  o.features_target = indices.get() + 2 * n;
+  o.saturated = flags.get();
 }
 
 }  // namespace sharc::io

@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -158,6 +159,20 @@ struct ReplayColumns {
   std::int32_t* reached_target = nullptr;
   std::int32_t* features_target = nullptr;
   bool* saturated = nullptr;
+};
+
+//! Arrays of its own for replay_into(), for callers that have none (the benchmarks, the tests): one block
+//! per element type for `rows` rows, laid out as ReplayColumns. `touch`: written once now (a buffer reused
+//! from replay to replay); otherwise fresh from the allocator, as numpy's arrays are, so the kernel maps
+//! and zeroes its pages during the first replay. Movable; the columns keep pointing into its blocks.
+struct ReplayBuffers {
+  ReplayBuffers(std::size_t rows, std::size_t num_classes, std::size_t num_candidates, bool touch = true);
+
+  std::unique_ptr<double[]> doubles;
+  std::unique_ptr<std::uint8_t[]> codes;
+  std::unique_ptr<std::int32_t[]> indices;
+  std::unique_ptr<bool[]> flags;
+  ReplayColumns columns;
 };
 
 //! Runs `controller` over `stream` writing every cycle's output into `out` (every pointer set, each

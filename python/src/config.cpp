@@ -142,6 +142,7 @@ a wrong type or an invalid value raises sharc.ConfigError naming the field. Sect
           "description, as in docs/PARAMETERS.md.")
       .def_readonly("source", &PyConfig::source, "Where it came from: a path, '<dict>', '<yaml>' or '' (defaults).")
       .def("__eq__", [](const PyConfig& a, const PyConfig& b) { return a.to_dict().equal(b.to_dict()); })
+      .def("__eq__", [](const PyConfig&, const py::object&) { return false; })  // anything else: not equal
       .def("__repr__", [](const PyConfig& c) {
         return "sharc.Config(" + (c.source.empty() ? std::string("defaults") : "'" + c.source + "'") + ")";
       });

@@ -229,7 +229,12 @@ class PyController {
     const std::size_t classes = num_classes(), candidates = controller_->candidates().size();
     // The outputs: new arrays, or those of `out` (a previous result of the same shape) written over,
     // which spares the kernel mapping and zeroing fresh pages for every replay of a sweep.
+    if (!reuse.is_none() && !py::isinstance<py::dict>(reuse))
+      throw py::type_error("out: expected the dict a previous replay returned");
     py::dict d = reuse.is_none() ? py::dict() : reuse.cast<py::dict>();
+    // Every output array stays referenced here while the loop runs without the GIL: another thread may
+    // drop or resize them in `out` meanwhile.
+    std::vector<py::array> keep;
     const auto column = [&](const char* name, auto tag, py::ssize_t cols) {
       using T = decltype(tag);
       std::vector<py::ssize_t> shape{n};
@@ -237,6 +242,7 @@ class PyController {
       if (reuse.is_none()) {
         py::array_t<T> a(shape);
         d[name] = a;
+        keep.push_back(a);
         return a.mutable_data();
       }
       const std::string what = std::string("out['") + name + "']";
@@ -249,6 +255,7 @@ class PyController {
       if (!same_shape || !a.dtype().equal(py::dtype::of<T>()) || !(a.flags() & py::array::c_style) || !a.writeable())
         value_error(what + ": expected a writeable C-contiguous array of the replay's shape and dtype (" +
                     std::to_string(n) + " rows); out= takes a previous result of a replay of as many rows");
+      keep.push_back(a);
       return static_cast<T*>(a.mutable_data());
     };
     io::ReplayColumns o;
@@ -355,7 +362,10 @@ class PyController {
     const auto* c = controller_->intention().classifier();
     return c ? c->model().class_names : std::vector<std::string>{};
   }
-  [[nodiscard]] py::list candidates() const { return candidates_list(controller_->candidates(), num_classes()); }
+  [[nodiscard]] py::list candidates() {
+    InUse guard(busy_);  // not while a replay in another thread updates them
+    return candidates_list(controller_->candidates(), num_classes());
+  }
   [[nodiscard]] const PyConfig& config() const { return config_; }
 
  private:

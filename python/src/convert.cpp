@@ -201,12 +201,21 @@ void make_exceptions(py::module_& m) {
 
 // ---- YAML and JSON ----------------------------------------------------------------------------------
 
-YAML::Node to_yaml(const py::handle& obj, const std::string& path) {
+namespace {
+
+// A configuration is a few levels deep; a dict or list that contains itself would recurse until the C++
+// stack overflows (Python raises RecursionError for the same), so the depth is bounded.
+constexpr int kMaxConfigDepth = 32;
+
+YAML::Node to_yaml_at(const py::handle& obj, const std::string& path, int depth) {
   const std::string where = path.empty() ? std::string("the configuration") : path;
+  if (depth > kMaxConfigDepth)
+    value_error(where + ": nested more than " + std::to_string(kMaxConfigDepth) +
+                " levels deep (a dict or list that contains itself?)");
   if (obj.is_none()) return YAML::Node(YAML::NodeType::Null);
   // numpy scalars (np.float64(0.5), np.bool_(True)) as the Python values they hold.
   if (py::hasattr(obj, "dtype") && py::hasattr(obj, "item") && !py::isinstance<py::array>(obj))
-    return to_yaml(obj.attr("item")(), path);
+    return to_yaml_at(obj.attr("item")(), path, depth);
   if (py::isinstance<py::bool_>(obj)) return YAML::Node(std::string(obj.cast<bool>() ? "true" : "false"));
   if (py::isinstance<py::int_>(obj)) return YAML::Node(std::string(py::str(obj)));
   if (py::isinstance<py::float_>(obj)) {
@@ -223,20 +232,24 @@ YAML::Node to_yaml(const py::handle& obj, const std::string& path) {
       if (!py::isinstance<py::str>(key))
         throw py::type_error(where + ": keys must be strings, got " + std::string(py::repr(key)));
       const std::string k = key.cast<std::string>();
-      map[k] = to_yaml(value, path.empty() ? k : path + "." + k);
+      map[k] = to_yaml_at(value, path.empty() ? k : path + "." + k, depth + 1);
     }
     return map;
   }
-  if (py::isinstance<py::array>(obj)) return to_yaml(obj.attr("tolist")(), path);
+  if (py::isinstance<py::array>(obj)) return to_yaml_at(obj.attr("tolist")(), path, depth);
   if (py::isinstance<py::list>(obj) || py::isinstance<py::tuple>(obj)) {
     YAML::Node seq(YAML::NodeType::Sequence);
     std::size_t i = 0;
-    for (const auto& item : obj) seq.push_back(to_yaml(item, where + "[" + std::to_string(i++) + "]"));
+    for (const auto& item : obj) seq.push_back(to_yaml_at(item, where + "[" + std::to_string(i++) + "]", depth + 1));
     return seq;
   }
   throw py::type_error(where + ": a " + std::string(py::str(py::type::of(obj).attr("__name__"))) +
                        " is not a configuration value (numbers, bools, strings, lists and dicts are)");
 }
+
+}  // namespace
+
+YAML::Node to_yaml(const py::handle& obj, const std::string& path) { return to_yaml_at(obj, path, 0); }
 
 std::filesystem::path to_path(const py::handle& obj, const std::string& what) {
   if (py::isinstance<py::str>(obj)) return obj.cast<std::string>();

@@ -35,8 +35,12 @@ std::vector<std::string> label_names(const py::handle& y, const std::vector<std:
         throw py::type_error("y[" + std::to_string(i) + "]: expected a class name or an integer class index, got " +
                              std::string(py::repr(item)));
       }
-      const long k = PyLong_AsLong(index);
+      long k = PyLong_AsLong(index);
       Py_DECREF(index);
+      if (k == -1 && PyErr_Occurred()) {  // beyond a C long: out of range like any other bad index
+        PyErr_Clear();
+        k = -1;
+      }
       if (!class_names)
         value_error("y: integer labels index class_names: give class_names=[...] (or the labels by name)");
       if (k < 0 || static_cast<std::size_t>(k) >= class_names->size())
@@ -210,7 +214,10 @@ py::dict generate(int users, std::uint64_t seed, std::size_t samples, double rat
   o.seed = seed;
   o.samples = samples;
   o.sample_rate = rate;
-  if (users < 1) value_error("users: must be >= 1");
+  // The CLI's bounds (sharc generate --users, --first-user, --samples).
+  if (users < 1 || users > 100000) value_error("users: must be in [1, 100000]");
+  if (first_user < 0 || first_user > 1000000000) value_error("first_user: must be in [0, 1000000000]");
+  if (samples > 100000000) value_error("samples: must be at most 100000000");
   if (o.samples < static_cast<std::size_t>(o.users) * sim::kNumIntentions)
     value_error("samples: must be at least 4 per user (one per class)");
   std::vector<sim::DatasetRow> rows;

@@ -26,7 +26,8 @@ py::object case_study(const py::object& config, const py::object& model, const p
   } else {
     doc = config_document(config, &config_source);
   }
-  // Keywords beyond the named ones are keys of the case_study section (goal_tolerance=0.03, faults={...}),
+  // Keywords beyond the named ones are keys of the case_study section (goal_tolerance=0.03; the fault
+  // rates, case_study.faults, come with the config, since `faults` is the switch),
   // read, checked and reported like the document's own.
   for (const auto& [key, value] : options) {
     const std::string k = key.cast<std::string>();

@@ -119,6 +119,17 @@ def test_nonfinite_and_structural_errors():
         sharc.Config.from_dict({"safety": {"force_limit": object()}})
 
 
+def test_a_config_equals_only_configs():
+    assert sharc.Config() == sharc.Config() and sharc.Config() != 3 and sharc.Config() != {"safety": {}}
+
+
+def test_a_dict_that_contains_itself_raises():
+    d = {}
+    d["safety"] = d
+    with pytest.raises(ValueError, match="nested more than 32 levels deep"):
+        sharc.Config.from_dict(d)
+
+
 def test_missing_file_and_yaml_syntax(tmp_path):
     with pytest.raises(sharc.InputError, match="cannot open for reading"):
         sharc.Config.load(tmp_path / "none.yaml")

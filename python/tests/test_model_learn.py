@@ -79,6 +79,13 @@ def generated(cli, tmp_path_factory):
     return path, x, list(rows["label"]), rows["user"].astype(float), rows["t"].astype(float)
 
 
+def test_generate_refuses_what_the_cli_refuses():
+    with pytest.raises(ValueError, match=r"first_user: must be in \[0, 1000000000\]"):
+        sharc.learn.generate(users=2, samples=800, first_user=2**31 - 10)
+    with pytest.raises(ValueError, match=r"samples: must be at most 100000000"):
+        sharc.learn.generate(users=2, samples=10**9)
+
+
 def test_generate_equals_cli(generated):
     _, x, labels, user, t = generated
     d = sharc.learn.generate(users=2, samples=800, seed=5)

@@ -112,6 +112,8 @@ def test_out_reuses_the_arrays(sample_stream, default_model):
         sharc.Controller(None, default_model).replay(short, out=previous)
     with pytest.raises(ValueError, match=r"out\['t'\]: missing"):
         sharc.Controller(None, default_model).replay(sample_stream, out={})
+    with pytest.raises(TypeError, match="out: expected the dict a previous replay returned"):
+        sharc.Controller(None, default_model).replay(sample_stream, out=[previous])
 
 
 def test_no_model(sample_stream):

@@ -213,7 +213,9 @@ class PyController {
     in.dt = dt.is_none() ? config_.config.period : dt.cast<double>();
     in.sample_age = sample_age;
     if (!allow_invalid && !std::isfinite(in.dt)) value_error("dt is not finite");
+    if (!allow_invalid && !(in.dt > 0.0)) value_error("dt: must be > 0 [s]");
     if (!allow_invalid && !std::isfinite(in.sample_age)) value_error("sample_age is not finite");
+    if (!allow_invalid && in.sample_age < 0.0) value_error("sample_age: must be >= 0 [s]");
     StepOutput out;
     controller_->update(in, out.output);
     out.candidates.assign(out.output.candidates.begin(), out.output.candidates.end());

@@ -12,6 +12,17 @@ namespace sharc::python {
 
 namespace {
 
+// An integer keyword, with its name in the error (pybind11's own cast error names nothing).
+template <class T>
+T integer_arg(const py::object& value, const char* name) {
+  try {
+    if (py::isinstance<py::bool_>(value) || !py::isinstance<py::int_>(value)) throw py::cast_error();
+    return value.cast<T>();
+  } catch (const py::cast_error&) {
+    throw py::type_error(std::string(name) + ": expected an integer in range, got " + std::string(py::repr(value)));
+  }
+}
+
 py::object case_study(const py::object& config, const py::object& model, const py::object& users,
                       const py::object& trials, const py::object& seed, const std::string& plant, bool faults,
                       const py::object& modes, const std::string& prediction, const std::string& tank, int threads,
@@ -43,9 +54,9 @@ py::object case_study(const py::object& config, const py::object& model, const p
     m = optional_model(model, &model_source);
   }
   sim::CaseStudyOverrides o;
-  if (!users.is_none()) o.users = users.cast<int>();
-  if (!trials.is_none()) o.trials = trials.cast<int>();
-  if (!seed.is_none()) o.seed = seed.cast<unsigned>();
+  if (!users.is_none()) o.users = integer_arg<int>(users, "users");
+  if (!trials.is_none()) o.trials = integer_arg<int>(trials, "trials");
+  if (!seed.is_none()) o.seed = integer_arg<unsigned>(seed, "seed");
   o.faults = faults;
   o.plant = plant;
   if (!modes.is_none()) {

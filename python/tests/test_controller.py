@@ -85,6 +85,10 @@ def test_bad_inputs_raise():
         controller.update([0.5, 0.0, 0.4], [0.0, 0.0, 0.0], orientation=[0.0, 0.0, 0.0, 2.0])
     with pytest.raises(ValueError, match="dt is not finite"):
         controller.update([0.5, 0.0, 0.4], [0.0, 0.0, 0.0], dt=math.inf)
+    with pytest.raises(ValueError, match=r"dt: must be > 0"):
+        controller.update([0.5, 0.0, 0.4], [0.0, 0.0, 0.0], dt=-0.001)
+    with pytest.raises(ValueError, match=r"sample_age: must be >= 0"):
+        controller.update([0.5, 0.0, 0.4], [0.0, 0.0, 0.0], sample_age=-1.0)
     with pytest.raises(TypeError):
         controller.update("here", [0.0, 0.0, 0.0])
     # Nothing reached the controller: the first valid cycle is still its first.

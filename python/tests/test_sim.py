@@ -28,6 +28,10 @@ def test_case_study_keywords_are_the_section(tmp_path):
     assert info.value.field == "case_study.users"
     with pytest.raises(sharc.ConfigError, match=r"^case_study.goal_tolerance: must be in \(0, 0.2\)"):
         sharc.sim.case_study(users=1, trials=1, plant="ideal", goal_tolerance=0.5)
+    with pytest.raises(TypeError, match=r"users: expected an integer in range, got 1099511627776"):
+        sharc.sim.case_study(users=2**40, plant="ideal")
+    with pytest.raises(TypeError, match=r"seed: expected an integer in range, got -1"):
+        sharc.sim.case_study(seed=-1, plant="ideal")
     with pytest.raises(ValueError, match="'lego' is not one of mujoco, ideal"):
         sharc.sim.case_study(plant="lego")
     with pytest.raises(sharc.ConfigError, match="^safety.force_limit"):

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -107,6 +108,17 @@ std::vector<std::string> keys_of(const py::handle& stream) {
   return keys;
 }
 
+// The loop reads each column as doubles at data + k * stride: the start and every stride must be
+// multiples of 8 bytes. Numpy's own float64 arrays and their views are; a packed structured field may
+// not be.
+void require_aligned(const Array& a, const std::string& what) {
+  bool aligned = reinterpret_cast<std::uintptr_t>(a.data()) % alignof(double) == 0;
+  for (py::ssize_t k = 0; k < a.ndim(); ++k)
+    aligned = aligned && a.strides(k) % static_cast<py::ssize_t>(sizeof(double)) == 0;
+  if (!aligned)
+    value_error(what + ": misaligned float64 data (a packed structured array?); pass a copy, np.ascontiguousarray(...)");
+}
+
 StreamArrays stream_arrays(const py::handle& stream, bool allow_invalid) {
   const std::vector<std::string> keys = keys_of(stream);
   auto has = [&](const std::string& k) { return std::find(keys.begin(), keys.end(), k) != keys.end(); };
@@ -137,6 +149,7 @@ StreamArrays stream_arrays(const py::handle& stream, bool allow_invalid) {
       value_error(std::string("stream: give either '") + g.name + "' or its columns, not both");
     if (!has(g.name)) continue;
     Array a = matrix(item(g.name), std::string("stream['") + g.name + "']", g.size);
+    require_aligned(a, std::string("stream['") + g.name + "']");
     set_rows(a.shape(0), std::string("'") + g.name + "'");
     for (int j = 0; j < g.size; ++j)
       columns[g.first + j] = io::StreamColumn{a.data() + j * (a.strides(1) / static_cast<py::ssize_t>(sizeof(double))),
@@ -146,14 +159,11 @@ StreamArrays stream_arrays(const py::handle& stream, bool allow_invalid) {
   for (std::size_t c = 0; c < std::size(kColumns); ++c) {
     if (!has(kColumns[c])) continue;
     Array a = vector(item(kColumns[c]), std::string("stream['") + kColumns[c] + "']");
+    require_aligned(a, std::string("stream['") + kColumns[c] + "']");
     set_rows(a.shape(0), std::string("'") + kColumns[c] + "'");
     columns[c] = io::StreamColumn{a.data(), a.strides(0) / static_cast<py::ssize_t>(sizeof(double))};
     s.keep.push_back(std::move(a));
   }
-  // Numpy strides are in bytes; a view of float64 data has strides that are multiples of 8.
-  for (const Array& a : s.keep)
-    for (py::ssize_t k = 0; k < a.ndim(); ++k)
-      if (a.strides(k) % static_cast<py::ssize_t>(sizeof(double)) != 0) value_error("stream: misaligned array");
   io::StreamView& v = s.view;
   io::StreamColumn* fields[] = {&v.t, &v.x, &v.y, &v.z, &v.fx, &v.fy, &v.fz, &v.qx,
                                 &v.qy, &v.qz, &v.qw, &v.tx, &v.ty, &v.tz, &v.age};

@@ -153,6 +153,11 @@ def test_bad_streams_raise(sample_stream):
         controller.replay(bad(sample_stream, qw=np.ones(n)))
     with pytest.raises(ValueError, match="has norm 2.0"):
         controller.replay(bad(sample_stream, qx=np.zeros(n), qy=np.zeros(n), qz=np.zeros(n), qw=np.full(n, 2.0)))
+    # A float64 field at an odd offset of a packed record: every stride a multiple of 8, the start not.
+    packed = np.zeros(n, dtype=np.dtype([("flag", "u1"), ("t", "f8"), ("pad", "u1", 7)], align=False))
+    packed["t"] = sample_stream["t"]
+    with pytest.raises(ValueError, match=r"stream\['t'\]: misaligned float64 data"):
+        controller.replay(bad(sample_stream, t=packed["t"]))
     with pytest.raises(ValueError, match="either 'force' or its columns"):
         controller.replay(bad(sample_stream, force=np.zeros((n, 3))))
     with pytest.raises(TypeError, match="expected an array of numbers"):

@@ -5,10 +5,12 @@
 
 #include "io/config_json.hpp"
 #include "sim/case_study.hpp"
+#include "sim/operator.hpp"
 
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <vector>
 
 namespace sharc::cli {
 
@@ -35,10 +37,10 @@ std::string parameters_markdown() {
   out << "# Parameters\n\n"
          "Every key of the YAML configuration (`config/default.yaml`), with its type, default, unit, bounds and\n"
          "meaning. This file is written by `build/bin/sharc config --markdown` from the parameter tables in the\n"
-         "code (`include/sharc/*.hpp`, `src/sim/case_study.hpp`); a test checks that it, `config/default.yaml`\n"
-         "and the tables agree. An omitted key has its default. `sharc config --dump --config FILE` prints the\n"
-         "configuration a file gives, every key included. The ROS node's own `ros:` section is in\n"
-         "[ROS.md](ROS.md), generated the same way from its table (`ros/src/ros_config.hpp`).\n\n"
+         "code (`include/sharc/*.hpp`, `src/sim/case_study.hpp`, `src/sim/operator.hpp`); a test checks that it,\n"
+         "`config/default.yaml` and the tables agree. An omitted key has its default. `sharc config --dump\n"
+         "--config FILE` prints the configuration a file gives, every key included. The ROS node's own `ros:`\n"
+         "section is in [ROS.md](ROS.md), generated the same way from its table (`ros/src/ros_config.hpp`).\n\n"
          "Bounds hold for every component of a vector or list. Besides them: `admittance.damping * period /\n"
          "admittance.mass` must be below 1 per axis (the discrete admittance would oscillate), the workspace box\n"
          "must be non-empty, `safety.release_force` below `safety.force_limit`, `safety.max_dt` at least\n"
@@ -49,6 +51,21 @@ std::string parameters_markdown() {
   io::parameters_markdown(out, controller);
   out << "\n## The simulator\n";
   io::parameters_markdown(out, sim::kCaseStudySection, sim::CaseStudyConfig{});
+  out << "\n## The simulated operator\n\n"
+         "The optional `operator:` section sets the simulated users' population (`sharc generate`, `sharc\n"
+         "case-study`; docs/LEARNING.md 1): every parameter is log-normal across users around its median\n"
+         "(`operator.median.KEY`) with a log-standard deviation (`operator.spread.KEY`, dimensionless; 0: every\n"
+         "user has the median). Both must be >= 0.\n\n"
+         "| key | median | spread | unit (of the median) | description |\n|---|---|---|---|---|\n";
+  std::vector<double> spreads;
+  const sim::UserParams median_params{}, spread_params = sim::UserPopulation::default_spread();
+  sim::UserParams::visit_parameters(spread_params,
+                                    [&](const ParameterInfo&, const double& v) { spreads.push_back(v); });
+  std::size_t k = 0;
+  sim::UserParams::visit_parameters(median_params, [&](const ParameterInfo& p, const double& median) {
+    out << "| `" << p.name << "` | `" << io::value_text(median).inline_text << "` | `"
+        << io::value_text(spreads[k++]).inline_text << "` | " << p.unit << " | " << p.description << " |\n";
+  });
   return out.str();
 }
 

@@ -36,6 +36,7 @@
 //!   co-contracted arm's impedance around the plan, so a robot moving on another speed profile is felt
 //!   until the next re-plan.
 
+#include "sharc/parameters.hpp"
 #include "sharc/path.hpp"
 #include "sharc/types.hpp"
 
@@ -57,52 +58,53 @@ inline constexpr std::array<Intention, kNumIntentions> kIntentions{
 //! Dataset label of an intention ("accompany", "opposite", "coinciding", "coinciding_deviation").
 [[nodiscard]] std::string_view to_string(Intention i) noexcept;
 
-//! Parameters of one simulated user. (docs/LEARNING.md, section 1, lists each with its source.)
+// name, type, default, unit, bounds, description (docs/LEARNING.md, section 1, gives each one's source).
+#define SHARC_USER_PARAMETERS(P) \
+  P(hand_stiffness, double, 350.0, "N/m", at_least(0.0), "K_h of the active, co-contracted arm holding the handle") \
+  P(hand_damping, double, 20.0, "N s/m", at_least(0.0), "D_h of the active arm") \
+  P(relaxed_stiffness, double, 40.0, "N/m", at_least(0.0), "K of the relaxed arm resting on the handle") \
+  P(relaxed_damping, double, 4.0, "N s/m", at_least(0.0), "D of the relaxed arm") \
+  P(follow_time, double, 0.15, "s", at_least(0.0), "lag of the relaxed arm's posture behind the carried hand") \
+  P(hand_weight, double, 1.0, "N", at_least(0.0), "weight resting on the handle through a relaxed grip") \
+  P(force_noise, double, 0.5, "N", at_least(0.0), "std of the slow force fluctuation, per axis, at no force") \
+  P(force_noise_ratio, double, 0.05, "", at_least(0.0), "the force fluctuation grows by this fraction of the force meant (signal-dependent noise)") \
+  P(tremor_amplitude, double, 0.3, "N", at_least(0.0), "physiological tremor amplitude") \
+  P(tremor_frequency, double, 9.0, "Hz", at_least(0.0), "physiological tremor frequency (8-12 Hz)") \
+  P(max_force, double, 90.0, "N", at_least(0.0), "largest voluntary force") \
+  P(reaction_time, double, 0.2, "s", at_least(0.0), "perception-to-action delay") \
+  P(rise_time, double, 0.15, "s", at_least(0.0), "minimum-jerk onset of a push, and the grip closing") \
+  P(release_time, double, 0.25, "s", at_least(0.0), "minimum-jerk end of a push") \
+  P(push_force, double, 20.0, "N", at_least(0.0), "force pushing along or across the path") \
+  P(oppose_force, double, 28.0, "N", at_least(0.0), "force pushing against the planned motion") \
+  P(deviate_force, double, 30.0, "N", at_least(0.0), "force pushing off the path") \
+  P(touch_force, double, 0.4, "N", at_least(0.0), "resting force while only accompanying") \
+  P(push_time, double, 1.5, "s", at_least(0.0), "duration of one push") \
+  P(rest_time, double, 0.8, "s", at_least(0.0), "duration of a rest between pushes") \
+  P(force_wander, double, 0.25, "", at_least(0.0), "relative std of a push's slow magnitude wander") \
+  P(aim_error, double, 0.2, "rad", at_least(0.0), "std of the direction error of a push") \
+  P(aim_wander, double, 0.08, "rad", at_least(0.0), "std of the slow direction wander within a push") \
+  P(deviation_angle, double, 1.35, "rad", at_least(0.0), "initial angle of a deviating push from the planned direction") \
+  P(deviation_distance, double, 0.14, "m", at_least(0.0), "lateral offset a deviating push aims for") \
+  P(reach_speed, double, 0.13, "m/s", at_least(0.0), "speed a move settles at while the goal is far") \
+  P(stroke_duration, double, 1.5, "s", at_least(0.0), "duration of one sub-movement (central 98 %)") \
+  P(stroke_log_spread, double, 0.45, "", at_least(0.0), "sigma of the sub-movements' log-normal speed profiles") \
+  P(stroke_gain, double, 0.35, "", at_least(0.0), "share of the distance still unplanned one sub-movement covers") \
+  P(amplitude_error, double, 0.05, "", at_least(0.0), "relative std of a sub-movement's amplitude") \
+  P(path_curvature, double, 0.25, "rad", at_least(0.0), "size of a move's initial aim bias about the vertical") \
+  P(aim_decay, double, 0.85, "", at_least(0.0), "share of the aim bias left after each re-plan") \
+  P(replan_interval, double, 0.3, "s", at_least(0.0), "intermittent re-planning period, one sub-movement each") \
+  P(lift_height, double, 0.04, "m", at_least(0.0), "a move between places on the table rises this much midway") \
+  P(hesitation_rate, double, 0.15, "", at_least(0.0), "probability that a move pauses part way") \
+  P(reaim_rate, double, 0.1, "", at_least(0.0), "probability that a move starts toward a wrong point") \
+  P(load_model_error, double, 0.1, "", at_least(0.0), "std of the relative error of the learned load damping") \
+  P(adaptation_time, double, 0.4, "s", at_least(0.0), "time to perceive motion the robot makes by itself") \
+  P(carry_time, double, 0.4, "s", at_least(0.0), "a re-plan expects extra speed seen toward the goal to go on this long") \
+  P(opposite_aim_factor, double, 0.3, "", at_least(0.0), "an opposing push's aim error relative to aim_error")
+
+//! Parameters of one simulated user, each also the population's median (`operator.median`) and
+//! log-spread (`operator.spread`) in the configuration.
 struct UserParams {
-  // The arm's mechanics.
-  double hand_stiffness = 350.0;    //!< K_h of the active, co-contracted arm holding the handle [N/m]
-  double hand_damping = 20.0;       //!< D_h [N s/m]
-  double relaxed_stiffness = 40.0;  //!< K of the relaxed arm resting on the handle [N/m]
-  double relaxed_damping = 4.0;     //!< D of the relaxed arm [N s/m]
-  double follow_time = 0.15;        //!< lag of the relaxed arm's posture behind the carried hand [s]
-  double hand_weight = 1.0;         //!< weight resting on the handle through a relaxed grip [N]
-  double force_noise = 0.5;        //!< std of the slow force fluctuation, per axis, at no force [N]
-  double force_noise_ratio = 0.05;  //!< ... growing by this fraction of the force meant (signal-dependent noise)
-  double tremor_amplitude = 0.3;    //!< physiological tremor amplitude [N]
-  double tremor_frequency = 9.0;    //!< [Hz] (physiological tremor: 8-12 Hz)
-  double max_force = 90.0;          //!< largest voluntary force [N]
-  // Timing.
-  double reaction_time = 0.2;       //!< perception-to-action delay [s]
-  double rise_time = 0.15;           //!< minimum-jerk onset of a push, and the grip closing [s]
-  double release_time = 0.25;       //!< minimum-jerk end of a push [s]
-  // Acting out a class (act()).
-  double push_force = 20.0;         //!< force pushing along or across the path [N]
-  double oppose_force = 28.0;       //!< force pushing against the planned motion [N]
-  double deviate_force = 30.0;      //!< force pushing off the path [N]
-  double touch_force = 0.4;         //!< resting force while only accompanying [N]
-  double push_time = 1.5;           //!< duration of one push [s]
-  double rest_time = 0.8;           //!< duration of a rest between pushes [s]
-  double force_wander = 0.25;       //!< relative std of a push's slow magnitude wander
-  double aim_error = 0.2;           //!< std of the direction error of a push [rad]
-  double aim_wander = 0.08;         //!< std of the slow direction wander within a push [rad]
-  double deviation_angle = 1.35;    //!< initial angle of a deviating push from the planned direction [rad]
-  double deviation_distance = 0.14; //!< lateral offset a deviating push aims for [m]
-  // Goal-directed reaching (reach()).
-  double reach_speed = 0.13;        //!< speed a move settles at while the goal is far [m/s]
-  double stroke_duration = 1.5;     //!< duration of one sub-movement (central 98 %) [s]
-  double stroke_log_spread = 0.45;   //!< sigma of the sub-movements' log-normal speed profiles
-  double stroke_gain = 0.35;        //!< share of the distance still unplanned one sub-movement covers
-  double amplitude_error = 0.05;     //!< relative std of a sub-movement's amplitude
-  double path_curvature = 0.25;     //!< size of a move's initial aim bias about the vertical [rad]
-  double aim_decay = 0.85;           //!< share of the aim bias left after each re-plan
-  double replan_interval = 0.3;    //!< intermittent re-planning period, one sub-movement each [s]
-  double lift_height = 0.04;        //!< a move between places on the table rises this much midway [m]
-  double hesitation_rate = 0.15;    //!< probability that a move pauses part way
-  double reaim_rate = 0.1;          //!< probability that a move starts toward a wrong point
-  double load_model_error = 0.1;    //!< std of the relative error of the learned load damping
-  double adaptation_time = 0.4;     //!< time to perceive motion the robot makes by itself [s]
-  double carry_time = 0.4;          //!< a re-plan expects extra speed seen toward the goal to go on this long [s]
-  double opposite_aim_factor = 0.3; //!< an opposing push's aim error relative to aim_error
+  SHARC_PARAMETERS(SHARC_USER_PARAMETERS)
 };
 
 //! A population of users: every parameter is log-normal around `median` with log-standard deviation

@@ -162,8 +162,9 @@ class Controller {
   [[nodiscard]] bool check(const Input& input, double& dt) const noexcept;
   //! Limits and integrates the state; false if it had to recover from a non-finite value.
   bool envelope(const Vec3& acceleration_request, const Vec3& alpha_request, double dt, Status status) noexcept;
-  //! The energy tank before the step: refuses a mass increase the level cannot pay for.
-  void guard_mass() noexcept;
+  //! The energy tank before the step: refuses a mass increase the level cannot pay for. Returns the work
+  //! of the mass change it let through [J], at least 0 (0 without the tank).
+  [[nodiscard]] double guard_mass() noexcept;
   //! While the tank is depleted: the share in [0, 1] of `autonomy` (the acceleration X_d adds) that keeps
   //! the level non-negative over this step, given the rest of the request `operator_part`.
   [[nodiscard]] double admissible_autonomy(const Vec3& operator_part, const Vec3& autonomy, const Vec3& force_base,

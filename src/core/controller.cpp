@@ -188,7 +188,7 @@ Status Controller::update(const Input& input, Output& output) noexcept {
   if (status == Status::Ok) {
     // The law's damping and mass for this cycle, from the force and the motion so far.
     variable_.update(dt, w_op.force, state_.velocity, state_.acceleration);
-    guard_mass();
+    const double mass_work = guard_mass();
     const Vec3& m = variable_.mass();
     acceleration_request = admittance_acceleration(m, variable_.damping(), config_.admittance.stiffness, state_,
                                                    desired_command_, w_op.force);
@@ -203,8 +203,6 @@ Status Controller::update(const Input& input, Output& output) noexcept {
     // |v_bar| <= |X_c'| + a_max dt).
     const double work_bound = dt * m.cwiseProduct(autonomy).norm() *
                               (state_.velocity.norm() + config_.safety.max_acceleration * dt);
-    const double mass_work =
-        std::max(0.0, 0.5 * (m - mass_previous_).dot(state_.velocity.cwiseProduct(state_.velocity)));
     double share = 1.0;
     if (tank_.enabled() && (tank_.depleted() || tank_.level() - mass_work < work_bound)) {
       const Vec3 operator_part = acceleration_request - autonomy;  // the hand and the damper
@@ -238,13 +236,14 @@ Status Controller::update(const Input& input, Output& output) noexcept {
   return status;
 }
 
-void Controller::guard_mass() noexcept {
-  if (!tank_.enabled()) return;
+double Controller::guard_mass() noexcept {
+  if (!tank_.enabled()) return 0.0;
   const Vec3 v2 = state_.velocity.cwiseProduct(state_.velocity);
   const double work = 0.5 * (variable_.mass() - mass_previous_).dot(v2);
-  if (work <= 0.0 || tank_.level() - work >= 0.0) return;
+  if (work <= 0.0 || tank_.level() - work >= 0.0) return std::max(0.0, work);
   for (int i = 0; i < 3; ++i)
     if (variable_.mass()[i] > mass_previous_[i]) variable_.hold_mass(i, mass_previous_[i]);
+  return std::max(0.0, 0.5 * (variable_.mass() - mass_previous_).dot(v2));
 }
 
 EnergyTank::Flows Controller::step_flows(const Vec3& v_before, const Vec3& v_after, const Vec3& a,

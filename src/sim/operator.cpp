@@ -108,15 +108,7 @@ UserParams UserPopulation::default_spread() {
 
 UserParams UserPopulation::no_spread() {
   UserParams s;
-  double* fields[] = {&s.hand_stiffness, &s.hand_damping, &s.relaxed_stiffness, &s.relaxed_damping, &s.follow_time,
-                      &s.hand_weight, &s.force_noise, &s.tremor_amplitude, &s.tremor_frequency, &s.max_force,
-                      &s.reaction_time, &s.rise_time, &s.release_time, &s.push_force, &s.oppose_force,
-                      &s.touch_force, &s.push_time, &s.rest_time, &s.force_wander, &s.aim_error, &s.aim_wander,
-                      &s.deviation_angle, &s.deviation_distance, &s.reach_speed, &s.stroke_log_spread,
-                      &s.stroke_duration, &s.stroke_gain, &s.aim_decay, &s.lift_height, &s.carry_time, &s.path_curvature, &s.amplitude_error, &s.replan_interval, &s.hesitation_rate,
-                      &s.reaim_rate, &s.load_model_error, &s.adaptation_time, &s.deviate_force,
-                      &s.opposite_aim_factor, &s.force_noise_ratio};
-  for (double* f : fields) *f = 0.0;
+  UserParams::visit_parameters(s, [](const ParameterInfo&, double& v) { v = 0.0; });
   return s;
 }
 

@@ -133,6 +133,7 @@ void add_generate(CLI::App& app, Run& run) {
       if (opt->passive_stats) {
         // Read the comparisons first so a bad file fails before the simulation runs.
         std::optional<sim::ForceStats> real_force;
+        std::vector<double> real_force_window;
         std::optional<sim::MotionStats> real_motion;
         if (!opt->compare.empty()) {
           io::CsvSchema schema;
@@ -142,7 +143,8 @@ void add_generate(CLI::App& app, Run& run) {
           const int c = table.column("force_norm");
           std::vector<double> f;
           for (const auto& row : table.rows) f.push_back(row[static_cast<std::size_t>(c)]);
-          real_force = sim::force_stats(sim::task_window(f));
+          real_force_window = sim::task_window(f);
+          real_force = sim::force_stats(real_force_window);
         }
         if (!opt->compare_pose.empty()) {
           io::CsvSchema schema;
@@ -168,20 +170,28 @@ void add_generate(CLI::App& app, Run& run) {
         if (opt->json) {
           auto force_json = [](const sim::ForceStats& f) {
             return nlohmann::json{{"samples", f.samples}, {"mean", f.mean}, {"std", f.std}, {"max", f.max},
-                                  {"nonzero_mean", f.nonzero_mean}, {"zero_fraction", f.zero_fraction}};
+                                  {"nonzero_mean", f.nonzero_mean}, {"zero_fraction", f.zero_fraction},
+                                  {"quantiles", f.quantiles}};
           };
           auto motion_json = [](const sim::MotionStats& m) {
             return nlohmann::json{{"moves", m.moves}, {"task_time", m.task_time}, {"path_length", m.path_length},
                                   {"dwell_fraction", m.dwell_fraction}, {"path_ratio_median", m.path_ratio_median},
                                   {"path_ratio_mean", m.path_ratio_mean}, {"speed_quantiles", m.speed_quantiles},
                                   {"speed_mean", m.speed_mean}, {"move_duration_median", m.move_duration_median},
-                                  {"submovements_per_move", m.submovements_per_move}, {"hesitations", m.hesitations}};
+                                  {"submovements_per_move", m.submovements_per_move}, {"hesitations", m.hesitations},
+                                  {"dwell_per_move", m.dwell_per_move},
+                                  {"speed_amplitude_exponent", m.speed_amplitude_exponent},
+                                  {"peak_speed_at_reference", m.peak_speed_at_reference}};
           };
           nlohmann::json j{{"simulated", {{"force", force_json(session.force)}, {"motion", motion_json(session.motion)},
                                           {"users", po.users}, {"first_user", po.first_user}, {"trials", po.trials},
                                           {"plant", opt->plant}}},
-                           {"speed_quantiles", sim::kSpeedQuantiles}};
-          if (real_force) j["real"]["force"] = force_json(*real_force);
+                           {"speed_quantiles", sim::kSpeedQuantiles},
+                           {"force_quantiles", sim::kReportQuantiles}};
+          if (real_force) {
+            j["real"]["force"] = force_json(*real_force);
+            j["force_ks"] = sim::ks_statistic(session.force_norm, real_force_window);
+          }
           if (real_motion) j["real"]["motion"] = motion_json(*real_motion);
           std::cout << j.dump(2) << "\n";
           return 0;
@@ -198,6 +208,20 @@ void add_generate(CLI::App& app, Run& run) {
                       100.0 * (session.force.std / real_force->std - 1.0),
                       100.0 * (session.force.max / real_force->max - 1.0),
                       100.0 * (session.force.nonzero_mean / real_force->nonzero_mean - 1.0));
+        }
+        std::printf("%-22s", "quantiles [N]");
+        for (double q : sim::kReportQuantiles) std::printf(" %6.0f%%", 100.0 * q);
+        std::printf("\n");
+        const auto quantile_row = [](const char* name, const sim::ForceStats& f) {
+          std::printf("%-22s", name);
+          for (double v : f.quantiles) std::printf(" %7.2f", v);
+          std::printf("\n");
+        };
+        quantile_row("simulated", session.force);
+        if (real_force) {
+          quantile_row("real", *real_force);
+          std::printf("two-sample KS statistic, simulated vs real force: %.3f\n",
+                      sim::ks_statistic(session.force_norm, real_force_window));
         }
         std::printf("\nmotion, cut into moves (docs/SIMULATION.md); real poses %.4f s apart\n", opt->pose_dt);
         const auto row = [](const char* name, double sim_value, std::optional<double> real_value, const char* fmt) {
@@ -229,7 +253,15 @@ void add_generate(CLI::App& app, Run& run) {
         }
         row("move duration, median [s]", m.move_duration_median, real(&sim::MotionStats::move_duration_median), "%10.2f");
         row("sub-movements per move", m.submovements_per_move, real(&sim::MotionStats::submovements_per_move), "%10.2f");
-        row("hesitations (short stops)", m.hesitations, real(&sim::MotionStats::hesitations), "%10.0f");
+        const auto per_move = [](const sim::MotionStats& s) { return s.moves ? double(s.hesitations) / s.moves : 0.0; };
+        row("hesitations per move", per_move(m), real_motion ? std::optional<double>(per_move(*real_motion)) : std::nullopt,
+            "%10.2f");
+        row("dwell per move [s]", m.dwell_per_move, real(&sim::MotionStats::dwell_per_move), "%10.2f");
+        row("peak speed ~ length^k: k", m.speed_amplitude_exponent, real(&sim::MotionStats::speed_amplitude_exponent),
+            "%10.2f");
+        static_assert(sim::kReachReferenceLength == 0.5, "the label below names the reference length");
+        row("  peak speed at 0.5 m [m/s]", m.peak_speed_at_reference, real(&sim::MotionStats::peak_speed_at_reference),
+            "%10.3f");
         return 0;
       }
 

@@ -320,6 +320,47 @@ TEST(SimOperator, GoalDirectedReachArrivesAndDwellsWithoutOscillating) {
   EXPECT_GT(t_released, 0.0);
 }
 
+TEST(SimOperator, LongerReachesAreFasterAndLiftWhenAsked) {
+  // Passive mode, the median user, reaches along the table (start and goal at the same height) of
+  // 0.15 m and 0.6 m. With the real session's exponent the preferred speed grows as length^0.67
+  // (4^0.67 = 2.5 times; the default is 0, off): the long reach's
+  // peak speed grows over the short one's clearly more than with the exponent at 0, where only the
+  // sub-movements' overlap makes the long reach faster.
+  auto reach = [](double length, const UserParams& p, double& peak_speed, double& lift) {
+    ControllerConfig config = test_config();
+    config.shared.enabled = false;
+    const Vec3 start(0.45, -0.3, 0.3), goal = start + Vec3(0.0, length, 0.0);
+    Rig rig(config, p, 5, start);
+    for (int i = 0; i < 600; ++i) rig.cycle();
+    rig.op.reach(goal, 0.3, rig.plant.time());
+    peak_speed = 0.0;
+    lift = 0.0;
+    for (int i = 0; i < 30000 && rig.op.phase() != Operator::Phase::Done; ++i) {
+      rig.cycle();
+      peak_speed = std::max(peak_speed, rig.plant.twist().linear.norm());
+      lift = std::max(lift, rig.plant.pose().position.z() - start.z());
+    }
+    EXPECT_EQ(rig.op.phase(), Operator::Phase::Done) << length;
+  };
+  UserParams p;
+  p.speed_amplitude_exponent = 0.67;
+  double short_peak = 0.0, long_peak = 0.0, short_flat = 0.0, long_flat = 0.0, lift = 0.0, no_lift = 0.0;
+  reach(0.15, p, short_peak, lift);
+  reach(0.6, p, long_peak, no_lift);
+  p.speed_amplitude_exponent = 0.0;
+  reach(0.15, p, short_flat, lift);
+  reach(0.6, p, long_flat, lift);
+  EXPECT_GT(long_peak / short_peak, 1.2 * (long_flat / short_flat));
+  // The lift (off by default) raises the hand on the way; without it the hand stays near the table.
+  p = UserParams{};
+  p.lift_height = 0.04;
+  double unused = 0.0;
+  reach(0.6, p, unused, lift);
+  EXPECT_GT(lift, 0.15 * p.lift_height);
+  EXPECT_LT(lift, p.lift_height);
+  EXPECT_LT(no_lift, 0.003);
+}
+
 TEST(SimOperator, SharedModeTheRobotCarriesTheHandAndAFasterRobotIsFelt) {
   // The same user reaches the same goal with the robot passive (it moves only as pushed) and with the
   // robot heading for that goal by itself (shared mode, the target selected). The operator keeps its
@@ -425,6 +466,29 @@ TEST(SimOperator, MovesAreCutAtStopsAndMeasuredByHand) {
   EXPECT_EQ(h.hesitations, 1);
 }
 
+TEST(SimOperator, PeakSpeedAgainstMoveLengthIsFittedOnLogLog) {
+  // Three moves at constant speed v = 0.1 (L / 0.5)^0.5 (100 Hz), each followed by a 1 s stop: the fit
+  // returns the exponent 0.5 and 0.1 m/s at the reference length.
+  const double dt = 0.01;
+  std::vector<Vec3> p;
+  Vec3 x = Vec3::Zero();
+  for (int i = 0; i < 100; ++i) p.push_back(x);
+  for (double length : {0.2, 0.4, 0.8}) {
+    const double v = 0.1 * std::sqrt(length / kReachReferenceLength);
+    const int n = static_cast<int>(std::round(length / v / dt));
+    for (int i = 0; i < n; ++i) {
+      x.x() += length / n;
+      p.push_back(x);
+    }
+    for (int i = 0; i < 100; ++i) p.push_back(x);
+  }
+  const MotionStats m = motion_stats({p}, dt);
+  ASSERT_EQ(m.moves, 3);
+  EXPECT_NEAR(m.speed_amplitude_exponent, 0.5, 0.03);
+  EXPECT_NEAR(m.peak_speed_at_reference, 0.1, 0.005);
+  EXPECT_NEAR(m.dwell_per_move, m.dwell_fraction * m.task_time / 3.0, 1e-12);
+}
+
 TEST(SimOperator, TaskWindowDropsTheIdleEnds) {
   EXPECT_EQ(task_window({0.0, 0.5, 2.0, 0.0, 3.0, 0.2, 0.0}), (std::vector<double>{2.0, 0.0, 3.0}));
   EXPECT_TRUE(task_window({0.0, 0.5}).empty());
@@ -438,4 +502,9 @@ TEST(SimOperator, ForceStatsByHand) {
   EXPECT_DOUBLE_EQ(s.max, 4.0);
   EXPECT_DOUBLE_EQ(s.nonzero_mean, 10.0 / 3.0);
   EXPECT_DOUBLE_EQ(s.zero_fraction, 0.4);
+  // Sorted 0 0 2 4 4, positions 0-4: 25 % at position 1, 50 % at 2, 75 % at 3, 10 % at 0.4.
+  EXPECT_DOUBLE_EQ(s.quantiles[3], 2.0);
+  EXPECT_DOUBLE_EQ(s.quantiles[2], 0.0);
+  EXPECT_DOUBLE_EQ(s.quantiles[4], 4.0);
+  EXPECT_DOUBLE_EQ(s.quantiles[1], 0.0);
 }

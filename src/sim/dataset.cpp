@@ -185,6 +185,9 @@ ForceStats force_stats(const std::vector<double>& f) {
   s.std = std::sqrt(std::max(0.0, sum2 / n - s.mean * s.mean));
   s.zero_fraction = static_cast<double>(zeros) / n;
   s.nonzero_mean = zeros == f.size() ? 0.0 : nz_sum / static_cast<double>(f.size() - zeros);
+  std::vector<double> sorted = f;
+  std::sort(sorted.begin(), sorted.end());
+  for (std::size_t q = 0; q < kReportQuantiles.size(); ++q) s.quantiles[q] = quantile_sorted(sorted, kReportQuantiles[q]);
   return s;
 }
 

@@ -7,6 +7,7 @@
 //!   features are read from Output, so training sees exactly what the controller computes online.
 //! (The passive-mode calibration, simulate_passive_session(), is in sim/passive_session.hpp.)
 
+#include "sim/feature_compare.hpp"
 #include "sim/operator.hpp"
 #include "sim/plant.hpp"
 #include "sharc/controller.hpp"
@@ -69,6 +70,7 @@ struct ForceStats {
   double max = 0.0;
   double nonzero_mean = 0.0;  //!< mean over samples > 0
   double zero_fraction = 0.0; //!< fraction of samples exactly 0
+  std::array<double, kReportQuantiles.size()> quantiles{};  //!< at kReportQuantiles [N]
 };
 [[nodiscard]] ForceStats force_stats(const std::vector<double>& force_norm);
 

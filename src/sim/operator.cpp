@@ -103,6 +103,7 @@ UserParams UserPopulation::default_spread() {
   s.deviate_force = 0.3;
   s.opposite_aim_factor = 0.3;
   s.force_noise_ratio = 0.3;
+  s.speed_amplitude_exponent = 0.15;
   return s;
 }
 
@@ -163,6 +164,7 @@ UserParams UserPopulation::draw(std::uint64_t seed, std::uint64_t user_id) const
   u.aim_decay = ln(m.aim_decay, s.aim_decay, 0.0, 1.0);
   u.lift_height = ln(m.lift_height, s.lift_height, 0.0, 0.15);
   u.carry_time = ln(m.carry_time, s.carry_time, 0.05, 2.0);
+  u.speed_amplitude_exponent = ln(m.speed_amplitude_exponent, s.speed_amplitude_exponent, 0.0, 1.0);
   return u;
 }
 
@@ -324,7 +326,13 @@ void Operator::start_reach(double t, const Vec3& from) {
     aim_bias_ = (rng_.uniform() < 0.5 ? -1.0 : 1.0) * rng_.uniform(0.3, 0.6);
   }
   if (rng_.uniform() < params_.hesitation_rate) pause_at_ = length * rng_.uniform(0.35, 0.65);
-  t_give_up_ = t + length / std::max(params_.reach_speed, 1e-3) + 2.0 * params_.stroke_duration + give_up_;
+  // Longer moves are faster: peak speed grows with amplitude to a power below one, duration slowly
+  // (Gordon, Ghilardi & Ghez 1994). The real passive session's moves give an exponent of 0.67 on their
+  // first half, 0.70 on the second; it is off by default (docs/SIMULATION.md).
+  reach_length_ = length;
+  cruise_speed_ = params_.reach_speed *
+                  std::pow(std::max(length, 0.02) / kReachReferenceLength, params_.speed_amplitude_exponent);
+  t_give_up_ = t + length / std::max(cruise_speed_, 1e-3) + 2.0 * params_.stroke_duration + give_up_;
   next_replan_ = t;
 }
 
@@ -413,7 +421,7 @@ void Operator::replan(double t, const Vec3& x_seen, const Vec3& v_seen) {
     pause_at_ = -1.0;
   }
   if (t < pause_until_ || distance < 0.25 * tolerance_ || n_strokes_ >= kMaxStrokes) return;
-  const double speed = std::min(params_.reach_speed, 0.8 * load_max_speed_);
+  const double speed = std::min(cruise_speed_, 0.8 * load_max_speed_);
   const double step = std::min(params_.stroke_gain * distance, speed * params_.replan_interval) *
                       std::max(0.2, 1.0 + params_.amplitude_error * rng_.normal());
   const Vec3 aim = Eigen::AngleAxisd(aim_bias_, Vec3::UnitZ()) * (unplanned / distance);

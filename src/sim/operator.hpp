@@ -58,6 +58,10 @@ inline constexpr std::array<Intention, kNumIntentions> kIntentions{
 //! Dataset label of an intention ("accompany", "opposite", "coinciding", "coinciding_deviation").
 [[nodiscard]] std::string_view to_string(Intention i) noexcept;
 
+//! The move length at which a reach's preferred speed is `reach_speed` [m]; longer moves are faster
+//! (speed_amplitude_exponent).
+inline constexpr double kReachReferenceLength = 0.5;
+
 // name, type, default, unit, bounds, description (docs/LEARNING.md, section 1, gives each one's source).
 #define SHARC_USER_PARAMETERS(P) \
   P(hand_stiffness, double, 350.0, "N/m", at_least(0.0), "K_h of the active, co-contracted arm holding the handle") \
@@ -85,7 +89,7 @@ inline constexpr std::array<Intention, kNumIntentions> kIntentions{
   P(aim_wander, double, 0.08, "rad", at_least(0.0), "std of the slow direction wander within a push") \
   P(deviation_angle, double, 1.35, "rad", at_least(0.0), "initial angle of a deviating push from the planned direction") \
   P(deviation_distance, double, 0.14, "m", at_least(0.0), "lateral offset a deviating push aims for") \
-  P(reach_speed, double, 0.13, "m/s", at_least(0.0), "speed a move settles at while the goal is far") \
+  P(reach_speed, double, 0.13, "m/s", at_least(0.0), "speed a move of kReachReferenceLength settles at while the goal is far") \
   P(stroke_duration, double, 1.5, "s", at_least(0.0), "duration of one sub-movement (central 98 %)") \
   P(stroke_log_spread, double, 0.45, "", at_least(0.0), "sigma of the sub-movements' log-normal speed profiles") \
   P(stroke_gain, double, 0.35, "", at_least(0.0), "share of the distance still unplanned one sub-movement covers") \
@@ -93,13 +97,14 @@ inline constexpr std::array<Intention, kNumIntentions> kIntentions{
   P(path_curvature, double, 0.25, "rad", at_least(0.0), "size of a move's initial aim bias about the vertical") \
   P(aim_decay, double, 0.85, "", at_least(0.0), "share of the aim bias left after each re-plan") \
   P(replan_interval, double, 0.3, "s", at_least(0.0), "intermittent re-planning period, one sub-movement each") \
-  P(lift_height, double, 0.04, "m", at_least(0.0), "a move between places on the table rises this much midway") \
+  P(lift_height, double, 0.0, "m", at_least(0.0), "a move's aim point rises this much while most of it is ahead (0: off; docs/SIMULATION.md)") \
   P(hesitation_rate, double, 0.15, "", at_least(0.0), "probability that a move pauses part way") \
   P(reaim_rate, double, 0.1, "", at_least(0.0), "probability that a move starts toward a wrong point") \
   P(load_model_error, double, 0.1, "", at_least(0.0), "std of the relative error of the learned load damping") \
   P(adaptation_time, double, 0.4, "s", at_least(0.0), "time to perceive motion the robot makes by itself") \
   P(carry_time, double, 0.4, "s", at_least(0.0), "a re-plan expects extra speed seen toward the goal to go on this long") \
-  P(opposite_aim_factor, double, 0.3, "", at_least(0.0), "an opposing push's aim error relative to aim_error")
+  P(opposite_aim_factor, double, 0.3, "", at_least(0.0), "an opposing push's aim error relative to aim_error") \
+  P(speed_amplitude_exponent, double, 0.0, "", at_least(0.0), "a move's preferred speed grows as its length to this power (the real session's fit: 0.67; 0: off, docs/SIMULATION.md)")
 
 //! Parameters of one simulated user, each also the population's median (`operator.median`) and
 //! log-spread (`operator.spread`) in the configuration.
@@ -260,6 +265,7 @@ class Operator {
   double pause_at_ = -1.0;            //!< ... which starts when this much distance is left [m]
   double aim_bias_ = 0.0;             //!< [rad] about the vertical
   double reach_length_ = 0.0;         //!< distance to the goal when the move began [m]
+  double cruise_speed_ = 0.0;         //!< this move's preferred speed [m/s]
   Vec3 x_plan_{Vec3::Zero()};
   Vec3 v_auto_{Vec3::Zero()};         //!< the robot's own motion as the operator has felt it [m/s]
   Vec3 carry_{Vec3::Zero()};          //!< re-plan: extra velocity toward the goal taken into the plan [m/s]

@@ -17,9 +17,14 @@ struct Stretch {
   std::size_t begin, end;  // [begin, end)
 };
 
+struct MovePeaks {
+  int count = 0;      // sub-movements
+  double peak = 0.0;  // the move's largest smoothed speed [m/s]
+};
+
 // Speed peaks of one move: local maxima of the speed smoothed over ~0.2 s that reach 20 % of the
 // move's peak and are separated from the previous counted peak by a dip of at least 10 % of it.
-int count_peaks(const std::vector<double>& speed, std::size_t begin, std::size_t end, double dt) {
+MovePeaks count_peaks(const std::vector<double>& speed, std::size_t begin, std::size_t end, double dt) {
   const auto half = static_cast<std::size_t>(std::max(1.0, std::round(0.1 / dt)));
   std::vector<double> s;
   for (std::size_t i = begin; i < end; ++i) {
@@ -27,7 +32,7 @@ int count_peaks(const std::vector<double>& speed, std::size_t begin, std::size_t
     s.push_back(std::accumulate(speed.begin() + static_cast<long>(a), speed.begin() + static_cast<long>(b), 0.0) /
                 static_cast<double>(b - a));
   }
-  if (s.empty()) return 0;
+  if (s.empty()) return {};
   const double peak = *std::max_element(s.begin(), s.end());
   int peaks = 0;
   double low_since = s[0], high = -1.0;
@@ -45,7 +50,27 @@ int count_peaks(const std::vector<double>& speed, std::size_t begin, std::size_t
       low_since = s[i];
     }
   }
-  return std::max(peaks, 1);
+  return {std::max(peaks, 1), peak};
+}
+
+// Least-squares slope and intercept of log(y) on log(x) (positive pairs only); {0, 0} with fewer
+// than two distinct x.
+std::pair<double, double> log_log_fit(const std::vector<double>& x, const std::vector<double>& y) {
+  double sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;
+  double n = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (!(x[i] > 0.0 && y[i] > 0.0)) continue;
+    const double lx = std::log(x[i]), ly = std::log(y[i]);
+    sx += lx;
+    sy += ly;
+    sxx += lx * lx;
+    sxy += lx * ly;
+    n += 1.0;
+  }
+  const double var = sxx - sx * sx / std::max(n, 1.0);
+  if (n < 2.0 || var < 1e-12) return {0.0, 0.0};
+  const double slope = (sxy - sx * sy / n) / var;
+  return {slope, (sy - slope * sx) / n};
 }
 
 }  // namespace
@@ -101,7 +126,10 @@ MotionStats motion_stats(const std::vector<std::vector<Vec3>>& sessions, double 
       m.path_length += length;
       m.path_ratios.push_back(length / (p[s.end - 1] - p[s.begin]).norm());
       durations.push_back(static_cast<double>(s.end - s.begin) * dt);
-      peaks += count_peaks(speed, s.begin, s.end, dt);
+      const MovePeaks mp = count_peaks(speed, s.begin, s.end, dt);
+      peaks += mp.count;
+      m.move_lengths.push_back((p[s.end - 1] - p[s.begin]).norm());
+      m.move_peak_speeds.push_back(mp.peak);
       ++m.moves;
     }
   }
@@ -117,6 +145,10 @@ MotionStats motion_stats(const std::vector<std::vector<Vec3>>& sessions, double 
   std::sort(durations.begin(), durations.end());
   m.move_duration_median = quantile_sorted(durations, 0.5);
   m.submovements_per_move = peaks / m.moves;
+  m.dwell_per_move = dwell_time / m.moves;
+  const auto [slope, intercept] = log_log_fit(m.move_lengths, m.move_peak_speeds);
+  m.speed_amplitude_exponent = slope;
+  m.peak_speed_at_reference = std::exp(intercept + slope * std::log(kReachReferenceLength));
   return m;
 }
 

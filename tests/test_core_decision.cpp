@@ -188,6 +188,50 @@ TEST(SafetyLatch, ARobotThatDoesNotFollowItsCommandHoldsAndResynchronises) {
   EXPECT_EQ(out.counters.tracking_holds, 1u);
 }
 
+TEST(SafetyLatch, AHoldAtRestDoesNotFollowACreepingRobot) {
+  // After the re-synchronisation the hold is at rest. A robot whose inner loop sags then creeps (here
+  // 2 mm/s and 2 deg/s, hands off, the measured force just above release_force so the hold stays):
+  // the command stays where the hold stopped instead of following it, until the robot is again beyond
+  // the tracking limit, which re-synchronises once more.
+  ControllerConfig cfg = test::test_config();
+  cfg.shared.enabled = false;
+  cfg.safety.tracking_error_limit = 0.05;
+  cfg.safety.release_force = 2.0;
+  Controller controller(cfg);
+  test::Loop loop(controller, Vec3(0.5, 0.0, 0.3));
+  loop.run(1, [](const Output&) { return Vec3::Zero(); });
+  loop.run(500, [](const Output&) { return Vec3(20.0, 0.0, 0.0); });
+  const Vec3 stuck = loop.output.pose_command.position;
+  Input in = loop.input;
+  Output out;
+  in.wrench_sensor.force = Vec3(20.0, 0.0, 0.0);
+  for (int i = 0; i < 2000 && out.status != Status::TrackingError; ++i) {
+    in.pose_measured.position = stuck;
+    controller.update(in, out);
+  }
+  ASSERT_EQ(out.status, Status::TrackingError);
+  for (int i = 0; i < 500; ++i) controller.update(in, out);  // the hold comes to rest on the robot
+  const Pose held = out.pose_command;
+  ASSERT_LT((held.position - stuck).norm(), 1e-3);
+  in.wrench_sensor.force = Vec3(3.0, 0.0, 0.0);
+  const double dt = cfg.period;
+  Quat creep_rotation = in.pose_measured.orientation;
+  const Quat per_cycle(Eigen::AngleAxisd(2.0 * std::numbers::pi / 180.0 * dt, Vec3::UnitX()));
+  for (int i = 0; i < 10000; ++i) {  // 10 s: 2 cm and 20 deg of creep
+    in.pose_measured.position += Vec3(0.002 * dt, 0.0, 0.0);
+    creep_rotation = (per_cycle * creep_rotation).normalized();
+    in.pose_measured.orientation = creep_rotation;
+    controller.update(in, out);
+    ASSERT_EQ(out.status, Status::TrackingError) << i;
+  }
+  EXPECT_LT((out.pose_command.position - held.position).norm(), 1e-9) << "the held command crept";
+  EXPECT_LT(out.pose_command.orientation.angularDistance(held.orientation), 1e-9);
+  // Far beyond the limit (a push of the arm, say): the command comes to the robot again.
+  in.pose_measured.position += Vec3(0.1, 0.0, 0.0);
+  controller.update(in, out);
+  EXPECT_LT((out.pose_command.position - in.pose_measured.position).norm(), 1e-3);
+}
+
 TEST(SafetyLatch, TrackingSupervisionCanBeTurnedOff) {
   ControllerConfig cfg = test::test_config();
   cfg.shared.enabled = false;

@@ -322,8 +322,8 @@ TEST(SimOperator, GoalDirectedReachArrivesAndDwellsWithoutOscillating) {
 
 TEST(SimOperator, LongerReachesAreFasterAndLiftWhenAsked) {
   // Passive mode, the median user, reaches along the table (start and goal at the same height) of
-  // 0.15 m and 0.6 m. With the real session's exponent the preferred speed grows as length^0.67
-  // (4^0.67 = 2.5 times; the default is 0, off): the long reach's
+  // 0.15 m and 0.6 m. With the real session's exponent (the default) the preferred speed grows as
+  // length^0.67 (4^0.67 = 2.5 times): the long reach's
   // peak speed grows over the short one's clearly more than with the exponent at 0, where only the
   // sub-movements' overlap makes the long reach faster.
   auto reach = [](double length, const UserParams& p, double& peak_speed, double& lift) {
@@ -343,7 +343,6 @@ TEST(SimOperator, LongerReachesAreFasterAndLiftWhenAsked) {
     EXPECT_EQ(rig.op.phase(), Operator::Phase::Done) << length;
   };
   UserParams p;
-  p.speed_amplitude_exponent = 0.67;
   double short_peak = 0.0, long_peak = 0.0, short_flat = 0.0, long_flat = 0.0, lift = 0.0, no_lift = 0.0;
   reach(0.15, p, short_peak, lift);
   reach(0.6, p, long_peak, no_lift);

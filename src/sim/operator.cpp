@@ -328,7 +328,7 @@ void Operator::start_reach(double t, const Vec3& from) {
   if (rng_.uniform() < params_.hesitation_rate) pause_at_ = length * rng_.uniform(0.35, 0.65);
   // Longer moves are faster: peak speed grows with amplitude to a power below one, duration slowly
   // (Gordon, Ghilardi & Ghez 1994). The real passive session's moves give an exponent of 0.67 on their
-  // first half, 0.70 on the second; it is off by default (docs/SIMULATION.md).
+  // first half, 0.70 on the second (docs/SIMULATION.md).
   reach_length_ = length;
   cruise_speed_ = params_.reach_speed *
                   std::pow(std::max(length, 0.02) / kReachReferenceLength, params_.speed_amplitude_exponent);

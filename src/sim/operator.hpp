@@ -104,7 +104,7 @@ inline constexpr double kReachReferenceLength = 0.5;
   P(adaptation_time, double, 0.4, "s", at_least(0.0), "time to perceive motion the robot makes by itself") \
   P(carry_time, double, 0.4, "s", at_least(0.0), "a re-plan expects extra speed seen toward the goal to go on this long") \
   P(opposite_aim_factor, double, 0.3, "", at_least(0.0), "an opposing push's aim error relative to aim_error") \
-  P(speed_amplitude_exponent, double, 0.0, "", at_least(0.0), "a move's preferred speed grows as its length to this power (the real session's fit: 0.67; 0: off, docs/SIMULATION.md)")
+  P(speed_amplitude_exponent, double, 0.67, "", at_least(0.0), "a move's preferred speed grows as its length to this power (the real passive session's fit; 0: one speed for every move)")
 
 //! Parameters of one simulated user, each also the population's median (`operator.median`) and
 //! log-spread (`operator.spread`) in the configuration.

@@ -25,6 +25,8 @@ namespace sharc::cli {
 
 namespace {
 
+nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
 void print_stats_row(const char* name, const sim::ForceStats& s) {
   std::printf("%-22s %8zu %8.2f %8.2f %8.2f %12.2f %10.1f%%\n", name, s.samples, s.mean, s.std, s.max, s.nonzero_mean,
               100.0 * s.zero_fraction);
@@ -144,6 +146,8 @@ void add_generate(CLI::App& app, Run& run) {
           std::vector<double> f;
           for (const auto& row : table.rows) f.push_back(row[static_cast<std::size_t>(c)]);
           real_force_window = sim::task_window(f);
+          if (real_force_window.empty())
+            throw io::InputError(opt->compare, 0, 0, "no force_norm sample above 1 N: nothing to compare with");
           real_force = sim::force_stats(real_force_window);
         }
         if (!opt->compare_pose.empty()) {
@@ -179,9 +183,9 @@ void add_generate(CLI::App& app, Run& run) {
                                   {"path_ratio_mean", m.path_ratio_mean}, {"speed_quantiles", m.speed_quantiles},
                                   {"speed_mean", m.speed_mean}, {"move_duration_median", m.move_duration_median},
                                   {"submovements_per_move", m.submovements_per_move}, {"hesitations", m.hesitations},
-                                  {"dwell_per_move", m.dwell_per_move},
-                                  {"speed_amplitude_exponent", m.speed_amplitude_exponent},
-                                  {"peak_speed_at_reference", m.peak_speed_at_reference}};
+                                  {"dwell_per_stop", finite_or_null(m.dwell_per_stop)},
+                                  {"speed_amplitude_exponent", finite_or_null(m.speed_amplitude_exponent)},
+                                  {"peak_speed_at_reference", finite_or_null(m.peak_speed_at_reference)}};
           };
           nlohmann::json j{{"simulated", {{"force", force_json(session.force)}, {"motion", motion_json(session.motion)},
                                           {"users", po.users}, {"first_user", po.first_user}, {"trials", po.trials},
@@ -225,12 +229,17 @@ void add_generate(CLI::App& app, Run& run) {
         }
         std::printf("\nmotion, cut into moves (docs/SIMULATION.md); real poses %.4f s apart\n", opt->pose_dt);
         const auto row = [](const char* name, double sim_value, std::optional<double> real_value, const char* fmt) {
+          const auto value = [fmt](double v) {
+            if (std::isfinite(v)) std::printf(fmt, v);
+            else std::printf("%10s", "-");
+          };
           std::printf("%-28s ", name);
-          std::printf(fmt, sim_value);
+          value(sim_value);
           if (real_value) {
             std::printf("   ");
-            std::printf(fmt, *real_value);
-            if (*real_value != 0.0) std::printf("   %+6.1f %%", 100.0 * (sim_value / *real_value - 1.0));
+            value(*real_value);
+            if (*real_value != 0.0 && std::isfinite(sim_value) && std::isfinite(*real_value))
+              std::printf("   %+6.1f %%", 100.0 * (sim_value / *real_value - 1.0));
           }
           std::printf("\n");
         };
@@ -256,7 +265,7 @@ void add_generate(CLI::App& app, Run& run) {
         const auto per_move = [](const sim::MotionStats& s) { return s.moves ? double(s.hesitations) / s.moves : 0.0; };
         row("hesitations per move", per_move(m), real_motion ? std::optional<double>(per_move(*real_motion)) : std::nullopt,
             "%10.2f");
-        row("dwell per move [s]", m.dwell_per_move, real(&sim::MotionStats::dwell_per_move), "%10.2f");
+        row("dwell per stop [s]", m.dwell_per_stop, real(&sim::MotionStats::dwell_per_stop), "%10.2f");
         row("peak speed ~ length^k: k", m.speed_amplitude_exponent, real(&sim::MotionStats::speed_amplitude_exponent),
             "%10.2f");
         static_assert(sim::kReachReferenceLength == 0.5, "the label below names the reference length");

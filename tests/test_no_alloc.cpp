@@ -89,6 +89,7 @@ TEST(RealTime, UpdateNeverAllocates) {
   cfg.wrench.lowpass_cutoff = 15.0;
   cfg.wrench.tare_samples = 50;
   cfg.admittance.rotation_enabled = {true, true, true};
+  cfg.safety.tracking_error_limit = 0.05;
   std::vector<Vec3> targets;
   for (int i = 0; i < 8; ++i)
     targets.emplace_back(0.4 * std::cos(i * 0.785), 0.4 * std::sin(i * 0.785), 0.1 * (i % 3));
@@ -118,11 +119,15 @@ TEST(RealTime, UpdateNeverAllocates) {
     in.dt = i % 6007 == 0 ? 0.0 : (i % 3 == 0 ? 0.0005 : 0.0015);  // irregular spacing, and a dt that is not a time
     controller.update(in, out);
     in.pose_measured = out.pose_command;
+    // Now and then a robot that does not follow: 0.1 m off for 0.3 s, creeping (the tracking hold, its
+    // re-synchronisation and its rest).
+    if (i % 11003 < 300) in.pose_measured.position += Vec3(0.1 + 1e-5 * (i % 11003), 0.0, 0.0);
   }
   g_counting = false;
   EXPECT_EQ(g_news.load(), 0) << "operator new called inside update()";
   EXPECT_EQ(g_mallocs.load(), 0) << "malloc called inside update()";
   EXPECT_GT(out.counters.cycles, 99999u);
+  EXPECT_GT(out.counters.tracking_holds, 0u);
 }
 
 TEST(RealTime, UpdateWithTheVariableLawsAndTheTankNeverAllocates) {

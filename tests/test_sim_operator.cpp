@@ -485,7 +485,16 @@ TEST(SimOperator, PeakSpeedAgainstMoveLengthIsFittedOnLogLog) {
   ASSERT_EQ(m.moves, 3);
   EXPECT_NEAR(m.speed_amplitude_exponent, 0.5, 0.03);
   EXPECT_NEAR(m.peak_speed_at_reference, 0.1, 0.005);
-  EXPECT_NEAR(m.dwell_per_move, m.dwell_fraction * m.task_time / 3.0, 1e-12);
+  // Two 1 s stops between the three moves (per move it would read 2/3 of that). Each stop loses 2-4
+  // samples at either end, where the +-50 ms difference quotient still sees more than 2 cm/s.
+  EXPECT_GT(m.dwell_per_stop, 0.9);
+  EXPECT_LT(m.dwell_per_stop, 1.0);
+  // One move: no stop, no fit.
+  const MotionStats one = motion_stats({std::vector<Vec3>(p.begin(), p.begin() + 100 + 40 + 100)}, dt);
+  ASSERT_EQ(one.moves, 1);
+  EXPECT_TRUE(std::isnan(one.dwell_per_stop));
+  EXPECT_TRUE(std::isnan(one.speed_amplitude_exponent));
+  EXPECT_TRUE(std::isnan(one.peak_speed_at_reference));
 }
 
 TEST(SimOperator, TaskWindowDropsTheIdleEnds) {

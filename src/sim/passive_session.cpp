@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <limits>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 
 namespace sharc::sim {
@@ -53,9 +55,9 @@ MovePeaks count_peaks(const std::vector<double>& speed, std::size_t begin, std::
   return {std::max(peaks, 1), peak};
 }
 
-// Least-squares slope and intercept of log(y) on log(x) (positive pairs only); {0, 0} with fewer
-// than two distinct x.
-std::pair<double, double> log_log_fit(const std::vector<double>& x, const std::vector<double>& y) {
+// Least-squares slope and intercept of log(y) on log(x) (positive pairs only); none with fewer than
+// two distinct x.
+std::optional<std::pair<double, double>> log_log_fit(const std::vector<double>& x, const std::vector<double>& y) {
   double sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;
   double n = 0.0;
   for (std::size_t i = 0; i < x.size(); ++i) {
@@ -68,9 +70,9 @@ std::pair<double, double> log_log_fit(const std::vector<double>& x, const std::v
     n += 1.0;
   }
   const double var = sxx - sx * sx / std::max(n, 1.0);
-  if (n < 2.0 || var < 1e-12) return {0.0, 0.0};
+  if (n < 2.0 || var < 1e-12) return std::nullopt;
   const double slope = (sxy - sx * sy / n) / var;
-  return {slope, (sy - slope * sx) / n};
+  return std::pair{slope, (sy - slope * sx) / n};
 }
 
 }  // namespace
@@ -80,6 +82,7 @@ MotionStats motion_stats(const std::vector<std::vector<Vec3>>& sessions, double 
   MotionStats m;
   std::vector<double> speeds, durations;
   double dwell_time = 0.0, peaks = 0.0;
+  int stops = 0;  // between consecutive moves of a session
   const auto w = static_cast<std::size_t>(std::max(1.0, std::round(seg.speed_window / dt)));
   for (const auto& p : sessions) {
     const std::size_t n = p.size();
@@ -131,6 +134,7 @@ MotionStats motion_stats(const std::vector<std::vector<Vec3>>& sessions, double 
       m.move_lengths.push_back((p[s.end - 1] - p[s.begin]).norm());
       m.move_peak_speeds.push_back(mp.peak);
       ++m.moves;
+      if (&s != &kept.front()) ++stops;
     }
   }
   if (m.moves == 0) return m;
@@ -145,10 +149,11 @@ MotionStats motion_stats(const std::vector<std::vector<Vec3>>& sessions, double 
   std::sort(durations.begin(), durations.end());
   m.move_duration_median = quantile_sorted(durations, 0.5);
   m.submovements_per_move = peaks / m.moves;
-  m.dwell_per_move = dwell_time / m.moves;
-  const auto [slope, intercept] = log_log_fit(m.move_lengths, m.move_peak_speeds);
-  m.speed_amplitude_exponent = slope;
-  m.peak_speed_at_reference = std::exp(intercept + slope * std::log(kReachReferenceLength));
+  m.dwell_per_stop = stops > 0 ? dwell_time / stops : std::numeric_limits<double>::quiet_NaN();
+  if (const auto fit = log_log_fit(m.move_lengths, m.move_peak_speeds)) {
+    m.speed_amplitude_exponent = fit->first;
+    m.peak_speed_at_reference = std::exp(fit->second + fit->first * std::log(kReachReferenceLength));
+  }
   return m;
 }
 

@@ -16,6 +16,7 @@
 #include "sim/dataset.hpp"
 
 #include <array>
+#include <limits>
 #include <vector>
 
 namespace sharc::sim {
@@ -42,12 +43,14 @@ struct MotionStats {
   double move_duration_median = 0.0;  //!< [s]
   double submovements_per_move = 0.0; //!< speed peaks per move (speed smoothed over 0.2 s, >= 20 % of the move's peak, separated by a dip of >= 10 % of it)
   int hesitations = 0;            //!< stops shorter than min_stop within moves
-  double dwell_per_move = 0.0;    //!< time below moving_speed in the task period per move [s]
+  double dwell_per_stop = 0.0;    //!< time below moving_speed in the task period per stop between moves [s]; NaN without a stop
   std::vector<double> move_lengths;      //!< per move: distance between its ends [m]
   std::vector<double> move_peak_speeds;  //!< per move: largest speed smoothed over 0.2 s [m/s]
   //! Least-squares fit log(peak speed) = log(v_ref) + k log(length / kReachReferenceLength) over the
-  //! moves: k, and v_ref [m/s] (the amplitude scaling of human reaching).
-  double speed_amplitude_exponent = 0.0, peak_speed_at_reference = 0.0;
+  //! moves: k, and v_ref [m/s] (the amplitude scaling of human reaching). NaN without two distinct
+  //! move lengths.
+  double speed_amplitude_exponent = std::numeric_limits<double>::quiet_NaN();
+  double peak_speed_at_reference = std::numeric_limits<double>::quiet_NaN();
 };
 
 //! Statistics of one or more sessions of positions [m] sampled every `dt` [s].

@@ -184,6 +184,8 @@ void add_generate(CLI::App& app, Run& run) {
                                   {"speed_mean", m.speed_mean}, {"move_duration_median", m.move_duration_median},
                                   {"submovements_per_move", m.submovements_per_move}, {"hesitations", m.hesitations},
                                   {"dwell_per_stop", finite_or_null(m.dwell_per_stop)},
+                                  {"rise_long_median", finite_or_null(m.rise_long_median)},
+                                  {"rise_short_median", finite_or_null(m.rise_short_median)},
                                   {"speed_amplitude_exponent", finite_or_null(m.speed_amplitude_exponent)},
                                   {"peak_speed_at_reference", finite_or_null(m.peak_speed_at_reference)}};
           };
@@ -266,6 +268,9 @@ void add_generate(CLI::App& app, Run& run) {
         row("hesitations per move", per_move(m), real_motion ? std::optional<double>(per_move(*real_motion)) : std::nullopt,
             "%10.2f");
         row("dwell per stop [s]", m.dwell_per_stop, real(&sim::MotionStats::dwell_per_stop), "%10.2f");
+        static_assert(sim::kLongMove == 0.5, "the labels below name the long-move threshold");
+        row("rise, moves >= 0.5 m [m]", m.rise_long_median, real(&sim::MotionStats::rise_long_median), "%10.3f");
+        row("rise, moves < 0.5 m [m]", m.rise_short_median, real(&sim::MotionStats::rise_short_median), "%10.3f");
         row("peak speed ~ length^k: k", m.speed_amplitude_exponent, real(&sim::MotionStats::speed_amplitude_exponent),
             "%10.2f");
         static_assert(sim::kReachReferenceLength == 0.5, "the label below names the reference length");

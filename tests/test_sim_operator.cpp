@@ -489,6 +489,9 @@ TEST(SimOperator, PeakSpeedAgainstMoveLengthIsFittedOnLogLog) {
   // samples at either end, where the +-50 ms difference quotient still sees more than 2 cm/s.
   EXPECT_GT(m.dwell_per_stop, 0.9);
   EXPECT_LT(m.dwell_per_stop, 1.0);
+  // Moves along x at one height: no rise; the 0.8 m move is the only long one.
+  EXPECT_DOUBLE_EQ(m.rise_long_median, 0.0);
+  EXPECT_DOUBLE_EQ(m.rise_short_median, 0.0);
   // One move: no stop, no fit.
   const MotionStats one = motion_stats({std::vector<Vec3>(p.begin(), p.begin() + 100 + 40 + 100)}, dt);
   ASSERT_EQ(one.moves, 1);

@@ -330,6 +330,7 @@ void Operator::start_reach(double t, const Vec3& from) {
   // (Gordon, Ghilardi & Ghez 1994). The real passive session's moves give an exponent of 0.67 on their
   // first half, 0.70 on the second (docs/SIMULATION.md).
   reach_length_ = length;
+  reach_span_ = (goal_ - from).head<2>().norm();
   cruise_speed_ = params_.reach_speed *
                   std::pow(std::max(length, 0.02) / kReachReferenceLength, params_.speed_amplitude_exponent);
   t_give_up_ = t + length / std::max(cruise_speed_, 1e-3) + 2.0 * params_.stroke_duration + give_up_;
@@ -411,8 +412,11 @@ void Operator::replan(double t, const Vec3& x_seen, const Vec3& v_seen) {
   // One sub-movement toward the goal: a share of the distance not yet planned, no more than the
   // preferred speed allows over one re-planning interval, aimed with the bias left.
   // Carrying something from place to place over a table, the hand lifts it on the way: the aim point
-  // is raised by lift_height while most of the move is still ahead, and comes down to the goal.
-  const double ahead = reach_length_ > 1e-6 ? (goal_ - x_seen).norm() / reach_length_ : 0.0;
+  // is raised by lift_height while most of the move is still ahead, and comes down to the goal. "Ahead"
+  // is measured across the table only: counted in 3-D, a hand held high would read more of the move
+  // ahead, raise its own aim and never come down (it stalled above short moves' goals).
+  const double span = reach_span_ > 0.02 ? reach_span_ : 0.0;
+  const double ahead = span > 0.0 ? (goal_ - x_seen).head<2>().norm() / span : 0.0;
   const Vec3 aim_point = goal_ + params_.lift_height * std::clamp((ahead - 0.3) / 0.4, 0.0, 1.0) * Vec3::UnitZ();
   const Vec3 unplanned = aim_point - (x_seen + plan_remaining(t));
   const double distance = unplanned.norm();

@@ -97,7 +97,7 @@ inline constexpr double kReachReferenceLength = 0.5;
   P(path_curvature, double, 0.25, "rad", at_least(0.0), "size of a move's initial aim bias about the vertical") \
   P(aim_decay, double, 0.85, "", at_least(0.0), "share of the aim bias left after each re-plan") \
   P(replan_interval, double, 0.3, "s", at_least(0.0), "intermittent re-planning period, one sub-movement each") \
-  P(lift_height, double, 0.0, "m", at_least(0.0), "a move's aim point rises this much while most of it is ahead (0: off; docs/SIMULATION.md)") \
+  P(lift_height, double, 0.0, "m", at_least(0.0), "a move's aim point rises this much while most of it is ahead (0: off, not yet calibrated; docs/SIMULATION.md)") \
   P(hesitation_rate, double, 0.15, "", at_least(0.0), "probability that a move pauses part way") \
   P(reaim_rate, double, 0.1, "", at_least(0.0), "probability that a move starts toward a wrong point") \
   P(load_model_error, double, 0.1, "", at_least(0.0), "std of the relative error of the learned load damping") \
@@ -266,6 +266,7 @@ class Operator {
   double aim_bias_ = 0.0;             //!< [rad] about the vertical
   double reach_length_ = 0.0;         //!< distance to the goal when the move began [m]
   double cruise_speed_ = 0.0;         //!< this move's preferred speed [m/s]
+  double reach_span_ = 0.0;           //!< horizontal distance to the goal when the move began [m]
   Vec3 x_plan_{Vec3::Zero()};
   Vec3 v_auto_{Vec3::Zero()};         //!< the robot's own motion as the operator has felt it [m/s]
   Vec3 carry_{Vec3::Zero()};          //!< re-plan: extra velocity toward the goal taken into the plan [m/s]

@@ -83,6 +83,7 @@ MotionStats motion_stats(const std::vector<std::vector<Vec3>>& sessions, double 
   std::vector<double> speeds, durations;
   double dwell_time = 0.0, peaks = 0.0;
   int stops = 0;  // between consecutive moves of a session
+  std::vector<double> long_rises, short_rises;
   const auto w = static_cast<std::size_t>(std::max(1.0, std::round(seg.speed_window / dt)));
   for (const auto& p : sessions) {
     const std::size_t n = p.size();
@@ -133,6 +134,10 @@ MotionStats motion_stats(const std::vector<std::vector<Vec3>>& sessions, double 
       peaks += mp.count;
       m.move_lengths.push_back((p[s.end - 1] - p[s.begin]).norm());
       m.move_peak_speeds.push_back(mp.peak);
+      double top = p[s.begin].z();
+      for (std::size_t k = s.begin; k < s.end; ++k) top = std::max(top, p[k].z());
+      (m.move_lengths.back() >= kLongMove ? long_rises : short_rises)
+          .push_back(top - std::max(p[s.begin].z(), p[s.end - 1].z()));
       ++m.moves;
       if (&s != &kept.front()) ++stops;
     }
@@ -149,6 +154,12 @@ MotionStats motion_stats(const std::vector<std::vector<Vec3>>& sessions, double 
   std::sort(durations.begin(), durations.end());
   m.move_duration_median = quantile_sorted(durations, 0.5);
   m.submovements_per_move = peaks / m.moves;
+  const auto median_of = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return quantile_sorted(v, 0.5);  // NaN when empty
+  };
+  m.rise_long_median = median_of(long_rises);
+  m.rise_short_median = median_of(short_rises);
   m.dwell_per_stop = stops > 0 ? dwell_time / stops : std::numeric_limits<double>::quiet_NaN();
   if (const auto fit = log_log_fit(m.move_lengths, m.move_peak_speeds)) {
     m.speed_amplitude_exponent = fit->first;

@@ -28,6 +28,9 @@ struct MotionSegmentation {
   double speed_window = 0.05;  //!< half-width of the speed's difference quotient [s]
 };
 
+//! Moves at least this long (between their ends) count as long for the rise statistics [m].
+inline constexpr double kLongMove = 0.5;
+
 //! Speed quantiles reported, in this order.
 inline constexpr std::array<double, 5> kSpeedQuantiles{0.10, 0.25, 0.50, 0.75, 0.90};
 
@@ -43,6 +46,10 @@ struct MotionStats {
   double move_duration_median = 0.0;  //!< [s]
   double submovements_per_move = 0.0; //!< speed peaks per move (speed smoothed over 0.2 s, >= 20 % of the move's peak, separated by a dip of >= 10 % of it)
   int hesitations = 0;            //!< stops shorter than min_stop within moves
+  //! Per move, how far it rises above the higher of its ends (a lift over the table), median over the
+  //! moves at least kLongMove long and over the shorter ones [m]; NaN without such a move.
+  double rise_long_median = std::numeric_limits<double>::quiet_NaN();
+  double rise_short_median = std::numeric_limits<double>::quiet_NaN();
   double dwell_per_stop = 0.0;    //!< time below moving_speed in the task period per stop between moves [s]; NaN without a stop
   std::vector<double> move_lengths;      //!< per move: distance between its ends [m]
   std::vector<double> move_peak_speeds;  //!< per move: largest speed smoothed over 0.2 s [m/s]

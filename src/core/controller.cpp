@@ -148,14 +148,16 @@ Status Controller::update(const Input& input, Output& output) noexcept {
   // where it could not go. At rest the command stays: following the measurement every cycle would let an
   // inner loop's sag drift the arm without end, and a tool that turns with it shifts the sensor's
   // gravity load until the release threshold is never met.
-  constexpr double kRestSpeed = 1e-9;  // [m/s], [rad/s]: the hold's deceleration ends at zero
-  const bool hold_moving = state_.velocity.norm() > kRestSpeed || state_.angular_velocity.norm() > kRestSpeed;
-  if (latch_.latch() == Latch::TrackingError && valid &&
-      (hold_moving || findings.tracking_error > config_.safety.tracking_error_limit)) {
-    state_.position = input.pose_measured.position.cwiseMax(config_.safety.workspace_min)
-                          .cwiseMin(config_.safety.workspace_max);
-    state_.orientation = input.pose_measured.orientation.normalized();
-    motion_.reset(state_.position);
+  if (latch_.latch() == Latch::TrackingError && valid) {
+    constexpr double kRestSpeed = 1e-9;  // [m/s], [rad/s]: the hold's deceleration ends at zero
+    const bool hold_moving =
+        state_.velocity.norm() > kRestSpeed || state_.angular_velocity.norm() > kRestSpeed;
+    if (hold_moving || findings.tracking_error > config_.safety.tracking_error_limit) {
+      state_.position = input.pose_measured.position.cwiseMax(config_.safety.workspace_min)
+                            .cwiseMin(config_.safety.workspace_max);
+      state_.orientation = input.pose_measured.orientation.normalized();
+      motion_.reset(state_.position);
+    }
   }
   if (released) decision_.clear(state_.position);
 

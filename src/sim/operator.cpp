@@ -329,7 +329,6 @@ void Operator::start_reach(double t, const Vec3& from) {
   // Longer moves are faster: peak speed grows with amplitude to a power below one, duration slowly
   // (Gordon, Ghilardi & Ghez 1994). The real passive session's moves give an exponent of 0.67 on their
   // first half, 0.70 on the second (docs/SIMULATION.md).
-  reach_length_ = length;
   reach_span_ = (goal_ - from).head<2>().norm();
   cruise_speed_ = params_.reach_speed *
                   std::pow(std::max(length, 0.02) / kReachReferenceLength, params_.speed_amplitude_exponent);
@@ -415,8 +414,7 @@ void Operator::replan(double t, const Vec3& x_seen, const Vec3& v_seen) {
   // is raised by lift_height while most of the move is still ahead, and comes down to the goal. "Ahead"
   // is measured across the table only: counted in 3-D, a hand held high would read more of the move
   // ahead, raise its own aim and never come down (it stalled above short moves' goals).
-  const double span = reach_span_ > 0.02 ? reach_span_ : 0.0;
-  const double ahead = span > 0.0 ? (goal_ - x_seen).head<2>().norm() / span : 0.0;
+  const double ahead = reach_span_ > 0.02 ? (goal_ - x_seen).head<2>().norm() / reach_span_ : 0.0;
   const Vec3 aim_point = goal_ + params_.lift_height * std::clamp((ahead - 0.3) / 0.4, 0.0, 1.0) * Vec3::UnitZ();
   const Vec3 unplanned = aim_point - (x_seen + plan_remaining(t));
   const double distance = unplanned.norm();

@@ -264,7 +264,6 @@ class Operator {
   double pause_until_ = -1.0;         //!< a hesitation: no new sub-movement until then
   double pause_at_ = -1.0;            //!< ... which starts when this much distance is left [m]
   double aim_bias_ = 0.0;             //!< [rad] about the vertical
-  double reach_length_ = 0.0;         //!< distance to the goal when the move began [m]
   double cruise_speed_ = 0.0;         //!< this move's preferred speed [m/s]
   double reach_span_ = 0.0;           //!< horizontal distance to the goal when the move began [m]
   Vec3 x_plan_{Vec3::Zero()};

@@ -10,6 +10,7 @@
 #include <numeric>
 #include <optional>
 #include <stdexcept>
+#include <utility>
 
 namespace sharc::sim {
 
@@ -128,15 +129,16 @@ MotionStats motion_stats(const std::vector<std::vector<Vec3>>& sessions, double 
       double length = 0.0;
       for (std::size_t k = s.begin + 1; k < s.end; ++k) length += (p[k] - p[k - 1]).norm();
       m.path_length += length;
-      m.path_ratios.push_back(length / (p[s.end - 1] - p[s.begin]).norm());
+      const double between_ends = (p[s.end - 1] - p[s.begin]).norm();
+      m.path_ratios.push_back(length / between_ends);
       durations.push_back(static_cast<double>(s.end - s.begin) * dt);
       const MovePeaks mp = count_peaks(speed, s.begin, s.end, dt);
       peaks += mp.count;
-      m.move_lengths.push_back((p[s.end - 1] - p[s.begin]).norm());
+      m.move_lengths.push_back(between_ends);
       m.move_peak_speeds.push_back(mp.peak);
       double top = p[s.begin].z();
       for (std::size_t k = s.begin; k < s.end; ++k) top = std::max(top, p[k].z());
-      (m.move_lengths.back() >= kLongMove ? long_rises : short_rises)
+      (between_ends >= kLongMove ? long_rises : short_rises)
           .push_back(top - std::max(p[s.begin].z(), p[s.end - 1].z()));
       ++m.moves;
       if (&s != &kept.front()) ++stops;
@@ -151,13 +153,12 @@ MotionStats motion_stats(const std::vector<std::vector<Vec3>>& sessions, double 
   std::sort(speeds.begin(), speeds.end());
   for (std::size_t q = 0; q < kSpeedQuantiles.size(); ++q) m.speed_quantiles[q] = quantile_sorted(speeds, kSpeedQuantiles[q]);
   m.speed_mean = std::accumulate(speeds.begin(), speeds.end(), 0.0) / static_cast<double>(speeds.size());
-  std::sort(durations.begin(), durations.end());
-  m.move_duration_median = quantile_sorted(durations, 0.5);
-  m.submovements_per_move = peaks / m.moves;
   const auto median_of = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return quantile_sorted(v, 0.5);  // NaN when empty
   };
+  m.move_duration_median = median_of(std::move(durations));
+  m.submovements_per_move = peaks / m.moves;
   m.rise_long_median = median_of(long_rises);
   m.rise_short_median = median_of(short_rises);
   m.dwell_per_stop = stops > 0 ? dwell_time / stops : std::numeric_limits<double>::quiet_NaN();

@@ -115,7 +115,7 @@ case_study:  # the simulated case study of Sec. 7 (sharc case-study)
     - [0.7, -0.05, 0.25]
   start: [0.5, 0, 0.45]     # end-effector start, base frame [m]
   goal_tolerance: 0.025     # the gripper can act within this distance of a target [m]
-  dwell_time: 0.3           # the robot holds still this long at a target while the gripper acts (with pause_time and the operator's reaction time: the real passive session's stops) [s]
+  dwell_time: 0.25          # the robot holds still this long at a target while the gripper acts (with pause_time and the operator's reaction time: the real passive session's stops) [s]
   pause_time: 0.2           # hands off between actions [s]
   action_timeout: 40        # an action not completed by then fails [s]
   users: 3                  # held-out simulated users

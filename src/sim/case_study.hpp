@@ -81,7 +81,7 @@ struct FaultCounts {
     in(-10.0, 10.0), "positions to place them (at least as many as objects, at most 8)")                    \
   P(start, Vec3, (Vec3(0.50, 0.0, 0.45)), "m", in(-10.0, 10.0), "end-effector start, base frame")          \
   P(goal_tolerance, double, 0.025, "m", between(0.0, 0.2), "the gripper can act within this distance of a target") \
-  P(dwell_time, double, 0.3, "s", from_below(0.0, 10.0),                                                     \
+  P(dwell_time, double, 0.25, "s", from_below(0.0, 10.0),                                                    \
     "the robot holds still this long at a target while the gripper acts (with pause_time and the operator's " \
     "reaction time: the real passive session's stops)")                                                     \
   P(pause_time, double, 0.2, "s", from_below(0.0, 10.0), "hands off between actions")                     \

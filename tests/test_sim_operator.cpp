@@ -402,8 +402,9 @@ TEST(SimOperator, SharedModeTheRobotCarriesTheHandAndAFasterRobotIsFelt) {
 
 TEST(SimOperator, PassiveSessionNearTheRealSession) {
   // The real passive session (data/prisma-iiwa, from its first to its last push): |F| mean 21.8 N, std
-  // 15.3 N; its motion: dwell fraction 0.112, path / straight per move 1.054 (median), speed mean
-  // 0.089 m/s (docs/SIMULATION.md). The operator is calibrated to these with 30 users x 2 trials (all
+  // 15.3 N; its motion: dwell fraction 0.112, 0.74 s below 2 cm/s per stop between moves (what the
+  // case study's dwell is fitted on), path / straight per move 1.054 (median), speed mean 0.089 m/s
+  // (docs/SIMULATION.md). The operator is calibrated to these with 30 users x 2 trials (all
   // within 10 %); this smaller run guards the calibration against drifting, with room for its sampling
   // spread (10 users x 1 trial differ by up to ~10 % between population seeds).
   PassiveSessionOptions o;
@@ -414,6 +415,7 @@ TEST(SimOperator, PassiveSessionNearTheRealSession) {
   EXPECT_GT(s.force.max, 40.0);
   EXPECT_LT(s.force.max, 130.0);
   EXPECT_NEAR(s.motion.dwell_fraction, 0.112, 0.25 * 0.112);
+  EXPECT_NEAR(s.motion.dwell_per_stop, 0.74, 0.2 * 0.74);  // 10 users: -3 to +12 % over seeds 1-4
   EXPECT_NEAR(s.motion.path_ratio_median, 1.054, 0.05);
   EXPECT_GT(s.motion.path_ratio_median, 1.0);
   EXPECT_NEAR(s.motion.speed_mean, 0.089, 0.15 * 0.089);

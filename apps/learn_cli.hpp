@@ -63,6 +63,17 @@ inline void print_stream_report(const char* title, const learn::StreamReport& r,
               "the next); mode switches %.1f per minute (true classes: %.1f) over %.1f s\n",
               r.ece(), r.latency_quantile(0.5), r.latency_quantile(0.9), r.latencies.size(), r.missed,
               r.mode_switches_per_minute(), r.true_mode_switches_per_minute(), r.seconds);
+  std::printf("streamed accuracy by time since the class changed:");
+  for (std::size_t b = 0; b < r.since_change_rows.size(); ++b) {
+    const double from = b == 0 ? 0.0 : learn::StreamReport::kSinceChangeEdges[b - 1];
+    if (b < learn::StreamReport::kSinceChangeEdges.size())
+      std::printf("%s %.1f-%.1f s %.1f%%", b == 0 ? "" : ",", from, learn::StreamReport::kSinceChangeEdges[b],
+                  100.0 * r.since_change_accuracy(b));
+    else
+      std::printf(", >= %.1f s %.1f%%", from, 100.0 * r.since_change_accuracy(b));
+    std::printf(" (%.0f rows)", r.since_change_rows[b]);
+  }
+  std::printf("\n");
 }
 
 //! "paper" or "memory" (learn::Arch); InputError naming --arch otherwise.

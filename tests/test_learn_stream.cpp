@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <set>
@@ -120,6 +121,32 @@ TEST(LearnStream, DecisionLatencyByHand) {
   EXPECT_NEAR(r.mode_switches_per_minute(), 100.0, 1e-9);
   o.intention.posterior_time_constant = 0.0;
   EXPECT_NEAR(evaluate_stream(sharp_model(), d, o).latency_quantile(0.9), 0.0, 1e-12);
+}
+
+TEST(LearnStream, AccuracySinceTheLastChangeByHand) {
+  // 150 rows of class 0 then 150 of class 1 at 10 ms, posteriors saturated, filter T = 0.05 s: each
+  // class lasts 1.5 s, so 50 rows fall in each of the bins 0-0.5, 0.5-1 and 1-2 s, twice, and none in
+  // >= 2 s. The 3 rows after the change that the filter still calls class 0 (DecisionLatencyByHand) are
+  // all in the first bin: 97 of 100 right there, every row right in the others.
+  const Dataset d = blocks({{0, 150}, {1, 150}});
+  StreamOptions o;
+  o.default_dt = 0.01;
+  o.intention.posterior_time_constant = 0.05;
+  StreamReport r = evaluate_stream(sharp_model(), d, o);
+  EXPECT_EQ(r.since_change_rows, (std::array<double, 4>{100.0, 100.0, 100.0, 0.0}));
+  EXPECT_EQ(r.since_change_right, (std::array<double, 4>{97.0, 100.0, 100.0, 0.0}));
+  EXPECT_NEAR(r.since_change_accuracy(0), 0.97, 1e-12);
+  EXPECT_TRUE(std::isnan(r.since_change_accuracy(3)));
+  const auto j = r.to_json()["streamed_accuracy_since_change"];
+  ASSERT_EQ(j.size(), 4u);
+  EXPECT_DOUBLE_EQ(j[1]["from_s"].get<double>(), 0.5);
+  EXPECT_TRUE(j[3]["to_s"].is_null());
+  EXPECT_TRUE(j[3]["streamed_accuracy"].is_null());
+  // Pooled reports add up, bin by bin.
+  const StreamReport same = r;
+  r.add(same);
+  EXPECT_EQ(r.since_change_rows[0], 200.0);
+  EXPECT_EQ(r.since_change_right[0], 194.0);
 }
 
 TEST(LearnStream, NeverRecognisedChangeCountsAsMissedWithItsDuration) {

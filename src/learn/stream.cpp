@@ -149,9 +149,18 @@ void StreamReport::add(const StreamReport& o) {
     bin_confidence[static_cast<std::size_t>(b)] += o.bin_confidence[static_cast<std::size_t>(b)];
     bin_correct[static_cast<std::size_t>(b)] += o.bin_correct[static_cast<std::size_t>(b)];
   }
+  for (std::size_t b = 0; b < since_change_rows.size(); ++b) {
+    since_change_rows[b] += o.since_change_rows[b];
+    since_change_right[b] += o.since_change_right[b];
+  }
   mode_switches += o.mode_switches;
   true_mode_switches += o.true_mode_switches;
   seconds += o.seconds;
+}
+
+double StreamReport::since_change_accuracy(std::size_t b) const {
+  return since_change_rows.at(b) > 0.0 ? since_change_right[b] / since_change_rows[b]
+                                       : std::numeric_limits<double>::quiet_NaN();
 }
 
 double StreamReport::ece() const {
@@ -199,6 +208,14 @@ nlohmann::json StreamReport::to_json() const {
   j["decisions_missed"] = missed;
   j["mode_switches_per_minute"] = mode_switches_per_minute();
   j["true_mode_switches_per_minute"] = true_mode_switches_per_minute();
+  nlohmann::json since = nlohmann::json::array();
+  for (std::size_t b = 0; b < since_change_rows.size(); ++b) {
+    since.push_back({{"from_s", b == 0 ? 0.0 : kSinceChangeEdges[b - 1]},
+                     {"to_s", b < kSinceChangeEdges.size() ? number(kSinceChangeEdges[b]) : nlohmann::json(nullptr)},
+                     {"samples", since_change_rows[b]},
+                     {"streamed_accuracy", number(since_change_accuracy(b))}});
+  }
+  j["streamed_accuracy_since_change"] = since;
   j["confusion"] = pj["counts"];
   j["confusion_percent"] = pj["percent"];
   j["recall"] = pj["recall"];
@@ -235,7 +252,7 @@ StreamReport evaluate_stream(const MlpModel& model, const Dataset& data, const S
   ClassificationState state{};
   double input[kMaxModelInputs];
   Posteriors raw{};
-  double t = 0.0, change_time = 0.0;
+  double t = 0.0, change_time = 0.0, since_origin = 0.0;  // since_origin: the last change or restart
   bool waiting = false;
   Mode previous_mode = Mode::Idle, previous_true_mode = Mode::Idle;
   for (std::size_t i = 0; i < data.size(); ++i) {
@@ -262,6 +279,14 @@ StreamReport evaluate_stream(const MlpModel& model, const Dataset& data, const S
     report.bin_count[static_cast<std::size_t>(bin)] += 1.0;
     report.bin_confidence[static_cast<std::size_t>(bin)] += confidence;
     report.bin_correct[static_cast<std::size_t>(bin)] += static_cast<int>(best) == y ? 1.0 : 0.0;
+    if (steps.restart[i] || (i > 0 && y != data.y[i - 1])) since_origin = t;
+    {
+      // Rows on a bin's edge belong to the later bin, whatever the rounding of the summed steps.
+      std::size_t b = 0;
+      while (b < StreamReport::kSinceChangeEdges.size() && t - since_origin >= StreamReport::kSinceChangeEdges[b] - 1e-9) ++b;
+      report.since_change_rows[b] += 1.0;
+      report.since_change_right[b] += static_cast<int>(best) == y ? 1.0 : 0.0;
+    }
     if (i > 0 && y != data.y[i - 1]) {
       if (waiting) {
         report.latencies.push_back(t - change_time);

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -63,6 +64,11 @@ struct StreamReport {
   //! per bin of 1/kEceBins.
   static constexpr int kEceBins = 15;
   std::vector<double> bin_count, bin_confidence, bin_correct;
+  //! Streamed decisions by the time since the last class change (or the stream's start), in the bins
+  //! [0, 0.5), [0.5, 1), [1, 2), [2, inf) s: rows and rows right. It tells detecting a change (the first
+  //! bin) from recognising a class that has lasted (the last ones).
+  static constexpr std::array<double, 3> kSinceChangeEdges{0.5, 1.0, 2.0};
+  std::array<double, kSinceChangeEdges.size() + 1> since_change_rows{}, since_change_right{};
   std::size_t mode_switches = 0;       //!< changes of the mode the streamed behaviour selects
   std::size_t true_mode_switches = 0;  //!< the same for the true classes
   double seconds = 0.0;                //!< stream duration
@@ -74,9 +80,11 @@ struct StreamReport {
   [[nodiscard]] double latency_quantile(double q) const;
   [[nodiscard]] double mode_switches_per_minute() const;
   [[nodiscard]] double true_mode_switches_per_minute() const;
+  //! Streamed accuracy in bin `b` of since_change_rows; NaN when the bin is empty.
+  [[nodiscard]] double since_change_accuracy(std::size_t b) const;
   //! accuracy, balanced_accuracy, streamed_accuracy, streamed_balanced_accuracy, ece,
   //! decision_latency_p50/p90, class_changes, decisions_missed, mode_switches_per_minute,
-  //! true_mode_switches_per_minute, seconds, confusions and recalls.
+  //! true_mode_switches_per_minute, streamed_accuracy_since_change, seconds, confusions and recalls.
   [[nodiscard]] nlohmann::json to_json() const;
 };
 

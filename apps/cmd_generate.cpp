@@ -6,6 +6,7 @@
 #include "io/atomic_file.hpp"
 #include "io/csv.hpp"
 #include "io/error.hpp"
+#include "io/json_number.hpp"
 #include "learn/dataset.hpp"
 #include "learn/progress.hpp"
 #include "sim/dataset.hpp"
@@ -24,8 +25,6 @@
 namespace sharc::cli {
 
 namespace {
-
-nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 void print_stats_row(const char* name, const sim::ForceStats& s) {
   std::printf("%-22s %8zu %8.2f %8.2f %8.2f %12.2f %10.1f%%\n", name, s.samples, s.mean, s.std, s.max, s.nonzero_mean,
@@ -64,8 +63,8 @@ nlohmann::json comparison_json(const std::vector<sim::ClassComparison>& cs) {
     for (const auto& f : c.features) {
       nlohmann::json q_ref = nlohmann::json::array(), q_sim = nlohmann::json::array();
       for (std::size_t k = 0; k < f.q_reference.size(); ++k) {
-        q_ref.push_back(std::isfinite(f.q_reference[k]) ? nlohmann::json(f.q_reference[k]) : nlohmann::json());
-        q_sim.push_back(std::isfinite(f.q_simulated[k]) ? nlohmann::json(f.q_simulated[k]) : nlohmann::json());
+        q_ref.push_back(io::json_number(f.q_reference[k]));
+        q_sim.push_back(io::json_number(f.q_simulated[k]));
       }
       jc["features"][f.feature] = {{"n_reference", f.n_reference}, {"n_simulated", f.n_simulated},
                                    {"quantiles_reference", q_ref}, {"quantiles_simulated", q_sim}, {"ks", f.ks}};
@@ -183,11 +182,11 @@ void add_generate(CLI::App& app, Run& run) {
                                   {"path_ratio_mean", m.path_ratio_mean}, {"speed_quantiles", m.speed_quantiles},
                                   {"speed_mean", m.speed_mean}, {"move_duration_median", m.move_duration_median},
                                   {"submovements_per_move", m.submovements_per_move}, {"hesitations", m.hesitations},
-                                  {"dwell_per_stop", finite_or_null(m.dwell_per_stop)},
-                                  {"rise_long_median", finite_or_null(m.rise_long_median)},
-                                  {"rise_short_median", finite_or_null(m.rise_short_median)},
-                                  {"speed_amplitude_exponent", finite_or_null(m.speed_amplitude_exponent)},
-                                  {"peak_speed_at_reference", finite_or_null(m.peak_speed_at_reference)}};
+                                  {"dwell_per_stop", io::json_number(m.dwell_per_stop)},
+                                  {"rise_long_median", io::json_number(m.rise_long_median)},
+                                  {"rise_short_median", io::json_number(m.rise_short_median)},
+                                  {"speed_amplitude_exponent", io::json_number(m.speed_amplitude_exponent)},
+                                  {"peak_speed_at_reference", io::json_number(m.peak_speed_at_reference)}};
           };
           nlohmann::json j{{"simulated", {{"force", force_json(session.force)}, {"motion", motion_json(session.motion)},
                                           {"users", po.users}, {"first_user", po.first_user}, {"trials", po.trials},

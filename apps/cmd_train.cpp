@@ -5,6 +5,7 @@
 #include "learn_cli.hpp"
 
 #include "io/error.hpp"
+#include "io/json_number.hpp"
 #include "io/model_json.hpp"
 #include "learn/dataset.hpp"
 #include "learn/progress.hpp"
@@ -101,8 +102,7 @@ struct TrainCommand {
                        {"train_rows", result.train_rows},
                        {"validation_rows", result.validation_rows},
                        {"train_accuracy", result.train_accuracy},
-                       {"validation_accuracy", std::isnan(result.validation_accuracy) ? nlohmann::json(nullptr)
-                                                                                      : nlohmann::json(result.validation_accuracy)}};
+                       {"validation_accuracy", io::json_number(result.validation_accuracy)}};
     if (!note.empty()) prov["note"] = note;
     prov["date"] = utc_date();
     prov["sharc_version"] = "0.1.0";

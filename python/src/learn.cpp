@@ -4,6 +4,7 @@
 #include "config.hpp"
 #include "model.hpp"
 
+#include "io/json_number.hpp"
 #include "learn/dataset.hpp"
 #include "learn/metrics.hpp"
 #include "learn/stream.hpp"
@@ -154,8 +155,7 @@ std::shared_ptr<PyModel> train(const py::handle& x, const py::handle& y, const p
                      {"train_rows", r.train_rows},
                      {"validation_rows", r.validation_rows},
                      {"train_accuracy", r.train_accuracy},
-                     {"validation_accuracy", std::isnan(r.validation_accuracy) ? nlohmann::json(nullptr)
-                                                                               : nlohmann::json(r.validation_accuracy)}};
+                     {"validation_accuracy", io::json_number(r.validation_accuracy)}};
   prov["date"] = utc_date();
   prov["sharc_version"] = SHARC_VERSION;
   return std::make_shared<PyModel>(std::move(r.model), std::move(prov), "<trained>");

@@ -1,5 +1,6 @@
 #include "learn/metrics.hpp"
 
+#include "io/json_number.hpp"
 #include "learn/stream.hpp"
 
 #include <algorithm>
@@ -111,7 +112,7 @@ nlohmann::json Confusion::to_json() const {
     j["counts"].push_back(counts);
     j["percent"].push_back(percent);
     const double r = recall(i);
-    j["recall"][labels_[i]] = std::isnan(r) ? nlohmann::json(nullptr) : nlohmann::json(r);
+    j["recall"][labels_[i]] = io::json_number(r);
   }
   return j;
 }

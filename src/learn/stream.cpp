@@ -1,5 +1,6 @@
 #include "learn/stream.hpp"
 
+#include "io/json_number.hpp"
 #include "sharc/random.hpp"
 
 #include <algorithm>
@@ -191,7 +192,6 @@ double StreamReport::true_mode_switches_per_minute() const {
 }
 
 nlohmann::json StreamReport::to_json() const {
-  const auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   const auto pj = per_sample.to_json();
   const auto sj = streamed.to_json();
   nlohmann::json j;
@@ -201,9 +201,9 @@ nlohmann::json StreamReport::to_json() const {
   j["balanced_accuracy"] = per_sample.balanced_accuracy();
   j["streamed_accuracy"] = streamed.accuracy();
   j["streamed_balanced_accuracy"] = streamed.balanced_accuracy();
-  j["ece"] = number(ece());
-  j["decision_latency_p50"] = number(latency_quantile(0.5));
-  j["decision_latency_p90"] = number(latency_quantile(0.9));
+  j["ece"] = io::json_number(ece());
+  j["decision_latency_p50"] = io::json_number(latency_quantile(0.5));
+  j["decision_latency_p90"] = io::json_number(latency_quantile(0.9));
   j["class_changes"] = latencies.size();
   j["decisions_missed"] = missed;
   j["mode_switches_per_minute"] = mode_switches_per_minute();
@@ -211,9 +211,9 @@ nlohmann::json StreamReport::to_json() const {
   nlohmann::json since = nlohmann::json::array();
   for (std::size_t b = 0; b < since_change_rows.size(); ++b) {
     since.push_back({{"from_s", b == 0 ? 0.0 : kSinceChangeEdges[b - 1]},
-                     {"to_s", b < kSinceChangeEdges.size() ? number(kSinceChangeEdges[b]) : nlohmann::json(nullptr)},
+                     {"to_s", b < kSinceChangeEdges.size() ? io::json_number(kSinceChangeEdges[b]) : nlohmann::json(nullptr)},
                      {"samples", since_change_rows[b]},
-                     {"streamed_accuracy", number(since_change_accuracy(b))}});
+                     {"streamed_accuracy", io::json_number(since_change_accuracy(b))}});
   }
   j["streamed_accuracy_since_change"] = since;
   j["confusion"] = pj["counts"];
@@ -232,6 +232,18 @@ Mode mode_of(Behaviour behaviour) noexcept {
     default: return Mode::Active;
   }
 }
+
+namespace {
+
+// The bin of StreamReport::since_change_rows for a row `seconds` after the last change. A row on a bin's
+// edge belongs to the later bin, whatever the rounding of the summed steps.
+std::size_t since_change_bin(double seconds) {
+  std::size_t b = 0;
+  while (b < StreamReport::kSinceChangeEdges.size() && seconds >= StreamReport::kSinceChangeEdges[b] - 1e-9) ++b;
+  return b;
+}
+
+}  // namespace
 
 StreamReport evaluate_stream(const MlpModel& model, const Dataset& data, const StreamOptions& options) {
   // Only the filter matters here, not which behaviour a class drives: classes the configuration does not
@@ -272,22 +284,20 @@ StreamReport evaluate_stream(const MlpModel& model, const Dataset& data, const S
     // The streamed decision is the controller's: the argmax, or the class the hysteresis holds.
     if (state.decided >= 0) best = static_cast<std::size_t>(state.decided);
     const int y = data.y[i];
+    const bool right = static_cast<int>(best) == y;
+    const bool class_changed = i > 0 && y != data.y[i - 1];
     report.per_sample.add(y, static_cast<int>(sample));
     report.streamed.add(y, static_cast<int>(best));
     const double confidence = state.posteriors[best];
     const int bin = std::clamp(static_cast<int>(confidence * StreamReport::kEceBins), 0, StreamReport::kEceBins - 1);
     report.bin_count[static_cast<std::size_t>(bin)] += 1.0;
     report.bin_confidence[static_cast<std::size_t>(bin)] += confidence;
-    report.bin_correct[static_cast<std::size_t>(bin)] += static_cast<int>(best) == y ? 1.0 : 0.0;
-    if (steps.restart[i] || (i > 0 && y != data.y[i - 1])) since_origin = t;
-    {
-      // Rows on a bin's edge belong to the later bin, whatever the rounding of the summed steps.
-      std::size_t b = 0;
-      while (b < StreamReport::kSinceChangeEdges.size() && t - since_origin >= StreamReport::kSinceChangeEdges[b] - 1e-9) ++b;
-      report.since_change_rows[b] += 1.0;
-      report.since_change_right[b] += static_cast<int>(best) == y ? 1.0 : 0.0;
-    }
-    if (i > 0 && y != data.y[i - 1]) {
+    report.bin_correct[static_cast<std::size_t>(bin)] += right ? 1.0 : 0.0;
+    if (steps.restart[i] || class_changed) since_origin = t;
+    const std::size_t since_bin = since_change_bin(t - since_origin);
+    report.since_change_rows[since_bin] += 1.0;
+    report.since_change_right[since_bin] += right ? 1.0 : 0.0;
+    if (class_changed) {
       if (waiting) {
         report.latencies.push_back(t - change_time);
         ++report.missed;
@@ -295,7 +305,7 @@ StreamReport evaluate_stream(const MlpModel& model, const Dataset& data, const S
       change_time = t;
       waiting = true;
     }
-    if (waiting && static_cast<int>(best) == y) {
+    if (waiting && right) {
       report.latencies.push_back(t - change_time);
       waiting = false;
     }

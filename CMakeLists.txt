@@ -105,6 +105,7 @@ if(SHARC_BUILD_TOOLS)
   file(GLOB SHARC_LEARN_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/learn/*.cpp)
   add_library(sharc_learn STATIC ${SHARC_LEARN_SOURCES})
   target_link_libraries(sharc_learn PUBLIC sharc_io PRIVATE sharc_warnings)
+  target_compile_definitions(sharc_learn PRIVATE SHARC_VERSION="${PROJECT_VERSION}")  # models' provenance
 
   # Simulation: plants, the operator model, scenarios, the case study (src/sim).
   # Debian's mujocoConfig.cmake names include paths of packages it does not depend on (libqhull_r),

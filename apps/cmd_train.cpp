@@ -5,16 +5,14 @@
 #include "learn_cli.hpp"
 
 #include "io/error.hpp"
-#include "io/json_number.hpp"
 #include "io/model_json.hpp"
 #include "learn/dataset.hpp"
 #include "learn/progress.hpp"
+#include "learn/provenance.hpp"
 #include "learn/trainer.hpp"
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <ctime>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -22,17 +20,6 @@
 namespace sharc::cli {
 
 namespace {
-
-//! UTC date for provenance; SOURCE_DATE_EPOCH (reproducible builds) overrides the clock.
-std::string utc_date() {
-  std::time_t now = std::time(nullptr);
-  if (const char* e = std::getenv("SOURCE_DATE_EPOCH")) now = static_cast<std::time_t>(std::strtoll(e, nullptr, 10));
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
 
 struct TrainCommand {
   std::vector<std::string> data;
@@ -72,7 +59,6 @@ struct TrainCommand {
     // The direction memory is computed in row order and time (the t column, or --dt).
     if (arch != "paper") require_time_base(d, dt);
     train.stream.default_dt = dt;
-    const auto counts = d.class_counts();
     if (d.class_names.size() < 2)
       throw io::InputError(d.file, 0, 0, "only one class ('" + d.class_names.front() + "'): nothing to learn");
 
@@ -85,27 +71,11 @@ struct TrainCommand {
     });
     bar.finish();
 
-    nlohmann::json prov;
+    nlohmann::json prov = learn::training_provenance(d, result, train.seed, arch, command_line());
     prov["data"] = data;
     prov["data_fnv1a64"] = nlohmann::json::array();
     for (const auto& path : data) prov["data_fnv1a64"].push_back(learn::file_fingerprint(path));
-    prov["samples"] = d.size();
-    prov["class_counts"] = nlohmann::json::object();
-    for (std::size_t k = 0; k < d.class_names.size(); ++k) prov["class_counts"][d.class_names[k]] = counts[k];
-    prov["seed"] = train.seed;
-    prov["arch"] = arch;
-    prov["command"] = command_line();
-    prov["trainer"] = {{"optimiser", "adam"},
-                       {"loss", "softmax cross-entropy"},
-                       {"epochs_run", result.epochs_run},
-                       {"best_epoch", result.best_epoch},
-                       {"train_rows", result.train_rows},
-                       {"validation_rows", result.validation_rows},
-                       {"train_accuracy", result.train_accuracy},
-                       {"validation_accuracy", io::json_number(result.validation_accuracy)}};
     if (!note.empty()) prov["note"] = note;
-    prov["date"] = utc_date();
-    prov["sharc_version"] = "0.1.0";
     io::save_model(out, result.model, prov);
 
     std::printf("trained %zu-", train.direction_memory ? kNumMemoryInputs : kNumFeatures);

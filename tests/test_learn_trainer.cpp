@@ -2,6 +2,7 @@
 // of its loss (central finite differences).
 #include "learn/dataset.hpp"
 #include "learn/metrics.hpp"
+#include "learn/provenance.hpp"
 #include "sharc/random.hpp"
 #include "learn/trainer.hpp"
 
@@ -87,6 +88,29 @@ TEST(LearnTrainer, DeterministicForAGivenSeed) {
   o.seed = 8;
   const TrainResult c = train_mlp(d, o);
   EXPECT_NE(a.model.layers[0].weights, c.model.layers[0].weights);
+}
+
+TEST(LearnTrainer, ProvenanceRecordsTheDataTheSettingsAndTheDate) {
+  const Dataset d = separable(40, 5);
+  TrainOptions o;
+  o.max_epochs = 3;
+  o.seed = 9;
+  const TrainResult r = train_mlp(d, o);
+  // SOURCE_DATE_EPOCH pins the date (reproducible builds): 86400 s after the epoch is 1970-01-02.
+  ::setenv("SOURCE_DATE_EPOCH", "86400", 1);
+  const nlohmann::json p = training_provenance(d, r, o.seed, "paper", "sharc train --data x.csv");
+  ::unsetenv("SOURCE_DATE_EPOCH");
+  EXPECT_EQ(p["date"], "1970-01-02T00:00:00Z");
+  EXPECT_EQ(p["samples"], 120);
+  EXPECT_EQ(p["class_counts"]["coinciding"], 40);
+  EXPECT_EQ(p["class_counts"]["opposite"], 40);
+  EXPECT_EQ(p["seed"], 9);
+  EXPECT_EQ(p["arch"], "paper");
+  EXPECT_EQ(p["command"], "sharc train --data x.csv");
+  EXPECT_EQ(p["trainer"]["epochs_run"], r.epochs_run);
+  EXPECT_EQ(p["trainer"]["train_rows"], r.train_rows);
+  EXPECT_EQ(p["trainer"]["train_rows"].get<std::size_t>() + p["trainer"]["validation_rows"].get<std::size_t>(), 120u);
+  EXPECT_FALSE(p["sharc_version"].get<std::string>().empty());
 }
 
 TEST(LearnTrainer, GradientMatchesFiniteDifferences) {

@@ -4,16 +4,15 @@
 #include "config.hpp"
 #include "model.hpp"
 
-#include "io/json_number.hpp"
 #include "learn/dataset.hpp"
 #include "learn/metrics.hpp"
+#include "learn/provenance.hpp"
 #include "learn/stream.hpp"
 #include "learn/trainer.hpp"
 #include "sim/dataset.hpp"
 #include "sim/population_config.hpp"
 
 #include <cmath>
-#include <ctime>
 
 namespace sharc::python {
 
@@ -87,15 +86,6 @@ void require_time(const learn::Dataset& d, double dt, const char* why) {
     value_error(std::string(why) + ": give t= (the time of each row [s]) or dt= (the row period [s])");
 }
 
-std::string utc_date() {
-  std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 std::shared_ptr<PyModel> train(const py::handle& x, const py::handle& y, const py::object& class_names_obj,
                                const py::object& t, const py::object& user, const py::object& dt_obj,
                                const std::string& arch, const py::object& hidden, const std::string& activation,
@@ -139,25 +129,8 @@ std::shared_ptr<PyModel> train(const py::handle& x, const py::handle& y, const p
     py::gil_scoped_release release;
     r = learn::train_mlp(d, o);  // std::invalid_argument for options out of range: ValueError
   }
-  const auto counts = d.class_counts();
-  nlohmann::json prov;
+  nlohmann::json prov = learn::training_provenance(d, r, o.seed, arch, "sharc.learn.train");
   prov["data"] = "<arrays>";
-  prov["samples"] = d.size();
-  prov["class_counts"] = nlohmann::json::object();
-  for (std::size_t k = 0; k < d.class_names.size(); ++k) prov["class_counts"][d.class_names[k]] = counts[k];
-  prov["seed"] = o.seed;
-  prov["arch"] = arch;
-  prov["command"] = "sharc.learn.train";
-  prov["trainer"] = {{"optimiser", "adam"},
-                     {"loss", "softmax cross-entropy"},
-                     {"epochs_run", r.epochs_run},
-                     {"best_epoch", r.best_epoch},
-                     {"train_rows", r.train_rows},
-                     {"validation_rows", r.validation_rows},
-                     {"train_accuracy", r.train_accuracy},
-                     {"validation_accuracy", io::json_number(r.validation_accuracy)}};
-  prov["date"] = utc_date();
-  prov["sharc_version"] = SHARC_VERSION;
   return std::make_shared<PyModel>(std::move(r.model), std::move(prov), "<trained>");
 }
 

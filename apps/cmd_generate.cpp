@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <memory>
 
 namespace sharc::cli {
@@ -71,7 +72,11 @@ nlohmann::json comparison_json(const std::vector<sim::ClassComparison>& cs) {
     }
     j.push_back(jc);
   }
-  return nlohmann::json{{"quantiles", sim::kReportQuantiles}, {"classes", j}};
+  const sim::MeanKs m = sim::mean_ks(cs);
+  return nlohmann::json{{"quantiles", sim::kReportQuantiles},
+                        {"classes", j},
+                        {"mean_ks", io::json_number(m.distribution_pairs > 0 ? m.distributions : std::numeric_limits<double>::quiet_NaN())},
+                        {"mean_ks_distance_rates", io::json_number(m.dynamics_pairs > 0 ? m.dynamics : std::numeric_limits<double>::quiet_NaN())}};
 }
 
 void add_generate(CLI::App& app, Run& run) {

@@ -65,6 +65,43 @@ TEST(FeatureCompare, OnsetAndLowForceRunsFromConsecutiveRows) {
   EXPECT_EQ(feature_samples(rows, all, "c", "onset", 0.01).size(), 1u);
 }
 
+TEST(FeatureCompare, DistanceRatesFromConsecutiveRowsOfOneForceBand) {
+  // 100 Hz rows (force, distance): a rest at 1 N drifting 1 mm per row, a push at 20 N swinging +2, -3 mm,
+  // then 1 N again. Rates within a band only: the rows where the force crosses 3 N give none.
+  std::vector<LabelledRow> rows;
+  const double force[] = {1.0, 1.0, 1.0, 20.0, 20.0, 20.0, 1.0};
+  const double distance[] = {0.010, 0.011, 0.012, 0.020, 0.022, 0.019, 0.030};
+  for (int i = 0; i < 7; ++i) rows.push_back(row(force[i], 0.0, distance[i], "c"));
+  std::vector<std::size_t> all(rows.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  const auto low = feature_samples(rows, all, "c", "distance_rate_low_force", 0.01);
+  ASSERT_EQ(low.size(), 2u);
+  EXPECT_NEAR(low[0], 0.1, 1e-9);  // 1 mm in 10 ms
+  EXPECT_NEAR(low[1], 0.1, 1e-9);
+  const auto high = feature_samples(rows, all, "c", "distance_rate_high_force", 0.01);
+  ASSERT_EQ(high.size(), 2u);
+  EXPECT_NEAR(high[0], 0.2, 1e-9);
+  EXPECT_NEAR(high[1], -0.3, 1e-9);
+  // A gap in time between the push's rows leaves only the rate before it.
+  for (std::size_t i = 0; i < rows.size(); ++i) rows[i].t = 0.01 * static_cast<double>(i) + (i >= 5 ? 1.0 : 0.0);
+  EXPECT_EQ(feature_samples(rows, all, "c", "distance_rate_high_force", 0.01).size(), 1u);
+}
+
+TEST(FeatureCompare, MeanKsKeepsTheDistanceRatesApart) {
+  ClassComparison c;
+  for (std::size_t k = 0; k < kComparedFeatures.size(); ++k) {
+    FeatureComparison f;
+    f.feature = kComparedFeatures[k];
+    f.ks = k < kDistributionFeatures ? 0.2 : 0.8;
+    c.features.push_back(f);
+  }
+  const MeanKs m = mean_ks({c, c});
+  EXPECT_EQ(m.distribution_pairs, 2 * kDistributionFeatures);
+  EXPECT_EQ(m.dynamics_pairs, 2 * (kComparedFeatures.size() - kDistributionFeatures));
+  EXPECT_NEAR(m.distributions, 0.2, 1e-12);
+  EXPECT_NEAR(m.dynamics, 0.8, 1e-12);
+}
+
 TEST(FeatureCompare, ComparisonSplitsTheAngleAtTheLowForceLimit) {
   std::vector<LabelledRow> ref{row(1.0, 3.0, 0.01, "c"), row(20.0, 0.1, 0.02, "c")};
   std::vector<LabelledRow> sim{row(1.0, 3.0, 0.01, "c"), row(20.0, 0.1, 0.02, "c"), row(0.5, 1.5, 0.0, "x")};

@@ -75,10 +75,17 @@ std::vector<std::vector<std::size_t>> consecutive_runs(const std::vector<Labelle
 std::vector<double> feature_samples(const std::vector<LabelledRow>& rows, const std::vector<std::size_t>& index,
                                     const std::string& label, const std::string& feature, double row_dt) {
   std::vector<double> v;
-  if (feature == "onset" || feature == "low_force_run") {
+  const bool rate_low = feature == "distance_rate_low_force", rate_high = feature == "distance_rate_high_force";
+  if (feature == "onset" || feature == "low_force_run" || rate_low || rate_high) {
     for (const auto& run : consecutive_runs(rows, index, label, row_dt)) {
       const auto force = [&](std::size_t k) { return rows[run[k]].features.force_norm; };
-      if (feature == "onset") {
+      if (rate_low || rate_high) {
+        for (std::size_t k = 1; k < run.size(); ++k) {
+          const bool low_before = force(k - 1) < kLowForce, low_now = force(k) < kLowForce;
+          if (low_before != low_now || low_now != rate_low) continue;
+          v.push_back((rows[run[k]].features.distance - rows[run[k - 1]].features.distance) / row_dt);
+        }
+      } else if (feature == "onset") {
         for (std::size_t k = 1; k < run.size(); ++k) {
           if (!(force(k - 1) < kLowForce && force(k) >= kLowForce)) continue;
           for (std::size_t j = k; j < run.size() && force(j) >= kLowForce; ++j) {
@@ -163,6 +170,21 @@ std::vector<ClassComparison> compare_features(const std::vector<LabelledRow>& re
   return out;
 }
 
+MeanKs mean_ks(const std::vector<ClassComparison>& cs) {
+  MeanKs m;
+  for (const auto& c : cs)
+    for (const auto& f : c.features) {
+      const bool distribution =
+          std::find(kComparedFeatures.begin(), kComparedFeatures.begin() + kDistributionFeatures, f.feature) !=
+          kComparedFeatures.begin() + kDistributionFeatures;
+      (distribution ? m.distributions : m.dynamics) += f.ks;
+      ++(distribution ? m.distribution_pairs : m.dynamics_pairs);
+    }
+  if (m.distribution_pairs > 0) m.distributions /= static_cast<double>(m.distribution_pairs);
+  if (m.dynamics_pairs > 0) m.dynamics /= static_cast<double>(m.dynamics_pairs);
+  return m;
+}
+
 std::string format_comparison(const std::vector<ClassComparison>& cs) {
   std::ostringstream o;
   char buf[256];
@@ -174,13 +196,13 @@ std::string format_comparison(const std::vector<ClassComparison>& cs) {
                   100.0 * c.below_1n_simulated, kLowForce, 100.0 * c.below_low_reference,
                   100.0 * c.below_low_simulated);
     o << buf;
-    std::snprintf(buf, sizeof buf, "%-19s %-4s %6s %8s %8s %8s %8s %8s %8s %8s %6s\n", "feature", "", "n", "q05",
+    std::snprintf(buf, sizeof buf, "%-24s %-4s %6s %8s %8s %8s %8s %8s %8s %8s %6s\n", "feature", "", "n", "q05",
                   "q10", "q25", "q50", "q75", "q90", "q95", "KS");
     o << buf;
     for (const auto& f : c.features) {
       for (int which = 0; which < 2; ++which) {
         const auto& q = which == 0 ? f.q_reference : f.q_simulated;
-        std::snprintf(buf, sizeof buf, "%-19s %-4s %6zu", which == 0 ? f.feature.c_str() : "", which == 0 ? "real" : "sim",
+        std::snprintf(buf, sizeof buf, "%-24s %-4s %6zu", which == 0 ? f.feature.c_str() : "", which == 0 ? "real" : "sim",
                       which == 0 ? f.n_reference : f.n_simulated);
         o << buf;
         for (double v : q) {
@@ -195,15 +217,14 @@ std::string format_comparison(const std::vector<ClassComparison>& cs) {
       }
     }
   }
-  double sum = 0.0;
-  std::size_t n = 0;
-  for (const auto& c : cs)
-    for (const auto& f : c.features) {
-      sum += f.ks;
-      ++n;
-    }
-  if (n > 0) {
-    std::snprintf(buf, sizeof buf, "mean KS over %zu class-feature pairs: %.3f\n", n, sum / static_cast<double>(n));
+  const MeanKs m = mean_ks(cs);
+  if (m.distribution_pairs > 0) {
+    std::snprintf(buf, sizeof buf, "mean KS over %zu class-feature pairs: %.3f\n", m.distribution_pairs, m.distributions);
+    o << buf;
+  }
+  if (m.dynamics_pairs > 0) {
+    std::snprintf(buf, sizeof buf, "mean KS over %zu class-dynamics pairs (distance rates): %.3f\n", m.dynamics_pairs,
+                  m.dynamics);
     o << buf;
   }
   return o.str();

@@ -43,12 +43,20 @@ inline constexpr std::array<double, 7> kReportQuantiles{0.05, 0.10, 0.25, 0.50, 
 //!   the resting hand (its drag and weight), above it by the push;
 //! - two time courses, read from consecutive rows: `onset` [s], the time the force takes from
 //!   kLowForce to kOnsetForce when it rises through kLowForce, and `low_force_run` [s], the duration of
-//!   each stretch of rows below kLowForce.
+//!   each stretch of rows below kLowForce;
+//! - how the distance moves from row to row, `distance_rate_{low,high}_force` [m/s]: (d_k - d_{k-1}) /
+//!   row_dt over consecutive rows both below (or both at and above) kLowForce. Its median says whether
+//!   the robot drifts off its path while pushed, its spread how fast the distance swings (the lab's robot
+//!   sways at about 4 Hz under a push, docs/LEARNING.md 1b). These last two are dynamics, not
+//!   distributions of a classifier input, and their KS is averaged apart (kDistributionFeatures).
 inline constexpr double kLowForce = 3.0;    //!< [N]
 inline constexpr double kOnsetForce = 10.0; //!< [N]
-inline constexpr std::array<const char*, 9> kComparedFeatures{
-    "force_norm", "angle",        "angle_low_force", "angle_high_force", "distance", "distance_low_force",
-    "distance_high_force", "onset", "low_force_run"};
+inline constexpr std::array<const char*, 11> kComparedFeatures{
+    "force_norm",          "angle", "angle_low_force", "angle_high_force",        "distance",
+    "distance_low_force",  "distance_high_force",      "onset",                   "low_force_run",
+    "distance_rate_low_force", "distance_rate_high_force"};
+//! The first this many of kComparedFeatures are the distributions the calibration is judged by.
+inline constexpr std::size_t kDistributionFeatures = 9;
 
 struct FeatureComparison {
   std::string label;
@@ -79,6 +87,14 @@ struct ClassComparison {
                                                             const std::vector<std::size_t>& reference_index,
                                                             const std::vector<LabelledRow>& simulated,
                                                             const std::vector<std::string>& labels, double row_dt);
+
+//! Mean KS statistic over the class-feature pairs, the distributions (the first kDistributionFeatures)
+//! and the distance-rate dynamics apart.
+struct MeanKs {
+  double distributions = 0.0, dynamics = 0.0;
+  std::size_t distribution_pairs = 0, dynamics_pairs = 0;
+};
+[[nodiscard]] MeanKs mean_ks(const std::vector<ClassComparison>& c);
 
 //! The comparison as a text table (one block per class).
 [[nodiscard]] std::string format_comparison(const std::vector<ClassComparison>& c);

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <algorithm>
 #include <map>
 #include <numbers>
@@ -244,6 +246,30 @@ TEST(SimOperator, ClassesProduceTheirFeatureSignaturesInClosedLoop) {
   // Accompany: touching without contributing -> mostly inside the 1 N deadband (zero force).
   EXPECT_GT(acc.zero_share, 0.5);
   EXPECT_LT(acc.force, 0.5);
+}
+
+TEST(SimOperator, OpenLoopRecordingKeepsHeadingForTheWaypointAsTheLabsPlannerDid) {
+  // Without a classifier the lab's robot kept heading for its waypoint whatever the operator did (the
+  // authors' planner has no yielding), so an opposite push only slows it down where it is. With sharc's
+  // guidance yielding, the same 20-45 N push takes the whole pull away, and the robot is dragged back
+  // past the segment's start, away from the path.
+  DatasetOptions o;
+  o.users = 8;
+  o.samples = 8 * 4 * 400;
+  o.seed = 5;
+  const auto pushing_distance_q95 = [](const std::vector<DatasetRow>& rows) {
+    std::vector<double> d;
+    for (const auto& r : rows)
+      if (r.label == Intention::Opposite && r.features.force_norm >= 3.0) d.push_back(r.features.distance);
+    std::sort(d.begin(), d.end());
+    return d.empty() ? 0.0 : d[d.size() * 19 / 20];
+  };
+  const double lab = pushing_distance_q95(generate_dataset(test_config(), std::nullopt, o));
+  o.open_loop_guidance_yields = true;
+  const double yielding = pushing_distance_q95(generate_dataset(test_config(), std::nullopt, o));
+  std::printf("opposite pushes, 95th percentile of the distance: %.3f m (lab protocol), %.3f m (yielding)\n", lab,
+              yielding);
+  EXPECT_LT(lab, 0.6 * yielding);
 }
 
 TEST(SimOperator, DatasetIsBalancedDeterministicAndTimeOrdered) {

@@ -92,6 +92,11 @@ std::vector<DatasetRow> generate_dataset(const ControllerConfig& config_in, cons
   ControllerConfig config = config_in;
   config.targets.predict = false;  // waypoints are given by select_target(), as in the paper's protocol
   config.targets.candidates.clear();
+  if (!model && !o.open_loop_guidance_yields) {
+    // No force is ever "against" the guidance: it keeps the whole pull toward the waypoint.
+    config.shared.yield_onset = 1e9;
+    config.shared.yield_full = 2e9;
+  }
   config.validate();
   const double dt = config.period;
   const auto decimation = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1.0 / (o.sample_rate * dt))));

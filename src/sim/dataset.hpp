@@ -38,6 +38,11 @@ struct DatasetOptions {
   double min_robot_speed = 0.08;
   double max_robot_speed = 0.25;
   double episode_timeout = 5.0;    //!< [s]
+  //! Without a classifier in the loop the robot heads for its waypoint whatever the operator does, as
+  //! the authors' recording setup did (their planner has no yielding; reference.md 3): sharc's guidance
+  //! yielding (shared.yield_onset/yield_full) is then off unless this is true. With a classifier in the
+  //! loop the controller is sharc's, yielding included.
+  bool open_loop_guidance_yields = false;
   UserPopulation population{};
   SensorModel sensor{};
 };

@@ -52,6 +52,12 @@ if(SHARC_BUILD_TOOLS)
 endif()
 
 if(SHARC_BUILD_TOOLS)
+  # The shipped model is what its script gives from the current simulator and controller (about 5 s).
+  add_test(NAME default_model_reproduces COMMAND ${CMAKE_COMMAND} -DSHARC=$<TARGET_FILE:sharc> -DSRC=${PROJECT_SOURCE_DIR}
+           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/default_model -P ${CMAKE_CURRENT_SOURCE_DIR}/default_model_reproduces.cmake)
+endif()
+
+if(SHARC_BUILD_TOOLS)
   # sharc latency --json: the percentile keys exist, are positive and ordered (shape only, not speed).
   add_test(NAME cli_latency COMMAND ${CMAKE_COMMAND} -DSHARC=$<TARGET_FILE:sharc>
            -P ${PROJECT_SOURCE_DIR}/bench/check_latency_json.cmake)

@@ -32,11 +32,16 @@ if [ ! -x "$SHARC" ]; then
   SHARC=build/bin/sharc
 fi
 mkdir -p "$WORK"
+# The shipped configuration with the 2-wide kernels, which every x86-64 CPU runs the same way: the data
+# (and so the model) then do not depend on the machine's vector width (intention.simd_width).
+CONFIG="$WORK/config.yaml"
+sed 's/^  simd_width: 0 /  simd_width: 2 /' config/default.yaml > "$CONFIG"
+grep -q '^  simd_width: 2 ' "$CONFIG" || { echo "train_default_model.sh: no 'simd_width: 0' line in config/default.yaml" >&2; exit 1; }
 
-"$SHARC" generate --users "$USERS" --first-user 0 --seed "$SEED" --samples "$SAMPLES" --out "$WORK/train_open.csv"
+"$SHARC" generate --config "$CONFIG" --users "$USERS" --first-user 0 --seed "$SEED" --samples "$SAMPLES" --out "$WORK/train_open.csv"
 "$SHARC" train --data "$WORK/train_open.csv" --out "$WORK/round1.json" --seed "$SEED" --arch "$ARCH"
-"$SHARC" generate --users "$USERS" --first-user "$USERS" --seed "$SEED" --samples "$SAMPLES" --model "$WORK/round1.json" \
-  --out "$WORK/train_loop.csv"
+"$SHARC" generate --config "$CONFIG" --users "$USERS" --first-user "$USERS" --seed "$SEED" --samples "$SAMPLES" \
+  --model "$WORK/round1.json" --out "$WORK/train_loop.csv"
 "$SHARC" train --data "$WORK/train_open.csv" --data "$WORK/train_loop.csv" --out "$OUT" --seed "$SEED" --arch "$ARCH" \
   --note "scripts/train_default_model.sh (SEED=$SEED): simulated users 0-$((2 * USERS - 1)), see docs/LEARNING.md"
 

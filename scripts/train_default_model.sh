@@ -2,7 +2,7 @@
 # Reproduces models/default.json, the shipped intention classifier, from simulated users only (never
 # from the lab recordings), and evaluates it on a disjoint group of simulated users.
 #
-#   scripts/train_default_model.sh            # builds bin/sharc in build/ if needed; ~3-5 s on 2 cores
+#   scripts/train_default_model.sh            # builds bin/sharc in build/ if needed; about 3 s on 2 cores
 #   SHARC=build-x/bin/sharc SEED=1 scripts/train_default_model.sh
 #   ARCH=memory scripts/train_default_model.sh   # the direction-memory recogniser instead (sharc train --arch)
 #
@@ -33,7 +33,8 @@ if [ ! -x "$SHARC" ]; then
 fi
 mkdir -p "$WORK"
 # The shipped configuration with the 2-wide kernels, which every x86-64 CPU runs the same way: the data
-# (and so the model) then do not depend on the machine's vector width (intention.simd_width).
+# then do not depend on the machine's vector width (intention.simd_width), and the trainer runs the
+# same kernels, so neither does the model.
 CONFIG="$WORK/config.yaml"
 sed 's/^  simd_width: 0 /  simd_width: 2 /' config/default.yaml > "$CONFIG"
 grep -q '^  simd_width: 2 ' "$CONFIG" || { echo "train_default_model.sh: no 'simd_width: 0' line in config/default.yaml" >&2; exit 1; }
@@ -45,8 +46,8 @@ grep -q '^  simd_width: 2 ' "$CONFIG" || { echo "train_default_model.sh: no 'sim
 "$SHARC" train --data "$WORK/train_open.csv" --data "$WORK/train_loop.csv" --out "$OUT" --seed "$SEED" --arch "$ARCH" \
   --note "scripts/train_default_model.sh (SEED=$SEED): simulated users 0-$((2 * USERS - 1)), see docs/LEARNING.md"
 
-"$SHARC" generate --users 10 --first-user 1000 --seed "$SEED" --samples 10000 --out "$WORK/test_open.csv"
-"$SHARC" generate --users 10 --first-user 1000 --seed "$SEED" --samples 10000 --model "$OUT" \
+"$SHARC" generate --config "$CONFIG" --users 10 --first-user 1000 --seed "$SEED" --samples 10000 --out "$WORK/test_open.csv"
+"$SHARC" generate --config "$CONFIG" --users 10 --first-user 1000 --seed "$SEED" --samples 10000 --model "$OUT" \
   --out "$WORK/test_loop.csv"
 echo
 echo "== held-out users 1000-1009, robot heading for its waypoints (no classifier in the loop)"

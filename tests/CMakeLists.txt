@@ -52,7 +52,7 @@ if(SHARC_BUILD_TOOLS)
 endif()
 
 if(SHARC_BUILD_TOOLS)
-  # The shipped model is what its script gives from the current simulator and controller (about 5 s).
+  # The shipped model is what its script gives from the current simulator and controller (about 3 s).
   add_test(NAME default_model_reproduces COMMAND ${CMAKE_COMMAND} -DSHARC=$<TARGET_FILE:sharc> -DSRC=${PROJECT_SOURCE_DIR}
            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/default_model -P ${CMAKE_CURRENT_SOURCE_DIR}/default_model_reproduces.cmake)
 endif()

@@ -19,7 +19,7 @@ foreach(key class_names feature_names input_mean input_std layers)
   string(JSON b GET "${retrained}" ${key})
   if(NOT a STREQUAL b)
     message(FATAL_ERROR "models/default.json is not what scripts/train_default_model.sh gives now ('${key}' "
-                        "differs): the generator or the controller changed its training data. Retrain it "
+                        "differs): the generator, the controller or the trainer changed. Retrain it "
                         "(scripts/train_default_model.sh) and re-measure its figures (docs/LEARNING.md, section 5).")
   endif()
 endforeach()

@@ -18,14 +18,18 @@ namespace sharc::learn {
 
 namespace {
 
+// The 2-wide kernels: every x86-64 CPU runs them with the same rounding (the wider ones contract to FMA
+// and split the tails differently), so a seed gives the same weights on any machine.
+constexpr int kKernelWidth = 2;
+
 void activate(Activation a, Eigen::MatrixXd& m) {
   switch (a) {
     // The controller's own vectorised tanh: std::tanh per element was a third of the training time.
-    case Activation::Tanh: sharc::tanh_in_place(m.data(), static_cast<std::size_t>(m.size())); break;
+    case Activation::Tanh: sharc::tanh_in_place(m.data(), static_cast<std::size_t>(m.size()), kKernelWidth); break;
     case Activation::Relu: m = m.array().max(0.0); break;
     case Activation::Sigmoid:
       m = -m;
-      sharc::exp_in_place(m.data(), static_cast<std::size_t>(m.size()));
+      sharc::exp_in_place(m.data(), static_cast<std::size_t>(m.size()), kKernelWidth);
       m = (1.0 + m.array()).inverse();
       break;
     case Activation::Linear: break;
@@ -76,7 +80,7 @@ double forward(const std::vector<DenseLayer>& layers, const Eigen::Ref<const Eig
     const auto y = static_cast<Eigen::Index>(labels[static_cast<std::size_t>(i)]);
     total -= (weights.empty() ? 1.0 : weights[static_cast<std::size_t>(i)]) * (logits(y, i) - w.column_max[i]);
   }
-  sharc::exp_in_place(p.data(), static_cast<std::size_t>(p.size()));
+  sharc::exp_in_place(p.data(), static_cast<std::size_t>(p.size()), kKernelWidth);
   w.column_sum = p.colwise().sum();
   p.array().rowwise() /= w.column_sum.array();
   if (weights.empty()) return total + w.column_sum.array().log().sum();

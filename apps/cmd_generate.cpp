@@ -73,10 +73,13 @@ nlohmann::json comparison_json(const std::vector<sim::ClassComparison>& cs) {
     j.push_back(jc);
   }
   const sim::MeanKs m = sim::mean_ks(cs);
+  const auto mean = [](double value, std::size_t pairs) {
+    return io::json_number(pairs > 0 ? value : std::numeric_limits<double>::quiet_NaN());
+  };
   return nlohmann::json{{"quantiles", sim::kReportQuantiles},
                         {"classes", j},
-                        {"mean_ks", io::json_number(m.distribution_pairs > 0 ? m.distributions : std::numeric_limits<double>::quiet_NaN())},
-                        {"mean_ks_distance_rates", io::json_number(m.dynamics_pairs > 0 ? m.dynamics : std::numeric_limits<double>::quiet_NaN())}};
+                        {"mean_ks", mean(m.distributions, m.distribution_pairs)},
+                        {"mean_ks_distance_rates", mean(m.dynamics, m.dynamics_pairs)}};
 }
 
 void add_generate(CLI::App& app, Run& run) {

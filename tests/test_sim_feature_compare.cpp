@@ -82,6 +82,12 @@ TEST(FeatureCompare, DistanceRatesFromConsecutiveRowsOfOneForceBand) {
   ASSERT_EQ(high.size(), 2u);
   EXPECT_NEAR(high[0], 0.2, 1e-9);
   EXPECT_NEAR(high[1], -0.3, 1e-9);
+  // With times, the rate is over the rows' own interval: 12 ms between the push's first two rows.
+  for (std::size_t i = 0; i < rows.size(); ++i) rows[i].t = 0.01 * static_cast<double>(i) + (i >= 4 ? 0.002 : 0.0);
+  const auto timed = feature_samples(rows, all, "c", "distance_rate_high_force", 0.01);
+  ASSERT_EQ(timed.size(), 2u);
+  EXPECT_NEAR(timed[0], 0.002 / 0.012, 1e-9);
+  EXPECT_NEAR(timed[1], -0.3, 1e-9);
   // A gap in time between the push's rows leaves only the rate before it.
   for (std::size_t i = 0; i < rows.size(); ++i) rows[i].t = 0.01 * static_cast<double>(i) + (i >= 5 ? 1.0 : 0.0);
   EXPECT_EQ(feature_samples(rows, all, "c", "distance_rate_high_force", 0.01).size(), 1u);
@@ -93,11 +99,18 @@ TEST(FeatureCompare, MeanKsKeepsTheDistanceRatesApart) {
     FeatureComparison f;
     f.feature = kComparedFeatures[k];
     f.ks = k < kDistributionFeatures ? 0.2 : 0.8;
+    f.n_reference = f.n_simulated = 10;
     c.features.push_back(f);
   }
-  const MeanKs m = mean_ks({c, c});
-  EXPECT_EQ(m.distribution_pairs, 2 * kDistributionFeatures);
-  EXPECT_EQ(m.dynamics_pairs, 2 * (kComparedFeatures.size() - kDistributionFeatures));
+  // A pair with no samples on one side has a KS of 0 by convention; it is not a perfect match.
+  ClassComparison d = c;
+  d.features.front().n_simulated = 0;
+  d.features.front().ks = 0.0;
+  d.features.back().n_reference = 0;
+  d.features.back().ks = 0.0;
+  const MeanKs m = mean_ks({c, d});
+  EXPECT_EQ(m.distribution_pairs, 2 * kDistributionFeatures - 1);
+  EXPECT_EQ(m.dynamics_pairs, 2 * (kComparedFeatures.size() - kDistributionFeatures) - 1);
   EXPECT_NEAR(m.distributions, 0.2, 1e-12);
   EXPECT_NEAR(m.dynamics, 0.8, 1e-12);
 }

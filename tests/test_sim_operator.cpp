@@ -6,9 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
-
 #include <algorithm>
+#include <cstdio>
 #include <map>
 #include <numbers>
 
@@ -261,6 +260,7 @@ TEST(SimOperator, OpenLoopRecordingKeepsHeadingForTheWaypointAsTheLabsPlannerDid
     std::vector<double> d;
     for (const auto& r : rows)
       if (r.label == Intention::Opposite && r.features.force_norm >= 3.0) d.push_back(r.features.distance);
+    EXPECT_GT(d.size(), 1000u);  // the opposite pushes themselves, not a few stray rows
     std::sort(d.begin(), d.end());
     return d.empty() ? 0.0 : d[d.size() * 19 / 20];
   };

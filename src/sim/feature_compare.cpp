@@ -83,7 +83,10 @@ std::vector<double> feature_samples(const std::vector<LabelledRow>& rows, const 
         for (std::size_t k = 1; k < run.size(); ++k) {
           const bool low_before = force(k - 1) < kLowForce, low_now = force(k) < kLowForce;
           if (low_before != low_now || low_now != rate_low) continue;
-          v.push_back((rows[run[k]].features.distance - rows[run[k - 1]].features.distance) / row_dt);
+          const LabelledRow& a = rows[run[k - 1]];
+          const LabelledRow& b = rows[run[k]];
+          const double dt = a.t >= 0.0 && b.t >= 0.0 ? b.t - a.t : row_dt;  // consecutive: 0 < dt <= 1.5 row_dt
+          v.push_back((b.features.distance - a.features.distance) / dt);
         }
       } else if (feature == "onset") {
         for (std::size_t k = 1; k < run.size(); ++k) {
@@ -174,6 +177,7 @@ MeanKs mean_ks(const std::vector<ClassComparison>& cs) {
   MeanKs m;
   for (const auto& c : cs)
     for (const auto& f : c.features) {
+      if (f.n_reference == 0 || f.n_simulated == 0) continue;  // no samples: no distance to average
       const bool distribution =
           std::find(kComparedFeatures.begin(), kComparedFeatures.begin() + kDistributionFeatures, f.feature) !=
           kComparedFeatures.begin() + kDistributionFeatures;

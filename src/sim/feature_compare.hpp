@@ -46,8 +46,8 @@ inline constexpr std::array<double, 7> kReportQuantiles{0.05, 0.10, 0.25, 0.50, 
 //!   each stretch of rows below kLowForce;
 //! - how the distance moves from row to row, `distance_rate_{low,high}_force` [m/s]: (d_k - d_{k-1}) /
 //!   row_dt over consecutive rows both below (or both at and above) kLowForce. Its median says whether
-//!   the robot drifts off its path while pushed, its spread how fast the distance swings (the lab's robot
-//!   sways at about 4 Hz under a push, docs/LEARNING.md 1b). These last two are dynamics, not
+//!   the robot drifts off its path while pushed, its spread how fast the distance swings (the lab's
+//!   recorded distance swings at about 4 Hz under a push, docs/LEARNING.md 1b). These last two are dynamics, not
 //!   distributions of a classifier input, and their KS is averaged apart (kDistributionFeatures).
 inline constexpr double kLowForce = 3.0;    //!< [N]
 inline constexpr double kOnsetForce = 10.0; //!< [N]
@@ -89,7 +89,7 @@ struct ClassComparison {
                                                             const std::vector<std::string>& labels, double row_dt);
 
 //! Mean KS statistic over the class-feature pairs, the distributions (the first kDistributionFeatures)
-//! and the distance-rate dynamics apart.
+//! and the distance-rate dynamics apart; pairs without samples on either side are left out.
 struct MeanKs {
   double distributions = 0.0, dynamics = 0.0;
   std::size_t distribution_pairs = 0, dynamics_pairs = 0;

@@ -20,7 +20,6 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
-#include <limits>
 #include <memory>
 
 namespace sharc::cli {
@@ -73,13 +72,10 @@ nlohmann::json comparison_json(const std::vector<sim::ClassComparison>& cs) {
     j.push_back(jc);
   }
   const sim::MeanKs m = sim::mean_ks(cs);
-  const auto mean = [](double value, std::size_t pairs) {
-    return io::json_number(pairs > 0 ? value : std::numeric_limits<double>::quiet_NaN());
-  };
   return nlohmann::json{{"quantiles", sim::kReportQuantiles},
                         {"classes", j},
-                        {"mean_ks", mean(m.distributions, m.distribution_pairs)},
-                        {"mean_ks_distance_rates", mean(m.dynamics, m.dynamics_pairs)}};
+                        {"mean_ks", io::json_number(m.distributions)},
+                        {"mean_ks_distance_rates", io::json_number(m.dynamics)}};
 }
 
 void add_generate(CLI::App& app, Run& run) {

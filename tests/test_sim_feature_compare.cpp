@@ -113,6 +113,8 @@ TEST(FeatureCompare, MeanKsKeepsTheDistanceRatesApart) {
   EXPECT_EQ(m.dynamics_pairs, 2 * (kComparedFeatures.size() - kDistributionFeatures) - 1);
   EXPECT_NEAR(m.distributions, 0.2, 1e-12);
   EXPECT_NEAR(m.dynamics, 0.8, 1e-12);
+  EXPECT_TRUE(std::isnan(mean_ks({}).distributions));
+  EXPECT_TRUE(std::isnan(mean_ks({}).dynamics));
 }
 
 TEST(FeatureCompare, ComparisonSplitsTheAngleAtTheLowForceLimit) {

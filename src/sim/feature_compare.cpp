@@ -184,8 +184,12 @@ MeanKs mean_ks(const std::vector<ClassComparison>& cs) {
       (distribution ? m.distributions : m.dynamics) += f.ks;
       ++(distribution ? m.distribution_pairs : m.dynamics_pairs);
     }
-  if (m.distribution_pairs > 0) m.distributions /= static_cast<double>(m.distribution_pairs);
-  if (m.dynamics_pairs > 0) m.dynamics /= static_cast<double>(m.dynamics_pairs);
+  // No pair: no mean (NaN, which the JSON writes as null).
+  const auto mean = [](double sum, std::size_t n) {
+    return n > 0 ? sum / static_cast<double>(n) : std::numeric_limits<double>::quiet_NaN();
+  };
+  m.distributions = mean(m.distributions, m.distribution_pairs);
+  m.dynamics = mean(m.dynamics, m.dynamics_pairs);
   return m;
 }
 

@@ -89,7 +89,8 @@ struct ClassComparison {
                                                             const std::vector<std::string>& labels, double row_dt);
 
 //! Mean KS statistic over the class-feature pairs, the distributions (the first kDistributionFeatures)
-//! and the distance-rate dynamics apart; pairs without samples on either side are left out.
+//! and the distance-rate dynamics apart; pairs without samples on either side are left out, and a mean
+//! over no pair is NaN.
 struct MeanKs {
   double distributions = 0.0, dynamics = 0.0;
   std::size_t distribution_pairs = 0, dynamics_pairs = 0;

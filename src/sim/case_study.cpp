@@ -200,222 +200,286 @@ struct TrialSpec {
 // The plant and operator factories may load files (MuJoCo's XML parser): one at a time.
 std::mutex g_factory_mutex;
 
-void run_trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc) {
-  const CaseStudyConfig& cfg = run.config;
-  const double dt = run.controller.period;
-  const bool shared = spec.mode->shared;
-  ControllerConfig controller_config = run.controller;
-  if (spec.mode->prediction) controller_config.targets.prediction = *spec.mode->prediction;
-  if (spec.mode->law) controller_config.admittance.law = *spec.mode->law;
-  std::unique_ptr<Plant> plant;
-  std::unique_ptr<GoalOperator> op;
-  {
-    const std::lock_guard<std::mutex> lock(g_factory_mutex);
-    plant = run.plant(spec.seed);
-    op = run.make_operator(spec.user, spec.seed);
+// The controller of one trial: the run's configuration with the mode's prediction rule and law.
+ControllerConfig trial_controller_config(const CaseStudyRun& run, const TrialSpec& spec) {
+  ControllerConfig c = run.controller;
+  if (spec.mode->prediction) c.targets.prediction = *spec.mode->prediction;
+  if (spec.mode->law) c.admittance.law = *spec.mode->law;
+  return c;
+}
+
+// What one action is after: its goal among the candidates, and what the loop saw on the way.
+struct ActionProgress {
+  int action = 0;
+  int choice = 0;  //!< the goal's index among the candidates
+  Vec3 goal{Vec3::Zero()};
+  double start = 0.0;
+  double first_push = -1.0, dwell = 0.0, hold_time = 0.0;
+  int first_selection = -1;
+  std::array<bool, 3> logged{};  //!< snapshots of the virtual trajectories taken (see log_snapshot)
+};
+
+// One trial: the plant, the operator and the controller in closed loop through the task, and what
+// it measures into a TrialResult.
+class Trial {
+ public:
+  Trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc)
+      : run_(run), spec_(spec), cfg_(run.config), acc_(acc), dt_(run.controller.period),
+        shared_(spec.mode->shared), fatigue_gain_(dt_ / (cfg_.fatigue_time_constant + dt_)),
+        faults_(cfg_.faults, spec.seed) {
+    {
+      const std::lock_guard<std::mutex> lock(g_factory_mutex);
+      plant_ = run.plant(spec.seed);
+      op_ = run.make_operator(spec.user, spec.seed);
+    }
+    // Tool pointing down at the table for a top grasp, tool x along base -x (rotation of pi about base y):
+    // with A7's +-175 deg this gives the iiwa a natural elbow-up posture over the table.
+    const Pose start{cfg_.start, Quat(Eigen::AngleAxisd(std::numbers::pi, Vec3::UnitY()))};
+    plant_->reset(start);
+    controller_.emplace(trial_controller_config(run, spec), run.model);
+    controller_->set_shared_enabled(shared_);
+    op_->release(0.0);
+    open_logs();
+    last_position_ = plant_->pose().position;
   }
-  // Tool pointing down at the table for a top grasp, tool x along base -x (rotation of pi about base y):
-  // with A7's +-175 deg this gives the iiwa a natural elbow-up posture over the table.
-  const Pose start{cfg.start, Quat(Eigen::AngleAxisd(std::numbers::pi, Vec3::UnitY()))};
-  plant->reset(start);
-  Controller controller(controller_config, run.model);
-  controller.set_shared_enabled(shared);
-  op->release(0.0);
 
-  std::unique_ptr<io::AtomicFile> log;
-  std::unique_ptr<io::AtomicFile> decisions;
-  const std::string stem = spec.mode->name + "_u" + std::to_string(spec.user) +
-                           "_t" + std::to_string(spec.trial);
-  if (!run.out_dir.empty()) {
-    log = std::make_unique<io::AtomicFile>(run.out_dir / (stem + ".csv"));
-    log->stream() << "# mode: 0 idle, 1 active, 2 guiding, 3 passive, 4 hold; behaviour: 0 none, 1 accompany, "
-                     "2 opposite, 3 coinciding, 4 coinciding_deviation\n"
-                  << "t,x,y,z,hand_force,fatigue,hand_fx,hand_fy,hand_fz,behaviour,mode,selected,goal,action,status\n";
-    decisions = std::make_unique<io::AtomicFile>(run.out_dir / (stem + "_decisions.csv"));
-    decisions->stream() << "# when: 0 the operator's first push + 0.15 s, 1 the decision (passive mode: first push + 0.5 s), "
-                           "2 arrival (the robot first still at the goal)\n"
-                        << "action,when,candidate,x0,y0,x1,y1,behaviour,selected,goal,belief\n";
+  void run() {
+    start_up();
+    run_task();
+    finish();
   }
 
-  Input in;
-  Output out;
-  FaultInjector faults(cfg.faults, spec.seed);
-  double t = 0.0;
-  double fatigue = 0.0;
-  const double fatigue_gain = dt / (cfg.fatigue_time_constant + dt);
-  long step_index = 0;
-  Vec3 last_position = plant->pose().position;
-  double path = 0.0;
-  int current_goal = -1, current_action = -1;
-  const SafetyConfig& lim = run.controller.safety;
-  Vec3 v_prev = Vec3::Zero();
+ private:
+  void open_logs() {
+    if (run_.out_dir.empty()) return;
+    const std::string stem = spec_.mode->name + "_u" + std::to_string(spec_.user) +
+                             "_t" + std::to_string(spec_.trial);
+    log_ = std::make_unique<io::AtomicFile>(run_.out_dir / (stem + ".csv"));
+    log_->stream() << "# mode: 0 idle, 1 active, 2 guiding, 3 passive, 4 hold; behaviour: 0 none, 1 accompany, "
+                      "2 opposite, 3 coinciding, 4 coinciding_deviation\n"
+                   << "t,x,y,z,hand_force,fatigue,hand_fx,hand_fy,hand_fz,behaviour,mode,selected,goal,action,status\n";
+    decisions_ = std::make_unique<io::AtomicFile>(run_.out_dir / (stem + "_decisions.csv"));
+    decisions_->stream() << "# when: 0 the operator's first push + 0.15 s, 1 the decision (passive mode: first push + 0.5 s), "
+                            "2 arrival (the robot first still at the goal)\n"
+                         << "action,when,candidate,x0,y0,x1,y1,behaviour,selected,goal,belief\n";
+  }
 
-  bool in_task = false;
-  double action_energy = 0.0;  // into the hand during the current action [J]
-  auto step = [&](bool measure) {
-    const Pose pose = plant->pose();
-    const Twist twist = plant->twist();
-    const Wrench hand = op->hand_wrench(t, dt, pose, twist);
-    plant->step(dt, hand);
+  // One control cycle: the hand pushes, the plant moves, the controller reads and commands.
+  Wrench step(bool measure) {
+    const Pose pose = plant_->pose();
+    const Twist twist = plant_->twist();
+    const Wrench hand = op_->hand_wrench(t_, dt_, pose, twist);
+    plant_->step(dt_, hand);
     // The real port: the hand's force over the step, at the handle's mean velocity.
-    action_energy -= dt * hand.force.dot(0.5 * (twist.linear + plant->twist().linear));
-    in.dt = dt;
-    in.pose_measured = plant->pose();
-    in.wrench_sensor = plant->sensed_wrench();
-    in.sample_age = 0.0;
-    faults.apply(dt, in.wrench_sensor, in.sample_age, acc.counts.faults);
-    controller.update(in, out);
-    plant->command(out.pose_command, out.twist_command);
-    t += dt;
-    ++step_index;
+    action_energy_ -= dt_ * hand.force.dot(0.5 * (twist.linear + plant_->twist().linear));
+    in_.dt = dt_;
+    in_.pose_measured = plant_->pose();
+    in_.wrench_sensor = plant_->sensed_wrench();
+    in_.sample_age = 0.0;
+    faults_.apply(dt_, in_.wrench_sensor, in_.sample_age, acc_.counts.faults);
+    controller_->update(in_, out_);
+    plant_->command(out_.pose_command, out_.twist_command);
+    t_ += dt_;
+    ++step_index_;
     const double f = hand.force.norm();
-    fatigue += fatigue_gain * (f - fatigue);
-    const Vec3 p = plant->pose().position;
-    // Safety bookkeeping on every commanded step.
-    const Vec3& v = out.twist_command.linear;
-    if (!(out.pose_command.position.allFinite() && v.allFinite())) ++acc.counts.nonfinite_outputs;
-    if (v.norm() > lim.max_velocity * (1 + 1e-9) || (v - v_prev).norm() > lim.max_acceleration * dt * (1 + 1e-6) + 1e-12)
-      ++acc.counts.limit_violations;
-    for (int k = 0; k < 3; ++k)
-      if (out.pose_command.position[k] < lim.workspace_min[k] - 1e-9 || out.pose_command.position[k] > lim.workspace_max[k] + 1e-9)
-        ++acc.counts.limit_violations;
-    v_prev = v;
+    fatigue_ += fatigue_gain_ * (f - fatigue_);
+    const Vec3 p = plant_->pose().position;
+    check_envelope();
     if (measure) {
-      if (f > kFightForce && (out.mode == Mode::Active || out.mode == Mode::Guiding)) acc.fight_time += dt;
-      acc.force.add(f);
-      acc.fatigue.add(fatigue);
-      path += (p - last_position).norm();
+      if (f > kFightForce && (out_.mode == Mode::Active || out_.mode == Mode::Guiding)) acc_.fight_time += dt_;
+      acc_.force.add(f);
+      acc_.fatigue.add(fatigue_);
+      path_ += (p - last_position_).norm();
     }
-    last_position = p;
-    if (run.trace)
-      run.trace(StepTrace{shared, spec.user, spec.trial, t, p, hand.force, out.force_base, in_task});
-    if (log && step_index % cfg.log_decimation == 0) {
-      log->stream() << t << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',' << f << ',' << fatigue << ','
-                    << hand.force.x() << ',' << hand.force.y() << ',' << hand.force.z() << ','
-                    << as_int(out.behaviour) << ',' << as_int(out.mode) << ',' << out.selected_target << ','
-                    << current_goal << ',' << current_action << ',' << static_cast<int>(out.status) << '\n';
-    }
+    last_position_ = p;
+    if (run_.trace)
+      run_.trace(StepTrace{shared_, spec_.user, spec_.trial, t_, p, hand.force, out_.force_base, in_task_});
+    if (log_ && step_index_ % cfg_.log_decimation == 0) log_step(p, f, hand);
     return hand;
-  };
+  }
+
+  // Safety bookkeeping on every commanded step.
+  void check_envelope() {
+    const SafetyConfig& lim = run_.controller.safety;
+    const Vec3& v = out_.twist_command.linear;
+    if (!(out_.pose_command.position.allFinite() && v.allFinite())) ++acc_.counts.nonfinite_outputs;
+    if (v.norm() > lim.max_velocity * (1 + 1e-9) || (v - v_prev_).norm() > lim.max_acceleration * dt_ * (1 + 1e-6) + 1e-12)
+      ++acc_.counts.limit_violations;
+    for (int k = 0; k < 3; ++k)
+      if (out_.pose_command.position[k] < lim.workspace_min[k] - 1e-9 || out_.pose_command.position[k] > lim.workspace_max[k] + 1e-9)
+        ++acc_.counts.limit_violations;
+    v_prev_ = v;
+  }
+
+  void log_step(const Vec3& p, double f, const Wrench& hand) {
+    log_->stream() << t_ << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',' << f << ',' << fatigue_ << ','
+                   << hand.force.x() << ',' << hand.force.y() << ',' << hand.force.z() << ','
+                   << as_int(out_.behaviour) << ',' << as_int(out_.mode) << ',' << out_.selected_target << ','
+                   << current_goal_ << ',' << current_action_ << ',' << static_cast<int>(out_.status) << '\n';
+  }
 
   // Start-up: the controller tares and checks that nobody touches the robot.
-  do {
-    step(false);
-  } while (out.status != Status::Ok && t < 5.0);
+  void start_up() {
+    do {
+      step(false);
+    } while (out_.status != Status::Ok && t_ < 5.0);
+  }
 
-  Rng rng(spec.seed);
-  std::vector<int> objects_left(cfg.objects.size());
-  for (std::size_t i = 0; i < objects_left.size(); ++i) objects_left[i] = static_cast<int>(i);
-  std::vector<int> places_free(cfg.places.size());
-  for (std::size_t i = 0; i < places_free.size(); ++i) places_free[i] = static_cast<int>(i);
-  bool carrying = false;
-  const int actions = static_cast<int>(2 * cfg.objects.size());
-  const double task_start = t;
-  in_task = true;
-  int completed = 0;
-  acc.counts.tasks_attempted += actions;
-  for (int action = 0; action < actions; ++action) {
-    current_action = action;
-    std::vector<int>& pool = carrying ? places_free : objects_left;
-    const std::vector<Vec3>& where = carrying ? cfg.places : cfg.objects;
-    std::vector<Vec3> candidates;
-    for (int i : pool) candidates.push_back(where[static_cast<std::size_t>(i)]);
-    const int choice = static_cast<int>(rng.below(pool.size()));
-    current_goal = choice;
-    const Vec3 goal = candidates[static_cast<std::size_t>(choice)];
-    controller.set_candidates(candidates);
-    op->set_goal(t, goal, plant->pose());
-
-    const double action_start = t;
-    action_energy = 0.0;
-    double first_push = -1.0, dwell = 0.0;
-    int first_selection = -1;
-    bool done = false;
-    std::array<bool, 3> logged{};  // snapshots of the virtual trajectories taken (see below)
-    double hold_time = 0.0;
-    while (t - action_start < cfg.action_timeout) {
-      const Wrench hand = step(true);
-      // A robot that stopped in a safety hold does not follow the hand: the operator notices, lets go
-      // (which releases the hold) and starts the reach again from where the robot is.
-      hold_time = out.status != Status::Ok ? hold_time + dt : 0.0;
-      if (hold_time >= cfg.hold_release_time) {
-        op->release(t);
-        for (int i = 0; i < static_cast<int>(0.5 / dt); ++i) step(true);
-        op->set_goal(t, goal, plant->pose());
-        hold_time = 0.0;
-        continue;
-      }
-      // The operator let go at the goal but the robot did not stay (in shared mode it may head for
-      // another target): the operator sees it and takes the handle again.
-      if (op->finished()) op->set_goal(t, goal, plant->pose());
-      if (first_push < 0.0 && hand.force.norm() > 1.0) first_push = t;
-      if (first_selection < 0 && out.selected_target >= 0) {
-        first_selection = out.selected_target;
-        if (first_selection == choice && first_push >= 0.0) {
-          acc.latency_sum += t - first_push;
-          ++acc.latency_n;
-        }
-      }
-      // Fig. 4: the virtual trajectories and their classes at the operator's first push, when the
-      // decision is taken (in passive mode: half a second into the motion) and on arrival.
-      const auto log_snapshot = [&](int when) {
-        for (std::size_t c = 0; c < out.candidates.size(); ++c) {
-          const auto& cs = out.candidates[c];
-          decisions->stream() << action << ',' << when << ',' << c << ',' << cs.virtual_path.start.x() << ','
-                              << cs.virtual_path.start.y() << ',' << cs.virtual_path.end.x() << ','
-                              << cs.virtual_path.end.y() << ',' << as_int(cs.classification.behaviour) << ','
-                              << (cs.selected ? 1 : 0) << ',' << (static_cast<int>(c) == choice ? 1 : 0) << ','
-                              << cs.belief << '\n';
-        }
-        logged[static_cast<std::size_t>(when)] = true;
-      };
-      if (decisions) {
-        if (!logged[0] && first_push >= 0.0 && t - first_push > 0.15) log_snapshot(0);
-        const bool decision = shared ? out.selected_target >= 0 : (first_push >= 0.0 && t - first_push > 0.5);
-        if (!logged[1] && decision) log_snapshot(1);
-      }
-      const Vec3 p = plant->pose().position;
-      const bool still = plant->twist().linear.norm() < 0.03;
-      dwell = ((p - goal).norm() < cfg.goal_tolerance && still) ? dwell + dt : 0.0;
-      if (decisions && dwell > 0.0 && !logged[2]) log_snapshot(2);
-      if (dwell >= cfg.dwell_time) {
-        done = true;
+  // The pick-and-place task: objects to places in a random order, each reach an action.
+  void run_task() {
+    Rng rng(spec_.seed);
+    std::vector<int> objects_left(cfg_.objects.size());
+    for (std::size_t i = 0; i < objects_left.size(); ++i) objects_left[i] = static_cast<int>(i);
+    std::vector<int> places_free(cfg_.places.size());
+    for (std::size_t i = 0; i < places_free.size(); ++i) places_free[i] = static_cast<int>(i);
+    bool carrying = false;
+    const int actions = static_cast<int>(2 * cfg_.objects.size());
+    task_start_ = t_;
+    in_task_ = true;
+    acc_.counts.tasks_attempted += actions;
+    for (int action = 0; action < actions; ++action) {
+      current_action_ = action;
+      std::vector<int>& pool = carrying ? places_free : objects_left;
+      const std::vector<Vec3>& where = carrying ? cfg_.places : cfg_.objects;
+      std::vector<Vec3> candidates;
+      for (int i : pool) candidates.push_back(where[static_cast<std::size_t>(i)]);
+      ActionProgress a;
+      a.action = action;
+      a.choice = static_cast<int>(rng.below(pool.size()));
+      current_goal_ = a.choice;
+      a.goal = candidates[static_cast<std::size_t>(a.choice)];
+      controller_->set_candidates(candidates);
+      op_->set_goal(t_, a.goal, plant_->pose());
+      const bool done = reach(a);
+      count_action(a, candidates.size());
+      if (!done) {  // the operator gave up: the remaining actions count as not completed
+        ++acc_.counts.failed_actions;
         break;
       }
+      ++acc_.counts.tasks_completed;
+      pool.erase(pool.begin() + a.choice);
+      carrying = !carrying;
+      // The gripper acts; the operator lets go for a moment.
+      op_->release(t_);
+      for (int i = 0; i < static_cast<int>(cfg_.pause_time / dt_); ++i) step(true);
     }
-    acc.counts.energy_injected_total += action_energy;
-    acc.counts.energy_injected_max =
-        acc.counts.energy_actions ? std::max(acc.counts.energy_injected_max, action_energy) : action_energy;
-    ++acc.counts.energy_actions;
-    if (shared && candidates.size() >= 2) {
-      ++acc.counts.predictions;
-      if (first_selection == choice) ++acc.counts.predictions_correct;
-    }
-    if (!done) {  // the operator gave up: the remaining actions count as not completed
-      ++acc.counts.failed_actions;
-      break;
-    }
-    ++completed;
-    ++acc.counts.tasks_completed;
-    pool.erase(pool.begin() + choice);
-    carrying = !carrying;
-    // The gripper acts; the operator lets go for a moment.
-    op->release(t);
-    for (int i = 0; i < static_cast<int>(cfg.pause_time / dt); ++i) step(true);
+    in_task_ = false;
   }
-  in_task = false;
-  acc.path = path;
-  acc.time = t - task_start;
-  acc.counts.safe_stops += out.counters.protective_stops + out.counters.stale_events;
-  acc.counts.tracking_holds += out.counters.tracking_holds;
-  acc.counts.target_switches += out.counters.target_switches;
-  acc.counts.decision_restarts += out.counters.decision_restarts;
-  acc.counts.overrides += out.counters.overrides;
-  acc.counts.tank_depletions += out.counters.tank_depletions;
-  ++acc.counts.trials;
-  if (log) log->commit();
-  if (decisions) decisions->commit();
-}
+
+  // One action: steps until the robot dwells at the goal (true) or the operator's patience runs out.
+  bool reach(ActionProgress& a) {
+    a.start = t_;
+    action_energy_ = 0.0;
+    while (t_ - a.start < cfg_.action_timeout) {
+      const Wrench hand = step(true);
+      if (restart_after_hold(a)) continue;
+      // The operator let go at the goal but the robot did not stay (in shared mode it may head for
+      // another target): the operator sees it and takes the handle again.
+      if (op_->finished()) op_->set_goal(t_, a.goal, plant_->pose());
+      note_push_and_selection(a, hand);
+      if (decisions_) {
+        if (!a.logged[0] && a.first_push >= 0.0 && t_ - a.first_push > 0.15) log_snapshot(a, 0);
+        const bool decision = shared_ ? out_.selected_target >= 0 : (a.first_push >= 0.0 && t_ - a.first_push > 0.5);
+        if (!a.logged[1] && decision) log_snapshot(a, 1);
+      }
+      if (arrived(a)) return true;
+    }
+    return false;
+  }
+
+  // A robot that stopped in a safety hold does not follow the hand: the operator notices, lets go
+  // (which releases the hold) and starts the reach again from where the robot is.
+  bool restart_after_hold(ActionProgress& a) {
+    a.hold_time = out_.status != Status::Ok ? a.hold_time + dt_ : 0.0;
+    if (a.hold_time < cfg_.hold_release_time) return false;
+    op_->release(t_);
+    for (int i = 0; i < static_cast<int>(0.5 / dt_); ++i) step(true);
+    op_->set_goal(t_, a.goal, plant_->pose());
+    a.hold_time = 0.0;
+    return true;
+  }
+
+  void note_push_and_selection(ActionProgress& a, const Wrench& hand) {
+    if (a.first_push < 0.0 && hand.force.norm() > 1.0) a.first_push = t_;
+    if (a.first_selection < 0 && out_.selected_target >= 0) {
+      a.first_selection = out_.selected_target;
+      if (a.first_selection == a.choice && a.first_push >= 0.0) {
+        acc_.latency_sum += t_ - a.first_push;
+        ++acc_.latency_n;
+      }
+    }
+  }
+
+  // The robot still within the goal tolerance for the dwell time.
+  bool arrived(ActionProgress& a) {
+    const Vec3 p = plant_->pose().position;
+    const bool still = plant_->twist().linear.norm() < 0.03;
+    a.dwell = ((p - a.goal).norm() < cfg_.goal_tolerance && still) ? a.dwell + dt_ : 0.0;
+    if (decisions_ && a.dwell > 0.0 && !a.logged[2]) log_snapshot(a, 2);
+    return a.dwell >= cfg_.dwell_time;
+  }
+
+  // Fig. 4: the virtual trajectories and their classes at the operator's first push, when the
+  // decision is taken (in passive mode: half a second into the motion) and on arrival.
+  void log_snapshot(ActionProgress& a, int when) {
+    for (std::size_t c = 0; c < out_.candidates.size(); ++c) {
+      const auto& cs = out_.candidates[c];
+      decisions_->stream() << a.action << ',' << when << ',' << c << ',' << cs.virtual_path.start.x() << ','
+                           << cs.virtual_path.start.y() << ',' << cs.virtual_path.end.x() << ','
+                           << cs.virtual_path.end.y() << ',' << as_int(cs.classification.behaviour) << ','
+                           << (cs.selected ? 1 : 0) << ',' << (static_cast<int>(c) == a.choice ? 1 : 0) << ','
+                           << cs.belief << '\n';
+    }
+    a.logged[static_cast<std::size_t>(when)] = true;
+  }
+
+  void count_action(const ActionProgress& a, std::size_t candidates) {
+    acc_.counts.energy_injected_total += action_energy_;
+    acc_.counts.energy_injected_max =
+        acc_.counts.energy_actions ? std::max(acc_.counts.energy_injected_max, action_energy_) : action_energy_;
+    ++acc_.counts.energy_actions;
+    if (shared_ && candidates >= 2) {
+      ++acc_.counts.predictions;
+      if (a.first_selection == a.choice) ++acc_.counts.predictions_correct;
+    }
+  }
+
+  void finish() {
+    acc_.path = path_;
+    acc_.time = t_ - task_start_;
+    acc_.counts.safe_stops += out_.counters.protective_stops + out_.counters.stale_events;
+    acc_.counts.tracking_holds += out_.counters.tracking_holds;
+    acc_.counts.target_switches += out_.counters.target_switches;
+    acc_.counts.decision_restarts += out_.counters.decision_restarts;
+    acc_.counts.overrides += out_.counters.overrides;
+    acc_.counts.tank_depletions += out_.counters.tank_depletions;
+    ++acc_.counts.trials;
+    if (log_) log_->commit();
+    if (decisions_) decisions_->commit();
+  }
+
+  const CaseStudyRun& run_;
+  const TrialSpec& spec_;
+  const CaseStudyConfig& cfg_;
+  TrialResult& acc_;
+  const double dt_;
+  const bool shared_;
+  const double fatigue_gain_;
+  std::unique_ptr<Plant> plant_;
+  std::unique_ptr<GoalOperator> op_;
+  std::optional<Controller> controller_;
+  FaultInjector faults_;
+  std::unique_ptr<io::AtomicFile> log_, decisions_;
+  Input in_;
+  Output out_;
+  double t_ = 0.0, fatigue_ = 0.0, path_ = 0.0, action_energy_ = 0.0, task_start_ = 0.0;
+  long step_index_ = 0;
+  Vec3 last_position_{Vec3::Zero()}, v_prev_{Vec3::Zero()};
+  int current_goal_ = -1, current_action_ = -1;
+  bool in_task_ = false;  //!< between the first action's cue and the last action's end
+};
+
+void run_trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc) { Trial(run, spec, acc).run(); }
 
 // Adds the trials of one mode in (user, trial) order.
 ModeResult merge_trials(const CaseStudyMode& mode, const std::vector<TrialResult>& trials, int users, int per_user) {

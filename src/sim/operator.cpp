@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 namespace sharc::sim {
 
@@ -471,15 +472,16 @@ void Operator::perceive(double t, Vec3& position, Vec3& velocity) const {
   velocity = felt.velocity + a * delay;
 }
 
-Wrench Operator::step(double t, const RobotState& robot) {
-  const double dt = std::max(0.0, t - t_last_);
-  t_last_ = t;
+Vec3 Operator::sense(double t, const RobotState& robot, Vec3& velocity_seen) {
   history_.push_back(Sample{t, robot.position, robot.velocity});
   // Keep what perceive() needs: one proprioceptive delay plus the acceleration window.
   while (history_.size() >= 2 && history_[1].t <= t - kProprioceptiveDelay - kAccelerationWindow) history_.pop_front();
+  Vec3 x_seen;
+  perceive(t, x_seen, velocity_seen);
+  return x_seen;
+}
 
-  Vec3 x_seen, v_seen;
-  perceive(t, x_seen, v_seen);
+void Operator::advance_phase(double t, const Vec3& x_seen) {
   if (phase_ == Phase::Reacting && t + 1e-12 >= t_contact_) {
     begin_contact(t, x_seen);
     if (mode_ == Mode::Intent) {
@@ -494,98 +496,128 @@ Wrench Operator::step(double t, const RobotState& robot) {
     }
   }
   if (phase_ == Phase::Dwelling && t >= t_release_ + dwell_) phase_ = Phase::Done;
-  if (phase_ != Phase::Acting) {
-    last_force_.setZero();
-    return Wrench{};
-  }
+}
 
+void Operator::advance_disturbances(double dt, const Vec3& x_seen) {
   // Slow fluctuations: the force noise (Ornstein-Uhlenbeck, 0.3 s correlation) and, for a push, the
   // wander of its magnitude and direction (0.5 s).
   constexpr double kCorrelation = 0.3;
   constexpr double kWanderCorrelation = 0.5;
-  if (dt > 0.0) {
-    const double a = std::min(1.0, dt / kCorrelation);
-    const double b = std::sqrt(2.0 * a);
-    for (int i = 0; i < 3; ++i) fluctuation_[i] += -a * fluctuation_[i] + b * rng_.normal();
-    const double aw = std::min(1.0, dt / kWanderCorrelation);
-    const double bw = std::sqrt(2.0 * aw);
-    for (int i = 0; i < 3; ++i) wander_[i] += -aw * wander_[i] + params_.aim_wander * bw * rng_.normal();
-    magnitude_wander_ += -aw * magnitude_wander_ + bw * rng_.normal();
-    // The relaxed arm's posture follows the carried hand with a first-order lag.
-    const double af = std::min(1.0, dt / std::max(params_.follow_time, 1e-3));
-    const Vec3 x_prev = x_follow_;
-    x_follow_ += af * (x_seen - x_follow_);
-    v_follow_ = (x_follow_ - x_prev) / dt;
+  if (!(dt > 0.0)) return;
+  const double a = std::min(1.0, dt / kCorrelation);
+  const double b = std::sqrt(2.0 * a);
+  for (int i = 0; i < 3; ++i) fluctuation_[i] += -a * fluctuation_[i] + b * rng_.normal();
+  const double aw = std::min(1.0, dt / kWanderCorrelation);
+  const double bw = std::sqrt(2.0 * aw);
+  for (int i = 0; i < 3; ++i) wander_[i] += -aw * wander_[i] + params_.aim_wander * bw * rng_.normal();
+  magnitude_wander_ += -aw * magnitude_wander_ + bw * rng_.normal();
+  // The relaxed arm's posture follows the carried hand with a first-order lag.
+  const double af = std::min(1.0, dt / std::max(params_.follow_time, 1e-3));
+  const Vec3 x_prev = x_follow_;
+  x_follow_ += af * (x_seen - x_follow_);
+  v_follow_ = (x_follow_ - x_prev) / dt;
+}
+
+Vec3 Operator::intent_force(double t, const Vec3& x_seen, const Vec3& v_seen, const RobotState& robot,
+                            double tremor) {
+  double s = 1.0;
+  Vec3 intent = push_magnitude_ * push_direction_;
+  if (intention_ != Intention::Accompany) {
+    if (t >= bout_end_) {
+      if (pushing_) schedule_rest(t);
+      else schedule_push(t);
+    }
+    s = push_activation(t);
+    const double magnitude =
+        push_magnitude_ * std::exp(params_.force_wander * magnitude_wander_ - 0.5 * params_.force_wander * params_.force_wander);
+    intent = magnitude * intent_direction(x_seen);
   }
+  activation_ = s;
+  // Between the relaxed arm carried by the handle (s = 0) and the active arm tracking it (s = 1).
+  const double k = params_.relaxed_stiffness + s * (params_.hand_stiffness - params_.relaxed_stiffness);
+  const double d = params_.relaxed_damping + s * (params_.hand_damping - params_.relaxed_damping);
+  const Vec3 x_ref = s * x_seen + (1.0 - s) * x_follow_;
+  const Vec3 v_ref = s * v_seen + (1.0 - s) * v_follow_;
+  Vec3 f = k * (x_ref - robot.position) + d * (v_ref - robot.velocity) + s * intent -
+           (1.0 - s) * params_.hand_weight * Vec3::UnitZ();
+  // Motor noise grows with the force meant (Harris & Wolpert 1998; Jones et al. 2002).
+  const double noise = params_.force_noise + params_.force_noise_ratio * s * intent.norm();
+  f += noise * fluctuation_ + (0.3 + 0.7 * s) * tremor * tremor_axis_;
+  return f;
+}
+
+Vec3 Operator::reach_wanted_velocity(const Vec3& v_plan, const Vec3& x_seen) const {
+  // What the operator's own push has to add to the robot's own motion. It does not brake a robot
+  // that already heads for the goal faster than planned: voluntary control corrects what works
+  // against the task, not what helps it (minimal intervention, Todorov & Jordan 2002); the arm's
+  // intrinsic impedance resists any difference from the plan all the same, and that is felt.
+  Vec3 wanted = v_plan - v_auto_;
+  const Vec3 to_goal = goal_ - x_seen;
+  if (to_goal.norm() > 1e-6) {
+    const Vec3 g = to_goal.normalized();
+    const double along = wanted.dot(g);
+    if (along < 0.0 && v_auto_.dot(g) > 0.0) wanted -= along * g;
+  }
+  return wanted;
+}
+
+std::optional<Vec3> Operator::reach_force(double t, double dt, const Vec3& x_seen, const Vec3& v_seen,
+                                          const RobotState& robot, double tremor) {
+  // Goal-directed: intermittent re-planning, the learned load model and the arm's impedance.
+  if (t >= next_replan_) {
+    replan(t, x_seen, v_seen);
+    next_replan_ = t + params_.replan_interval * rng_.uniform(0.7, 1.3);
+  }
+  Vec3 v_plan, a_plan;
+  plan_state(t, x_plan_, v_plan, a_plan);
+  const double damping = load_damping_ * load_factor_;
+  // The motion the robot makes by itself, as felt: what the handle does beyond what the operator's
+  // own force explains through the learned load model.
+  if (dt > 0.0 && damping > 0.0) {
+    const double aa = std::min(1.0, dt / std::max(params_.adaptation_time, 1e-3));
+    v_auto_ += aa * ((v_seen - last_force_ / damping) - v_auto_);
+  }
+  // Pushing harder does not make the robot exceed its speed limit, and the operator knows that: the
+  // load model asks for no more than the limit allows.
+  const Vec3 wanted = reach_wanted_velocity(v_plan, x_seen);
+  const Vec3 feedforward = damping * clamp_norm(wanted, load_max_speed_) + load_mass_ * a_plan;
+  Vec3 f = feedforward + params_.hand_stiffness * (x_plan_ - robot.position) +
+           params_.hand_damping * (v_plan - robot.velocity);
+  f += (params_.force_noise + params_.force_noise_ratio * feedforward.norm()) * fluctuation_ + tremor * tremor_axis_;
+  const bool slow = robot.velocity.norm() < 0.03;
+  const bool arrived = (robot.position - goal_).norm() < tolerance_ && slow && plan_remaining(t).norm() < tolerance_;
+  if (arrived || t >= t_give_up_) {
+    phase_ = Phase::Dwelling;
+    t_release_ = t;
+    return std::nullopt;
+  }
+  return f;
+}
+
+Wrench Operator::step(double t, const RobotState& robot) {
+  const double dt = std::max(0.0, t - t_last_);
+  t_last_ = t;
+  Vec3 v_seen;
+  const Vec3 x_seen = sense(t, robot, v_seen);
+  advance_phase(t, x_seen);
+  if (phase_ != Phase::Acting) {
+    last_force_.setZero();
+    return Wrench{};
+  }
+  advance_disturbances(dt, x_seen);
   const double grip = minimum_jerk((t - t_contact_) / std::max(params_.rise_time, 1e-3));
   const double tremor =
       params_.tremor_amplitude * std::sin(2.0 * std::numbers::pi * params_.tremor_frequency * t + tremor_phase_);
-  const double k_active = params_.hand_stiffness, d_active = params_.hand_damping;
-  Vec3 f = Vec3::Zero();
-
+  Vec3 f;
   if (mode_ == Mode::Intent) {
-    double s = 1.0;
-    Vec3 intent = push_magnitude_ * push_direction_;
-    if (intention_ != Intention::Accompany) {
-      if (t >= bout_end_) {
-        if (pushing_) schedule_rest(t);
-        else schedule_push(t);
-      }
-      s = push_activation(t);
-      const double magnitude =
-          push_magnitude_ * std::exp(params_.force_wander * magnitude_wander_ - 0.5 * params_.force_wander * params_.force_wander);
-      intent = magnitude * intent_direction(x_seen);
-    }
-    activation_ = s;
-    // Between the relaxed arm carried by the handle (s = 0) and the active arm tracking it (s = 1).
-    const double k = params_.relaxed_stiffness + s * (k_active - params_.relaxed_stiffness);
-    const double d = params_.relaxed_damping + s * (d_active - params_.relaxed_damping);
-    const Vec3 x_ref = s * x_seen + (1.0 - s) * x_follow_;
-    const Vec3 v_ref = s * v_seen + (1.0 - s) * v_follow_;
-    f = k * (x_ref - robot.position) + d * (v_ref - robot.velocity) + s * intent -
-        (1.0 - s) * params_.hand_weight * Vec3::UnitZ();
-    // Motor noise grows with the force meant (Harris & Wolpert 1998; Jones et al. 2002).
-    const double noise = params_.force_noise + params_.force_noise_ratio * s * intent.norm();
-    f += noise * fluctuation_ + (0.3 + 0.7 * s) * tremor * tremor_axis_;
+    f = intent_force(t, x_seen, v_seen, robot, tremor);
   } else {
-    // Goal-directed: intermittent re-planning, the learned load model and the arm's impedance.
-    if (t >= next_replan_) {
-      replan(t, x_seen, v_seen);
-      next_replan_ = t + params_.replan_interval * rng_.uniform(0.7, 1.3);
-    }
-    Vec3 v_plan, a_plan;
-    plan_state(t, x_plan_, v_plan, a_plan);
-    const double damping = load_damping_ * load_factor_;
-    // The motion the robot makes by itself, as felt: what the handle does beyond what the operator's
-    // own force explains through the learned load model.
-    if (dt > 0.0 && damping > 0.0) {
-      const double aa = std::min(1.0, dt / std::max(params_.adaptation_time, 1e-3));
-      v_auto_ += aa * ((v_seen - last_force_ / damping) - v_auto_);
-    }
-    // What the operator's own push has to add to the robot's own motion. It does not brake a robot
-    // that already heads for the goal faster than planned: voluntary control corrects what works
-    // against the task, not what helps it (minimal intervention, Todorov & Jordan 2002); the arm's
-    // intrinsic impedance below resists any difference from the plan all the same, and that is felt.
-    // Pushing harder does not make the robot exceed its speed limit, and the operator knows that: the
-    // load model asks for no more than the limit allows.
-    Vec3 wanted = v_plan - v_auto_;
-    const Vec3 to_goal = goal_ - x_seen;
-    if (to_goal.norm() > 1e-6) {
-      const Vec3 g = to_goal.normalized();
-      const double along = wanted.dot(g);
-      if (along < 0.0 && v_auto_.dot(g) > 0.0) wanted -= along * g;
-    }
-    const Vec3 feedforward = damping * clamp_norm(wanted, load_max_speed_) + load_mass_ * a_plan;
-    f = feedforward + k_active * (x_plan_ - robot.position) + d_active * (v_plan - robot.velocity);
-    f += (params_.force_noise + params_.force_noise_ratio * feedforward.norm()) * fluctuation_ + tremor * tremor_axis_;
-    const bool slow = robot.velocity.norm() < 0.03;
-    const bool arrived = (robot.position - goal_).norm() < tolerance_ && slow && plan_remaining(t).norm() < tolerance_;
-    if (arrived || t >= t_give_up_) {
-      phase_ = Phase::Dwelling;
-      t_release_ = t;
+    const std::optional<Vec3> reach = reach_force(t, dt, x_seen, v_seen, robot, tremor);
+    if (!reach) {
       last_force_.setZero();
       return Wrench{};
     }
+    f = *reach;
   }
   last_force_ = clamp_norm(grip * f, params_.max_force);
   return Wrench{last_force_, Vec3::Zero()};

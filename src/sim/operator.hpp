@@ -45,6 +45,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <optional>
 #include <string_view>
 
 namespace sharc::sim {
@@ -202,6 +203,16 @@ class Operator {
   Vec3 random_unit();
   Vec3 perturb_direction(const Vec3& d, double std_rad);
   void begin_contact(double t, const Vec3& x_seen);
+
+  // step(), in order: what the hand feels, the phase, the slow disturbances, the force of the mode.
+  Vec3 sense(double t, const RobotState& robot, Vec3& velocity_seen);
+  void advance_phase(double t, const Vec3& x_seen);
+  void advance_disturbances(double dt, const Vec3& x_seen);
+  Vec3 intent_force(double t, const Vec3& x_seen, const Vec3& v_seen, const RobotState& robot, double tremor);
+  //! The hand's force while reaching; none once it lets go (arrived or given up).
+  std::optional<Vec3> reach_force(double t, double dt, const Vec3& x_seen, const Vec3& v_seen,
+                                  const RobotState& robot, double tremor);
+  [[nodiscard]] Vec3 reach_wanted_velocity(const Vec3& v_plan, const Vec3& x_seen) const;
 
   // act(): bouts of pushing and resting.
   void schedule_rest(double t);

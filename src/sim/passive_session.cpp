@@ -78,94 +78,129 @@ std::optional<std::pair<double, double>> log_log_fit(const std::vector<double>& 
 
 }  // namespace
 
-MotionStats motion_stats(const std::vector<std::vector<Vec3>>& sessions, double dt, const MotionSegmentation& seg) {
-  if (!(dt > 0.0)) throw std::invalid_argument("motion_stats: dt must be > 0");
-  MotionStats m;
-  std::vector<double> speeds, durations;
-  double dwell_time = 0.0, peaks = 0.0;
-  int stops = 0;  // between consecutive moves of a session
-  std::vector<double> long_rises, short_rises;
-  const auto w = static_cast<std::size_t>(std::max(1.0, std::round(seg.speed_window / dt)));
-  for (const auto& p : sessions) {
-    const std::size_t n = p.size();
-    if (n < 2) continue;
-    std::vector<double> speed(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t a = i >= w ? i - w : 0, b = std::min(n - 1, i + w);
-      speed[i] = b > a ? (p[b] - p[a]).norm() / (static_cast<double>(b - a) * dt) : 0.0;
-    }
-    // Moving stretches, joined across stops shorter than min_stop.
-    std::vector<Stretch> moves;
-    std::vector<int> stops_inside;
-    std::size_t i = 0;
-    while (i < n) {
-      while (i < n && speed[i] <= seg.moving_speed) ++i;
-      if (i == n) break;
-      const std::size_t start = i;
-      while (i < n && speed[i] > seg.moving_speed) ++i;
-      if (!moves.empty() && static_cast<double>(start - moves.back().end) * dt < seg.min_stop) {
-        moves.back().end = i;
-        ++stops_inside.back();
-      } else {
-        moves.push_back({start, i});
-        stops_inside.push_back(0);
-      }
-    }
-    std::vector<Stretch> kept;
-    for (std::size_t k = 0; k < moves.size(); ++k) {
-      const Stretch& s = moves[k];
-      if ((p[s.end - 1] - p[s.begin]).norm() < seg.min_move) continue;
-      kept.push_back(s);
-      m.hesitations += stops_inside[k];
-    }
-    if (kept.empty()) continue;
-    const std::size_t t0 = kept.front().begin, t1 = kept.back().end;
-    m.task_time += static_cast<double>(t1 - t0) * dt;
-    for (std::size_t k = t0; k < t1; ++k) {
-      speeds.push_back(speed[k]);
-      if (speed[k] <= seg.moving_speed) dwell_time += dt;
-    }
-    for (const Stretch& s : kept) {
-      double length = 0.0;
-      for (std::size_t k = s.begin + 1; k < s.end; ++k) length += (p[k] - p[k - 1]).norm();
-      m.path_length += length;
-      const double between_ends = (p[s.end - 1] - p[s.begin]).norm();
-      m.path_ratios.push_back(length / between_ends);
-      durations.push_back(static_cast<double>(s.end - s.begin) * dt);
-      const MovePeaks mp = count_peaks(speed, s.begin, s.end, dt);
-      peaks += mp.count;
-      m.move_lengths.push_back(between_ends);
-      m.move_peak_speeds.push_back(mp.peak);
-      double top = p[s.begin].z();
-      for (std::size_t k = s.begin; k < s.end; ++k) top = std::max(top, p[k].z());
-      (between_ends >= kLongMove ? long_rises : short_rises)
-          .push_back(top - std::max(p[s.begin].z(), p[s.end - 1].z()));
-      ++m.moves;
-      if (&s != &kept.front()) ++stops;
+namespace {
+
+// The speed of a pose stream: the displacement over +-w samples divided by its time.
+std::vector<double> smoothed_speed(const std::vector<Vec3>& p, std::size_t w, double dt) {
+  const std::size_t n = p.size();
+  std::vector<double> speed(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t a = i >= w ? i - w : 0, b = std::min(n - 1, i + w);
+    speed[i] = b > a ? (p[b] - p[a]).norm() / (static_cast<double>(b - a) * dt) : 0.0;
+  }
+  return speed;
+}
+
+// Moving stretches, joined across stops shorter than min_stop, and those that cover min_move between
+// their ends; the joined stops are counted as hesitations.
+std::vector<Stretch> find_moves(const std::vector<Vec3>& p, const std::vector<double>& speed, double dt,
+                                const MotionSegmentation& seg, int& hesitations) {
+  const std::size_t n = p.size();
+  std::vector<Stretch> moves;
+  std::vector<int> stops_inside;
+  std::size_t i = 0;
+  while (i < n) {
+    while (i < n && speed[i] <= seg.moving_speed) ++i;
+    if (i == n) break;
+    const std::size_t start = i;
+    while (i < n && speed[i] > seg.moving_speed) ++i;
+    if (!moves.empty() && static_cast<double>(start - moves.back().end) * dt < seg.min_stop) {
+      moves.back().end = i;
+      ++stops_inside.back();
+    } else {
+      moves.push_back({start, i});
+      stops_inside.push_back(0);
     }
   }
-  if (m.moves == 0) return m;
-  m.dwell_fraction = m.task_time > 0.0 ? dwell_time / m.task_time : 0.0;
+  std::vector<Stretch> kept;
+  for (std::size_t k = 0; k < moves.size(); ++k) {
+    const Stretch& s = moves[k];
+    if ((p[s.end - 1] - p[s.begin]).norm() < seg.min_move) continue;
+    kept.push_back(s);
+    hesitations += stops_inside[k];
+  }
+  return kept;
+}
+
+// What motion_stats() collects over the sessions before it summarises.
+struct MotionSamples {
+  std::vector<double> speeds, durations, long_rises, short_rises;
+  double dwell_time = 0.0, peaks = 0.0;
+  int stops = 0;  // between consecutive moves of a session
+};
+
+void add_move(const std::vector<Vec3>& p, const std::vector<double>& speed, const Stretch& s, double dt,
+              MotionStats& m, MotionSamples& acc) {
+  double length = 0.0;
+  for (std::size_t k = s.begin + 1; k < s.end; ++k) length += (p[k] - p[k - 1]).norm();
+  m.path_length += length;
+  const double between_ends = (p[s.end - 1] - p[s.begin]).norm();
+  m.path_ratios.push_back(length / between_ends);
+  acc.durations.push_back(static_cast<double>(s.end - s.begin) * dt);
+  const MovePeaks mp = count_peaks(speed, s.begin, s.end, dt);
+  acc.peaks += mp.count;
+  m.move_lengths.push_back(between_ends);
+  m.move_peak_speeds.push_back(mp.peak);
+  double top = p[s.begin].z();
+  for (std::size_t k = s.begin; k < s.end; ++k) top = std::max(top, p[k].z());
+  (between_ends >= kLongMove ? acc.long_rises : acc.short_rises)
+      .push_back(top - std::max(p[s.begin].z(), p[s.end - 1].z()));
+  ++m.moves;
+}
+
+void add_session(const std::vector<Vec3>& p, double dt, const MotionSegmentation& seg, MotionStats& m,
+                 MotionSamples& acc) {
+  if (p.size() < 2) return;
+  const auto w = static_cast<std::size_t>(std::max(1.0, std::round(seg.speed_window / dt)));
+  const std::vector<double> speed = smoothed_speed(p, w, dt);
+  const std::vector<Stretch> kept = find_moves(p, speed, dt, seg, m.hesitations);
+  if (kept.empty()) return;
+  const std::size_t t0 = kept.front().begin, t1 = kept.back().end;
+  m.task_time += static_cast<double>(t1 - t0) * dt;
+  for (std::size_t k = t0; k < t1; ++k) {
+    acc.speeds.push_back(speed[k]);
+    if (speed[k] <= seg.moving_speed) acc.dwell_time += dt;
+  }
+  for (const Stretch& s : kept) {
+    add_move(p, speed, s, dt, m, acc);
+    if (&s != &kept.front()) ++acc.stops;
+  }
+}
+
+void summarise(MotionSamples& acc, MotionStats& m) {
+  m.dwell_fraction = m.task_time > 0.0 ? acc.dwell_time / m.task_time : 0.0;
   std::vector<double> r = m.path_ratios;
   std::sort(r.begin(), r.end());
   m.path_ratio_median = quantile_sorted(r, 0.5);
   m.path_ratio_mean = std::accumulate(r.begin(), r.end(), 0.0) / static_cast<double>(r.size());
-  std::sort(speeds.begin(), speeds.end());
-  for (std::size_t q = 0; q < kSpeedQuantiles.size(); ++q) m.speed_quantiles[q] = quantile_sorted(speeds, kSpeedQuantiles[q]);
-  m.speed_mean = std::accumulate(speeds.begin(), speeds.end(), 0.0) / static_cast<double>(speeds.size());
+  std::sort(acc.speeds.begin(), acc.speeds.end());
+  for (std::size_t q = 0; q < kSpeedQuantiles.size(); ++q)
+    m.speed_quantiles[q] = quantile_sorted(acc.speeds, kSpeedQuantiles[q]);
+  m.speed_mean = std::accumulate(acc.speeds.begin(), acc.speeds.end(), 0.0) / static_cast<double>(acc.speeds.size());
   const auto median_of = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return quantile_sorted(v, 0.5);  // NaN when empty
   };
-  m.move_duration_median = median_of(std::move(durations));
-  m.submovements_per_move = peaks / m.moves;
-  m.rise_long_median = median_of(long_rises);
-  m.rise_short_median = median_of(short_rises);
-  m.dwell_per_stop = stops > 0 ? dwell_time / stops : std::numeric_limits<double>::quiet_NaN();
+  m.move_duration_median = median_of(std::move(acc.durations));
+  m.submovements_per_move = acc.peaks / m.moves;
+  m.rise_long_median = median_of(acc.long_rises);
+  m.rise_short_median = median_of(acc.short_rises);
+  m.dwell_per_stop = acc.stops > 0 ? acc.dwell_time / acc.stops : std::numeric_limits<double>::quiet_NaN();
   if (const auto fit = log_log_fit(m.move_lengths, m.move_peak_speeds)) {
     m.speed_amplitude_exponent = fit->first;
     m.peak_speed_at_reference = std::exp(fit->second + fit->first * std::log(kReachReferenceLength));
   }
+}
+
+}  // namespace
+
+MotionStats motion_stats(const std::vector<std::vector<Vec3>>& sessions, double dt, const MotionSegmentation& seg) {
+  if (!(dt > 0.0)) throw std::invalid_argument("motion_stats: dt must be > 0");
+  MotionStats m;
+  MotionSamples acc;
+  for (const auto& p : sessions) add_session(p, dt, seg, m, acc);
+  if (m.moves == 0) return m;
+  summarise(acc, m);
   return m;
 }
 

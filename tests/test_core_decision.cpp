@@ -244,3 +244,46 @@ TEST(SafetyLatch, TrackingSupervisionCanBeTurnedOff) {
   in.pose_measured.position = Vec3(0.8, 0.0, 0.3);  // the measured x jumps 0.3 m
   EXPECT_EQ(controller.update(in, out), Status::Ok);
 }
+
+TEST(DecisionLayer, AlgorithmOnePhasesFollowTheirEvents) {
+  // Executing -> (reach) Settling -> (push) Deciding; Executing -> (persistent Opposite) passive until a
+  // new target. Each phase with the mode and X_t Algorithm 1 gives it.
+  ControllerConfig cfg = test::test_config();
+  cfg.targets.prediction = PredictionRule::Paper;
+  const Vec3 target(0.3, 0.0, 0.0);
+  cfg.targets.candidates = {target};
+  Controller controller(cfg, test::rule_model());
+  test::Loop loop(controller);
+  const auto hands_off = [](const Output&) { return Vec3::Zero(); };
+  loop.run(5, hands_off);
+  EXPECT_EQ(controller.decision().phase(), DecisionPhase::Deciding);
+  ASSERT_TRUE(controller.select_target(0));
+  EXPECT_EQ(controller.decision().phase(), DecisionPhase::Executing);
+  loop.run(20000, hands_off, [](const Output& o) { return o.reached_target >= 0; });
+  ASSERT_EQ(loop.output.reached_target, 0);
+  EXPECT_EQ(loop.output.counters.targets_selected, 1u);
+  EXPECT_EQ(loop.output.counters.targets_reached, 1u);
+  EXPECT_EQ(controller.decision().phase(), DecisionPhase::Settling);
+  EXPECT_EQ(loop.output.mode, Mode::Idle);
+  EXPECT_EQ(loop.output.selected_target, -1);
+  EXPECT_EQ(loop.output.x_target, target) << "settling holds the reached target";
+  EXPECT_FALSE(controller.candidates()[0].selected);
+  const Vec3 x_c = loop.output.pose_command.position;
+  loop.run(1, [](const Output&) { return Vec3(0.0, 5.0, 0.0); });
+  EXPECT_EQ(controller.decision().phase(), DecisionPhase::Deciding);
+  EXPECT_EQ(loop.output.x_target, x_c) << "deciding: X_t = X_c";
+
+  // Back to the start, select again and push away from the target: Opposite for decision_time.
+  controller.reset(Pose{});
+  loop.input.pose_measured = Pose{};
+  loop.run(5, hands_off);
+  ASSERT_TRUE(controller.select_target(0));
+  EXPECT_TRUE(controller.candidates()[0].selected);
+  loop.run(300, [](const Output&) { return Vec3(-10.0, 0.0, 0.0); },
+           [](const Output& o) { return o.counters.decision_restarts > 0; });
+  ASSERT_EQ(loop.output.counters.decision_restarts, 1u);
+  EXPECT_EQ(controller.decision().phase(), DecisionPhase::PassiveAfterRestart);
+  EXPECT_EQ(loop.output.mode, Mode::Passive);
+  EXPECT_EQ(loop.output.selected_target, -1);
+  EXPECT_FALSE(controller.candidates()[0].selected);
+}

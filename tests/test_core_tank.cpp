@@ -51,6 +51,7 @@ struct ResistedRun {
   double x_after_depletion = 1e9;     // the lowest position reached in the 3 s after the first depletion
   Output last{};
   bool passive_after_depletion = true;
+  bool one_mode = true;  // the controller's mode is the decision layer's, tank included
 };
 
 ResistedRun resist(bool tank, int steps = 8000) {
@@ -72,6 +73,7 @@ ResistedRun resist(bool tank, int steps = 8000) {
     r.max_x = std::max(r.max_x, o.pose_command.position.x());
     if (depleted_before && o.mode != Mode::Passive) r.passive_after_depletion = false;  // one cycle late
     depleted_before = o.tank_depleted;
+    if (o.mode != controller.decision().mode()) r.one_mode = false;
     if (o.tank_depleted && depleted_at < 0) depleted_at = k;
     if (depleted_at >= 0 && k < depleted_at + 3000) r.x_after_depletion = std::min(r.x_after_depletion, o.pose_command.position.x());
     ++k;
@@ -102,6 +104,7 @@ TEST(EnergyTank, AResistingOperatorDrainsTheTankAndTheRobotYields) {
   const ResistedRun guarded = resist(true);
   EXPECT_GE(guarded.last.counters.tank_depletions, 1u);
   EXPECT_TRUE(guarded.passive_after_depletion);
+  EXPECT_TRUE(guarded.one_mode) << "the empty tank's Passive is decided by the decision layer";
   EXPECT_LT(guarded.max_x, 0.1);
   EXPECT_LT(guarded.x_after_depletion, 0.01);
   EXPECT_GE(guarded.last.tank_level, -1e-9);

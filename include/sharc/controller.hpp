@@ -20,6 +20,7 @@
 #include "sharc/variable_admittance.hpp"
 #include "sharc/wrench.hpp"
 
+#include <memory>
 #include <optional>
 #include <span>
 
@@ -126,7 +127,7 @@ struct Output {
 class Controller {
  public:
   //! `model` may be empty: the controller then runs without intention estimation (behaviour None;
-  //! targets only by select_target()).
+  //! targets only by select_target()). Throws ConfigError for an invalid `config`.
   explicit Controller(const ControllerConfig& config, std::optional<MlpModel> model = std::nullopt);
 
   //! One control cycle, in the order data flows: check the input, preprocess the wrench, supervise
@@ -150,32 +151,45 @@ class Controller {
   //! under a push would make the push the new zero, and the robot would drift once the hand lets go.
   bool request_tare() noexcept;
 
-  [[nodiscard]] const ControllerConfig& config() const noexcept { return config_; }
+  [[nodiscard]] const ControllerConfig& config() const noexcept { return *config_; }
   [[nodiscard]] const IntentionEstimator& intention() const noexcept { return intention_; }
   [[nodiscard]] const DecisionLayer& decision() const noexcept { return decision_; }
-  [[nodiscard]] const EnergyTank& tank() const noexcept { return tank_; }
+  [[nodiscard]] const EnergyTank& tank() const noexcept { return guard_.tank(); }
   [[nodiscard]] bool shared_enabled() const noexcept { return decision_.shared_enabled(); }
   [[nodiscard]] std::span<const CandidateState> candidates() const noexcept { return decision_.candidates().states(); }
 
  private:
-  void initialise(const Pose& pose) noexcept;
-  [[nodiscard]] bool check(const Input& input, double& dt) const noexcept;
-  //! Limits and integrates the state; false if it had to recover from a non-finite value.
-  bool envelope(const Vec3& acceleration_request, const Vec3& alpha_request, double dt, Status status) noexcept;
-  //! The energy tank before the step: refuses a mass increase the level cannot pay for. Returns the work
-  //! of the mass change it let through [J], at least 0 (0 without the tank).
-  [[nodiscard]] double guard_mass() noexcept;
-  //! While the tank is depleted: the share in [0, 1] of `autonomy` (the acceleration X_d adds) that keeps
-  //! the level non-negative over this step, given the rest of the request `operator_part`.
-  [[nodiscard]] double admissible_autonomy(const Vec3& operator_part, const Vec3& autonomy, const Vec3& force_base,
-                                           double dt) const noexcept;
-  //! The flows of the step from `v_before` to `v_after` with acceleration `a` under `force_base`, the
-  //! autonomy having asked for `autonomy_force` (M X_d'' + D X_d' - K (X_c - X_d), scaled by its share).
-  [[nodiscard]] EnergyTank::Flows step_flows(const Vec3& v_before, const Vec3& v_after, const Vec3& a,
-                                             const Vec3& force_base, const Vec3& autonomy_force) const noexcept;
-  void fill_output(Output& output, Status status) noexcept;
+  //! The command the admittance stage asks of the envelope.
+  struct Request {
+    Vec3 acceleration{Vec3::Zero()};    //!< X_c'' [m/s^2]
+    Vec3 alpha{Vec3::Zero()};           //!< angular acceleration [rad/s^2]
+    Vec3 autonomy_force{Vec3::Zero()};  //!< F_a as far as the passivity guard admitted it [N]
+  };
 
-  ControllerConfig config_;
+  void initialise(const Pose& pose) noexcept;
+  // The stages of update(), in order.
+  [[nodiscard]] bool check(const Input& input, double& dt) const noexcept;
+  [[nodiscard]] Findings preprocess(const Input& input, bool valid, double dt, Wrench& w_op) noexcept;
+  //! |measured - commanded position| [m]: whether the robot follows X_c.
+  double measure_tracking_error(const Pose& measured) noexcept;
+  [[nodiscard]] Status supervise(const Input& input, bool valid, double dt, const Findings& findings) noexcept;
+  //! A TrackingError hold: the command follows the robot while it is not at rest or not near it.
+  void resync_to_robot(const Pose& measured, double tracking_error) noexcept;
+  [[nodiscard]] Mode decide(bool ok, double dt, const Vec3& force_base) noexcept;
+  void generate_motion(Mode mode, double dt) noexcept;
+  [[nodiscard]] Request admittance(double dt, const Wrench& w_op) noexcept;
+  [[nodiscard]] Request hold_request(double dt) noexcept;
+  //! Limits and integrates the state; false if it had to recover from a non-finite value.
+  bool envelope(const Request& request, double dt, bool ok) noexcept;
+  void book(double dt, const Vec3& velocity_before, const Vec3& force_base, const Vec3& autonomy_force) noexcept;
+  //! The decision layer's counters into counters_, after anything that may change them.
+  void note_decision_events() noexcept;
+  void fill_output(Output& output, Status status) const noexcept;
+
+  //! The validated configuration every stage reads (the model; the members below are the data). It never
+  //! changes after construction, and copies of a controller share it. Parameters that are to change while
+  //! running belong beside it: a fixed-size part per controller, swapped at the top of update().
+  std::shared_ptr<const ControllerConfig> config_;
   WrenchPreprocessor wrench_;
   IntentionEstimator intention_;
   DecisionLayer decision_;
@@ -183,13 +197,11 @@ class Controller {
   SwitchBlender blender_;
   SafetyLatch latch_;
   VariableAdmittance variable_;
-  EnergyTank tank_;
+  PassivityGuard guard_;
 
   bool initialised_ = false;
   CompliantState state_{};
   DesiredMotion desired_command_{};  //!< blended X_d motion fed to the admittance
-  Vec3 mass_previous_{Vec3::Zero()}; //!< M of the previous Ok cycle, for the energy a mass change creates
-  double port_energy_ = 0.0;         //!< see Output::port_energy
   Wrench operator_wrench_base_{};
   Mode mode_ = Mode::Idle;           //!< of the previous cycle: a change starts an Eq. 7 transition
   double tracking_error_ = 0.0;

@@ -46,6 +46,7 @@ struct DecisionInput {
   Vec3 x_c{Vec3::Zero()};                   //!< compliant position [m]
   Vec3 force_base{Vec3::Zero()};            //!< operator force F_t after preprocessing [N]
   Vec3 operator_velocity{Vec3::Zero()};     //!< the motion F_t alone induces, F_t / D [m/s]
+  bool tank_depleted = false;               //!< the energy tank is empty: the mode is Passive
 };
 
 //! Events of the decision layer since construction or reset.
@@ -58,10 +59,34 @@ struct DecisionCounters {
   std::uint64_t overrides = 0;          //!< the operator kept the guidance yielded: selection dropped
 };
 
+//! Where Algorithm 1 stands (docs/ARCHITECTURE.md draws the transitions). Exactly one candidate is
+//! selected while Executing, none otherwise.
+enum class DecisionPhase : std::uint8_t {
+  Deciding,             //!< no target: the selection rule watches the candidates (Sec. 6); mode Idle
+  Executing,            //!< the selected target's path is executed (Alg. 1, lines 2-15)
+  Settling,             //!< a target was just reached: X_t holds it until the operator pushes; mode Idle
+  PassiveAfterRestart,  //!< a persistent Opposite dropped the target: deciding again, passive (Alg. 1, 3-5)
+};
+
+//! What moves the decision from one phase to another: the input of DecisionLayer::transition.
+enum class DecisionEvent : std::uint8_t {
+  Cleared,     //!< reset, new candidates, clear(), shared control on/off -> Deciding
+  Selected,    //!< a selection rule or select() chose a candidate -> Executing
+  Switched,    //!< belief rule: another candidate replaced the selected one -> Executing
+  Released,    //!< belief rule: the selected candidate lost the belief -> Deciding (the belief kept)
+  Reached,     //!< the target is within reach_tolerance (Alg. 1, line 2) -> Settling
+  Opposed,     //!< Opposite persisted for decision_time (Sec. 6) -> PassiveAfterRestart
+  Overridden,  //!< the guidance stayed yielded for override_time -> Deciding
+  Pushed,      //!< settling ends: the operator pushes (or the mode is not Idle) -> Deciding
+};
+
 class DecisionLayer {
  public:
-  //! Throws ConfigError for invalid configurations.
+  //! `targets` and `shared` are the controller's validated configuration (ControllerConfig::validate);
+  //! the layer reads them in place and must not outlive them.
   DecisionLayer(const TargetConfig& targets, const SharedConfig& shared, const IntentionEstimator& intention);
+  DecisionLayer(TargetConfig&&, const SharedConfig&, const IntentionEstimator&) = delete;
+  DecisionLayer(const TargetConfig&, SharedConfig&&, const IntentionEstimator&) = delete;
 
   //! Forgets every decision and its counters: no target, Idle, X_t = `x_c`.
   void reset(const Vec3& x_c) noexcept;
@@ -78,12 +103,14 @@ class DecisionLayer {
   //! One cycle: the executed path's class (Alg. 1), prediction (Sec. 6), mode and X_t.
   void update(const DecisionInput& in, const IntentionEstimator& intention) noexcept;
 
+  [[nodiscard]] DecisionPhase phase() const noexcept { return phase_; }
+  //! The controller's mode this cycle; the one place it is decided (an empty tank included).
   [[nodiscard]] Mode mode() const noexcept { return mode_; }
   [[nodiscard]] const Vec3& x_target() const noexcept { return x_target_; }
   //! Behaviour on the executed path (None while nothing is executed).
   [[nodiscard]] Behaviour executed_behaviour() const noexcept { return executed_.behaviour; }
   [[nodiscard]] const ClassificationState& executed() const noexcept { return executed_; }
-  [[nodiscard]] int selected() const noexcept { return selected_; }
+  [[nodiscard]] int selected() const noexcept { return candidates_.selected(); }
   //! The candidate reached this cycle, else -1.
   [[nodiscard]] int reached() const noexcept { return reached_; }
   //! Share of the guidance kept this cycle, 1: none yielded, 0: the robot only follows the operator.
@@ -96,25 +123,36 @@ class DecisionLayer {
   [[nodiscard]] int reported_candidate(const IntentionEstimator& intention) const noexcept;
 
  private:
-  void start_executing(int index, const Vec3& x_c) noexcept;
-  void restart(const Vec3& x_c, bool after_release) noexcept;
+  //! The one place the phase changes: counts the event, resets what the new phase starts from.
+  //! `index`: the candidate selected (Selected, Switched).
+  void transition(DecisionEvent event, const Vec3& x_c, int index = -1) noexcept;
+  //! A new decision from `x_c` over all candidates; `armed`: a selection may follow at once.
+  void restart(const Vec3& x_c, bool armed) noexcept;
+  //! No selection and no executed path; timers from zero. The belief is kept.
+  void forget_execution() noexcept;
+  //! Alg. 1, line 2: reaching the target ends it; else the executed path is classified.
+  void follow_executed_path(const DecisionInput& in, const IntentionEstimator& intention) noexcept;
   int paper_rule(double dt) noexcept;
   void belief_rule(const Vec3& x_c) noexcept;
+  //! Sec. 6: a persistent Opposite while executing restarts the decision.
+  void watch_opposite(const DecisionInput& in, bool predicting) noexcept;
   [[nodiscard]] Mode choose_mode() const noexcept;
+  //! Alg. 1, lines 7-13: X_t for `mode`; ends settling once the operator pushes.
+  void place_target(Mode mode, const DecisionInput& in) noexcept;
+  //! The guidance yields to the operator's force; true if the yield lasted into an override.
+  bool yield_guidance(Mode mode, const DecisionInput& in, bool predicting) noexcept;
 
-  TargetConfig targets_config_;
-  SharedConfig shared_config_;
-  CandidateSet candidates_;
+  const TargetConfig* targets_config_;
+  const SharedConfig* shared_config_;
+  CandidateSet candidates_;    //!< holds the selection (CandidateSet::selected)
   MlpWorkspace workspace_;     //!< classifier scratch for the executed path
   bool shared_enabled_ = true;
 
-  int selected_ = -1;
+  DecisionPhase phase_ = DecisionPhase::Deciding;
   int reached_ = -1;
   Segment executed_path_{};    //!< position at selection -> target
   ClassificationState executed_{};
   bool armed_ = true;          //!< false after a reach until the operator lets go once
-  bool passive_after_restart_ = false;
-  bool settling_ = false;      //!< a reached target holds X_t until the operator pushes
   Vec3 settle_target_{Vec3::Zero()};
   int unique_candidate_ = -1;  //!< paper rule: the unique Coinciding candidate and for how long
   double unique_time_ = 0.0;

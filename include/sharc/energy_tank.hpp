@@ -25,8 +25,11 @@
 //! level cannot pay for is refused (the mass is held). docs/SAFETY.md says what this guarantees and what
 //! it does not.
 
+#include "sharc/admittance.hpp"
 #include "sharc/parameters.hpp"
+#include "sharc/safety.hpp"
 #include "sharc/types.hpp"
+#include "sharc/variable_admittance.hpp"
 
 #include <cstdint>
 
@@ -98,6 +101,64 @@ class EnergyTank {
   std::uint64_t depletions_ = 0;
   double control_work_ = 0.0;
   double spilled_ = 0.0;
+};
+
+//! The controller's passivity stage around the tank: it admits what the level can pay for before the
+//! step (a mass increase, the autonomy's share of the acceleration) and books the step the envelope
+//! took. noexcept and allocation-free after construction.
+class PassivityGuard {
+ public:
+  PassivityGuard(const TankConfig& config, const Vec3& nominal_mass) noexcept
+      : tank_(config), mass_previous_(nominal_mass) {}
+
+  //! Back to the initial level and the nominal mass; counters and port energy are kept.
+  void reset(const Vec3& nominal_mass) noexcept {
+    tank_.reset();
+    mass_previous_ = nominal_mass;
+  }
+  void reset_counters() noexcept {
+    tank_.reset_counters();
+    port_energy_ = 0.0;
+  }
+  //! A hold: the law starts again from the nominal mass, which creates no energy.
+  void forget_mass(const Vec3& nominal_mass) noexcept { mass_previous_ = nominal_mass; }
+
+  //! Admit, before Eq. 6: refuses a mass increase of `law` the level cannot pay for (the mass is held).
+  //! Returns the work of the mass change let through [J], at least 0 (0 without the tank).
+  [[nodiscard]] double admit_mass(VariableAdmittance& law, const Vec3& velocity) noexcept;
+
+  struct Admitted {
+    Vec3 acceleration{Vec3::Zero()};    //!< the request, with the autonomy cut to its admitted share
+    Vec3 autonomy_force{Vec3::Zero()};  //!< F_a = M X_d'' + D X_d' - K (X_c - X_d), times that share [N]
+  };
+  //! Admit, after Eq. 6: of `request` (for the mass `mass`, `mass_work` already admitted), the share of
+  //! `autonomy` (the acceleration X_d adds, F_a / M) the level can pay for over the envelope's step.
+  [[nodiscard]] Admitted admit_autonomy(const SafetyConfig& safety, const CompliantState& state, const Vec3& mass,
+                                        double mass_work, const Vec3& request, const Vec3& autonomy,
+                                        const Vec3& force_base, double dt) const noexcept;
+  //! Book: the flows of the step the envelope took from `velocity_before` to `after`.
+  void book(double dt, const Vec3& velocity_before, const CompliantState& after, const Vec3& mass,
+            const Vec3& force_base, const Vec3& autonomy_force) noexcept;
+
+  [[nodiscard]] const EnergyTank& tank() const noexcept { return tank_; }
+  //! Net energy the robot gave the operator's hand since reset_counters(), -sum F . v_bar dt [J].
+  [[nodiscard]] double port_energy() const noexcept { return port_energy_; }
+
+ private:
+  //! The flows of the step from `v_before` to `v_after` with acceleration `a` under `force_base`, the
+  //! autonomy having asked for `autonomy_force`.
+  [[nodiscard]] EnergyTank::Flows step_flows(const Vec3& mass, const Vec3& v_before, const Vec3& v_after,
+                                             const Vec3& a, const Vec3& force_base,
+                                             const Vec3& autonomy_force) const noexcept;
+  //! While depleted: the share in [0, 1] of `autonomy` that keeps the level non-negative over this step,
+  //! given the rest of the request `operator_part`.
+  [[nodiscard]] double admissible_share(const SafetyConfig& safety, const CompliantState& state, const Vec3& mass,
+                                        const Vec3& operator_part, const Vec3& autonomy, const Vec3& force_base,
+                                        double dt) const noexcept;
+
+  EnergyTank tank_;
+  Vec3 mass_previous_{Vec3::Zero()};  //!< M of the previous booked step, for the energy a mass change creates
+  double port_energy_ = 0.0;
 };
 
 }  // namespace sharc

@@ -65,24 +65,27 @@ struct CandidateState {
   //! targets.prediction: belief only (it costs a fifth of a cycle); 1/n with the paper's rule.
   double belief = 0.0;
   bool selectable = false;           //!< far enough from the decision start to be chosen
-  bool selected = false;
+  bool selected = false;             //!< mirrors CandidateSet::selected(), for the adapters
 };
 
 //! The candidates, their virtual paths, classifications and belief. Fixed capacity; noexcept and
 //! allocation-free after construction.
 class CandidateSet {
  public:
-  //! Throws ConfigError for an invalid `config`. The classifier's scratch is sized for `intention`,
-  //! the estimator every classify() must be given.
+  //! `config` must be valid (TargetConfig::validate) and outlive the set, which reads it in place. The
+  //! classifier's scratch is sized for `intention`, the estimator every classify() must be given.
   CandidateSet(const TargetConfig& config, const IntentionEstimator& intention);
+  CandidateSet(TargetConfig&&, const IntentionEstimator&) = delete;
 
   //! Replaces the candidates; false (nothing changed) for more than kMaxCandidates or a non-finite or
   //! absurd position. Starts a new decision at `x_c`.
   bool assign(std::span<const Vec3> positions, const Vec3& x_c) noexcept;
   //! A new decision from `x_c`: the virtual paths start there, posteriors and belief are forgotten.
   void restart(const Vec3& x_c) noexcept;
-  //! Marks candidate `index` (or none, -1) as the selected one.
+  //! Makes candidate `index` (or none, -1) the selected one.
   void mark_selected(int index) noexcept;
+  //! The selected candidate, -1: none. The decision layer's selection is stored here only.
+  [[nodiscard]] int selected() const noexcept { return selected_; }
 
   //! One cycle: while no force is applied and nothing is selected, the decision start follows the robot
   //! (Fig. 4(a): there is nothing to infer yet); every virtual path is classified (one batched pass), and
@@ -97,14 +100,15 @@ class CandidateSet {
   [[nodiscard]] const Vec3& decision_start() const noexcept { return decision_start_; }
   //! The most believed candidate, -1 when there are none.
   [[nodiscard]] int most_believed() const noexcept;
-  [[nodiscard]] const TargetConfig& config() const noexcept { return config_; }
+  [[nodiscard]] const TargetConfig& config() const noexcept { return *config_; }
 
  private:
   void update_belief(double dt, const IntentionEstimator& intention) noexcept;
   void start_decision_at(const Vec3& x_c) noexcept;
 
-  TargetConfig config_;
+  const TargetConfig* config_;
   int simd_width_ = 0;
+  int selected_ = -1;
   std::array<CandidateState, kMaxCandidates> candidates_{};
   std::size_t count_ = 0;
   // Per-cycle scratch: all candidates are classified in one batched pass.

@@ -21,24 +21,23 @@ void ControllerConfig::validate() const {
 }
 
 namespace {
-const ControllerConfig& validated(const ControllerConfig& config) {
+std::shared_ptr<const ControllerConfig> validated(const ControllerConfig& config) {
   config.validate();
-  return config;
+  return std::make_shared<const ControllerConfig>(config);
 }
 }  // namespace
 
 Controller::Controller(const ControllerConfig& config, std::optional<MlpModel> model)
     : config_(validated(config)),
-      wrench_(config_.wrench),
-      intention_(config_.intention, std::move(model)),
-      decision_(config_.targets, config_.shared, intention_),
-      motion_(config_.motion),
-      blender_(config_.shared.transition_time),
-      latch_(config_.safety),
-      variable_(config_.admittance.law, config_.admittance.duchaine, config_.admittance.lecours,
-                config_.admittance.mass, config_.admittance.damping),
-      tank_(config_.tank),
-      mass_previous_(config_.admittance.mass) {}
+      wrench_(config_->wrench),
+      intention_(config_->intention, std::move(model)),
+      decision_(config_->targets, config_->shared, intention_),
+      motion_(config_->motion),
+      blender_(config_->shared.transition_time),
+      latch_(config_->safety),
+      variable_(config_->admittance.law, config_->admittance.duchaine, config_->admittance.lecours,
+                config_->admittance.mass, config_->admittance.damping),
+      guard_(config_->tank, config_->admittance.mass) {}
 
 void Controller::initialise(const Pose& pose) noexcept {
   state_ = CompliantState{};
@@ -54,15 +53,13 @@ void Controller::initialise(const Pose& pose) noexcept {
   latch_.reset();
   wrench_.reset();
   variable_.reset();
-  mass_previous_ = config_.admittance.mass;
-  tank_.reset();
+  guard_.reset(config_->admittance.mass);
   initialised_ = true;
 }
 
 void Controller::reset(const Pose& pose) noexcept {
   counters_ = Counters{};
-  tank_.reset_counters();
-  port_energy_ = 0.0;
+  guard_.reset_counters();
   decision_.reset(pose.position);
   if (all_finite(pose) && pose.orientation.norm() > 0.5) {
     initialise(pose);
@@ -75,7 +72,11 @@ bool Controller::set_candidates(std::span<const Vec3> positions) noexcept {
   return decision_.set_candidates(positions, state_.position);
 }
 
-bool Controller::select_target(int index) noexcept { return decision_.select(index, state_.position); }
+bool Controller::select_target(int index) noexcept {
+  const bool selected = decision_.select(index, state_.position);
+  note_decision_events();
+  return selected;
+}
 
 void Controller::clear_target() noexcept { decision_.clear(state_.position); }
 
@@ -83,15 +84,15 @@ void Controller::set_shared_enabled(bool enabled) noexcept { decision_.set_share
 
 bool Controller::request_tare() noexcept {
   if (!initialised_) return true;  // initialise() tares anyway (when configured)
-  if (config_.wrench.tare_samples == 0) return true;  // taring disabled: nothing to do
-  if (!wrench_.taring() && wrench_.force_filtered_base().norm() > config_.safety.release_force) return false;
+  if (config_->wrench.tare_samples == 0) return true;  // taring disabled: nothing to do
+  if (!wrench_.taring() && wrench_.force_filtered_base().norm() > config_->safety.release_force) return false;
   wrench_.request_tare();
   latch_.await_release();  // the new zero is checked like the first one
   return true;
 }
 
 bool Controller::check(const Input& input, double& dt) const noexcept {
-  const bool dt_ok = std::isfinite(input.dt) && input.dt > 0.0 && input.dt <= config_.safety.max_dt;
+  const bool dt_ok = std::isfinite(input.dt) && input.dt > 0.0 && input.dt <= config_->safety.max_dt;
   const bool pose_ok = all_finite(input.pose_measured) &&
                        std::abs(input.pose_measured.orientation.norm() - 1.0) < 0.1;
   const bool age_ok = std::isfinite(input.sample_age) && input.sample_age >= 0.0;
@@ -102,14 +103,14 @@ bool Controller::check(const Input& input, double& dt) const noexcept {
   // A hold still needs a step to decelerate over: the time that really elapsed when dt itself is usable
   // (capped at max_dt, like any stalled step), so the braking stays within max_acceleration for any
   // spacing of cycles; the nominal period only when dt is not a time at all.
-  dt = std::isfinite(input.dt) && input.dt > 0.0 ? std::min(input.dt, config_.safety.max_dt) : config_.period;
+  dt = std::isfinite(input.dt) && input.dt > 0.0 ? std::min(input.dt, config_->safety.max_dt) : config_->period;
   return false;
 }
 
 Status Controller::update(const Input& input, Output& output) noexcept {
   ++counters_.cycles;
   // 1. Check the input; the first valid one initialises X_c at the measured pose.
-  double dt = config_.period;
+  double dt = config_->period;
   const bool valid = check(input, dt);
   if (!valid) ++counters_.invalid_inputs;
   if (!initialised_) {
@@ -119,188 +120,172 @@ Status Controller::update(const Input& input, Output& output) noexcept {
     }
     initialise(input.pose_measured);
   }
+  // 2. Wrench preprocessing.
+  Wrench w_op{};
+  const Findings findings = preprocess(input, valid, dt, w_op);
+  // 3. Supervise: the safety latch. Any status but Ok holds the robot and ignores the force.
+  Status status = supervise(input, valid, dt, findings);
+  const bool ok = status == Status::Ok;
+  if (!ok) w_op = Wrench{};
+  // 4. Decide (Algorithm 1, Sec. 6): mode and X_t.
+  const Mode mode = decide(ok, dt, w_op.force);
+  // 5-6. Motion generator (Eq. 3-5), blended (Eq. 7) on every mode switch.
+  generate_motion(mode, dt);
+  // 7. Admittance (Eq. 6) with the law's M and D and the autonomy the passivity guard admits; a hold
+  //    decelerates to rest within the limits instead.
+  const Request request = ok ? admittance(dt, w_op) : hold_request(dt);
+  operator_wrench_base_ = w_op;
+  // 8. Safety envelope, then integration of the limited state; the passivity guard books the step taken.
+  const Vec3 velocity_before = state_.velocity;
+  if (!envelope(request, dt, ok)) {
+    status = Status::NonFiniteRecovered;
+  } else if (ok) {
+    book(dt, velocity_before, w_op.force, request.autonomy_force);
+  }
+  fill_output(output, status);
+  return status;
+}
 
-  // 2. Wrench preprocessing, for fresh valid samples only (a stale one would be filtered in again).
+Findings Controller::preprocess(const Input& input, bool valid, double dt, Wrench& w_op) noexcept {
   Findings findings;
   findings.invalid_input = !valid;
-  findings.stale = valid && input.sample_age > config_.safety.stale_timeout;
-  Wrench w_op{};
+  findings.stale = valid && input.sample_age > config_->safety.stale_timeout;
+  // Fresh valid samples only: a stale one would be filtered in again.
   if (valid && !findings.stale) {
     // A slightly non-unit quaternion would scale the rotated force (and weaken the overload check).
     w_op = wrench_.update(dt, input.wrench_sensor, input.pose_measured.orientation.normalized());
     findings.taring = wrench_.taring();
     findings.force = wrench_.force_filtered_base().norm();
-    // The robot is commanded X_c; one that does not follow (a joint limit, a collision, a slow inner
-    // loop) must not diverge from the command unseen.
-    tracking_error_ = (input.pose_measured.position - state_.position).norm();
-    findings.tracking_error = tracking_error_;
+    findings.tracking_error = measure_tracking_error(input.pose_measured);
   }
+  return findings;
+}
 
-  // 3. Supervise: the safety latch. Any status but Ok holds the robot and ignores the force.
+double Controller::measure_tracking_error(const Pose& measured) noexcept {
+  // The robot is commanded X_c; one that does not follow (a joint limit, a collision, a slow inner
+  // loop) must not diverge from the command unseen.
+  tracking_error_ = (measured.position - state_.position).norm();
+  return tracking_error_;
+}
+
+Status Controller::supervise(const Input& input, bool valid, double dt, const Findings& findings) noexcept {
   Latch tripped = Latch::None;
   bool released = false;
-  Status status = latch_.supervise(dt, findings, tripped, released);
+  const Status status = latch_.supervise(dt, findings, tripped, released);
   if (tripped == Latch::StaleSensor) ++counters_.stale_events;
   if (tripped == Latch::ProtectiveStop) ++counters_.protective_stops;
   if (tripped == Latch::TrackingError) ++counters_.tracking_holds;
-  // Re-synchronise to the robot: the command follows the measured pose (inside the workspace box) while
-  // the hold decelerates, or when the robot is again beyond the limit, instead of pulling the arm toward
-  // where it could not go. At rest the command stays: following the measurement every cycle would let an
-  // inner loop's sag drift the arm without end, and a tool that turns with it shifts the sensor's
-  // gravity load until the release threshold is never met.
-  if (latch_.latch() == Latch::TrackingError && valid) {
-    constexpr double kRestSpeed = 1e-9;  // [m/s], [rad/s]: the hold's deceleration ends at zero
-    const bool hold_moving =
-        state_.velocity.norm() > kRestSpeed || state_.angular_velocity.norm() > kRestSpeed;
-    if (hold_moving || findings.tracking_error > config_.safety.tracking_error_limit) {
-      state_.position = input.pose_measured.position.cwiseMax(config_.safety.workspace_min)
-                            .cwiseMin(config_.safety.workspace_max);
-      state_.orientation = input.pose_measured.orientation.normalized();
-      motion_.reset(state_.position);
-    }
-  }
+  if (latch_.latch() == Latch::TrackingError && valid) resync_to_robot(input.pose_measured, findings.tracking_error);
   if (released) decision_.clear(state_.position);
+  return status;
+}
 
-  // 4. Decide (Algorithm 1, Sec. 6): mode and X_t.
-  const Vec3 x_c = state_.position;
-  if (status == Status::Ok) {
-    // The motion the operator's force alone induces through the admittance (its free-motion speed), with
-    // the damping the law has been applying (the nominal one for the constant law).
-    const Vec3 operator_velocity =
-        clamp_norm(w_op.force.cwiseQuotient(variable_.damping().cwiseMax(1e-6)), config_.safety.max_velocity);
-    decision_.update(DecisionInput{dt, x_c, w_op.force, operator_velocity}, intention_);
-  } else {
-    w_op = Wrench{};
+void Controller::resync_to_robot(const Pose& measured, double tracking_error) noexcept {
+  // The command follows the measured pose (inside the workspace box) while the hold decelerates, or when
+  // the robot is again beyond the limit, instead of pulling the arm toward where it could not go. At rest
+  // the command stays: following the measurement every cycle would let an inner loop's sag drift the arm
+  // without end, and a tool that turns with it shifts the sensor's gravity load until the release
+  // threshold is never met.
+  constexpr double kRestSpeed = 1e-9;  // [m/s], [rad/s]: the hold's deceleration ends at zero
+  const bool hold_moving = state_.velocity.norm() > kRestSpeed || state_.angular_velocity.norm() > kRestSpeed;
+  if (!hold_moving && tracking_error <= config_->safety.tracking_error_limit) return;
+  state_.position = measured.position.cwiseMax(config_->safety.workspace_min).cwiseMin(config_->safety.workspace_max);
+  state_.orientation = measured.orientation.normalized();
+  motion_.reset(state_.position);
+}
+
+Mode Controller::decide(bool ok, double dt, const Vec3& force_base) noexcept {
+  const Vec3& x_c = state_.position;
+  if (!ok) {
     decision_.hold(x_c);
+    return decision_.mode();
   }
-  Mode mode = decision_.mode();
-  // An empty energy tank: the autonomy fades to passive (the switch below starts the Eq. 7 blend).
-  if (tank_.depleted() && mode != Mode::Hold) mode = Mode::Passive;
+  // The motion the operator's force alone induces through the admittance (its free-motion speed), with
+  // the damping the law has been applying (the nominal one for the constant law).
+  const Vec3 operator_velocity =
+      clamp_norm(force_base.cwiseQuotient(variable_.damping().cwiseMax(1e-6)), config_->safety.max_velocity);
+  decision_.update(DecisionInput{dt, x_c, force_base, operator_velocity, guard_.tank().depleted()}, intention_);
+  note_decision_events();
+  return decision_.mode();
+}
 
-  // 5. Motion generator (Eq. 3-5); passive and hold: Xd'' = Xd' = 0, X_d = X_c.
+void Controller::generate_motion(Mode mode, double dt) noexcept {
+  // Eq. 3-5; passive and hold: Xd'' = Xd' = 0, X_d = X_c.
+  const Vec3& x_c = state_.position;
   if (mode == Mode::Passive || mode == Mode::Hold) {
     motion_.make_passive(x_c);
   } else {
     motion_.step(dt, decision_.x_target(), x_c);
   }
   const DesiredMotion& raw = motion_.desired();
-
-  // 6. Blend (Eq. 7) on every mode switch.
+  // Eq. 7 on every mode switch.
   if (mode != mode_) blender_.start(desired_command_.velocity, raw.velocity);
   desired_command_ = raw;
   if (mode != Mode::Hold) blender_.apply(dt, desired_command_.velocity, desired_command_.acceleration);
-
-  // 7. Admittance (Eq. 6); a hold decelerates to rest within the limits instead.
-  Vec3 acceleration_request, alpha_request;
-  Vec3 autonomy_force = Vec3::Zero();  // M X_d'' + D X_d' - K (X_c - X_d), as far as the tank admits it
-  if (status == Status::Ok) {
-    // The law's damping and mass for this cycle, from the force and the motion so far.
-    variable_.update(dt, w_op.force, state_.velocity, state_.acceleration);
-    const double mass_work = guard_mass();
-    const Vec3& m = variable_.mass();
-    acceleration_request = admittance_acceleration(m, variable_.damping(), config_.admittance.stiffness, state_,
-                                                   desired_command_, w_op.force);
-    // What X_d adds to Eq. 6, X_d'' + (D X_d' - K (X_c - X_d)) / M: the autonomy's share, F_a / M.
-    const Vec3 autonomy =
-        desired_command_.acceleration +
-        (variable_.damping().cwiseProduct(desired_command_.velocity) -
-         config_.admittance.stiffness.cwiseProduct(state_.position - desired_command_.position))
-            .cwiseQuotient(m);
-    // The level must pay for the autonomy's work: checked when depleted, or when this step's work could
-    // exceed what the level holds after the mass change guard_mass() let through (|F_a| |v_bar| dt,
-    // |v_bar| <= |X_c'| + a_max dt).
-    const double work_bound = dt * m.cwiseProduct(autonomy).norm() *
-                              (state_.velocity.norm() + config_.safety.max_acceleration * dt);
-    double share = 1.0;
-    if (tank_.enabled() && (tank_.depleted() || tank_.level() - mass_work < work_bound)) {
-      const Vec3 operator_part = acceleration_request - autonomy;  // the hand and the damper
-      share = admissible_autonomy(operator_part, autonomy, w_op.force, dt);
-      if (share < 1.0) acceleration_request = operator_part + share * autonomy;
-    }
-    autonomy_force = share * m.cwiseProduct(autonomy);
-    alpha_request = rotational_acceleration(config_.admittance, state_, w_op.torque, dt);
-  } else {
-    // The force the law was following is gone: start again from the nominal admittance.
-    variable_.reset();
-    mass_previous_ = config_.admittance.mass;
-    acceleration_request = -state_.velocity / dt;
-    alpha_request = -state_.angular_velocity / dt;
-  }
   mode_ = mode;
-  operator_wrench_base_ = w_op;
-
-  // 8. Safety envelope, then integration of the limited state; the energy tank books the step taken.
-  const Vec3 velocity_before = state_.velocity;
-  if (!envelope(acceleration_request, alpha_request, dt, status)) status = Status::NonFiniteRecovered;
-  if (status == Status::Ok) {
-    const EnergyTank::Flows flows =
-        step_flows(velocity_before, state_.velocity, state_.acceleration, w_op.force, autonomy_force);
-    tank_.integrate(dt, flows, w_op.force.norm());
-    counters_.tank_depletions = tank_.depletions();
-    mass_previous_ = variable_.mass();
-    port_energy_ -= dt * w_op.force.dot(0.5 * (velocity_before + state_.velocity));
-  }
-  fill_output(output, status);
-  return status;
 }
 
-double Controller::guard_mass() noexcept {
-  if (!tank_.enabled()) return 0.0;
-  const Vec3 v2 = state_.velocity.cwiseProduct(state_.velocity);
-  const double work = 0.5 * (variable_.mass() - mass_previous_).dot(v2);
-  if (work <= 0.0 || tank_.level() - work >= 0.0) return std::max(0.0, work);
-  for (int i = 0; i < 3; ++i)
-    if (variable_.mass()[i] > mass_previous_[i]) variable_.hold_mass(i, mass_previous_[i]);
-  return std::max(0.0, 0.5 * (variable_.mass() - mass_previous_).dot(v2));
-}
-
-EnergyTank::Flows Controller::step_flows(const Vec3& v_before, const Vec3& v_after, const Vec3& a,
-                                         const Vec3& force_base, const Vec3& autonomy_force) const noexcept {
+Controller::Request Controller::admittance(double dt, const Wrench& w_op) noexcept {
+  // The law's damping and mass for this cycle, from the force and the motion so far.
+  variable_.update(dt, w_op.force, state_.velocity, state_.acceleration);
+  const double mass_work = guard_.admit_mass(variable_, state_.velocity);
   const Vec3& m = variable_.mass();
-  const Vec3 v_bar = 0.5 * (v_before + v_after);
-  // What neither the hand nor the autonomy explains of M a: the damper, and the envelope's limiting.
-  const Vec3 rest = m.cwiseProduct(a) - force_base - autonomy_force;
-  return EnergyTank::Flows{-rest.dot(v_bar), autonomy_force.dot(v_bar),
-                           0.5 * (m - mass_previous_).dot(v_before.cwiseProduct(v_before))};
+  const Vec3& k = config_->admittance.stiffness;
+  const Vec3 request =
+      admittance_acceleration(m, variable_.damping(), k, state_, desired_command_, w_op.force);
+  // What X_d adds to Eq. 6, X_d'' + (D X_d' - K (X_c - X_d)) / M: the autonomy's share, F_a / M.
+  const Vec3 autonomy = desired_command_.acceleration +
+                        (variable_.damping().cwiseProduct(desired_command_.velocity) -
+                         k.cwiseProduct(state_.position - desired_command_.position))
+                            .cwiseQuotient(m);
+  const PassivityGuard::Admitted admitted =
+      guard_.admit_autonomy(config_->safety, state_, m, mass_work, request, autonomy, w_op.force, dt);
+  return Request{admitted.acceleration, rotational_acceleration(config_->admittance, state_, w_op.torque, dt),
+                 admitted.autonomy_force};
 }
 
-double Controller::admissible_autonomy(const Vec3& operator_part, const Vec3& autonomy, const Vec3& force_base,
-                                       double dt) const noexcept {
-  // The level after the step the envelope would take with a share s of the autonomy.
-  const auto level = [&](double s) {
-    const LimitedStep step = limit_translation(config_.safety, state_.position, state_.velocity,
-                                               operator_part + s * autonomy, dt);
-    const Vec3 autonomy_force = s * variable_.mass().cwiseProduct(autonomy);
-    return tank_.level_after(dt, step_flows(state_.velocity, step.velocity, step.acceleration, force_base,
-                                            autonomy_force));
-  };
-  const double full = level(1.0);
-  if (full >= 0.0) return 1.0;
-  const double none = level(0.0);
-  if (!(none > 0.0)) return 0.0;
-  const double share = std::clamp(none / (none - full), 0.0, 1.0);  // linear between the two
-  return level(share) >= 0.0 ? share : 0.0;
+Controller::Request Controller::hold_request(double dt) noexcept {
+  // The force the law was following is gone: start again from the nominal admittance.
+  variable_.reset();
+  guard_.forget_mass(config_->admittance.mass);
+  return Request{-state_.velocity / dt, -state_.angular_velocity / dt, Vec3::Zero()};
 }
 
-bool Controller::envelope(const Vec3& acceleration_request, const Vec3& alpha_request, double dt,
-                          Status status) noexcept {
+void Controller::book(double dt, const Vec3& velocity_before, const Vec3& force_base,
+                      const Vec3& autonomy_force) noexcept {
+  guard_.book(dt, velocity_before, state_, variable_.mass(), force_base, autonomy_force);
+  counters_.tank_depletions = guard_.tank().depletions();
+}
+
+void Controller::note_decision_events() noexcept {
+  const DecisionCounters& d = decision_.counters();
+  counters_.targets_selected = d.targets_selected;
+  counters_.targets_reached = d.targets_reached;
+  counters_.decision_restarts = d.decision_restarts;
+  counters_.target_switches = d.target_switches;
+  counters_.targets_released = d.targets_released;
+  counters_.overrides = d.overrides;
+}
+
+bool Controller::envelope(const Request& request, double dt, bool ok) noexcept {
+  const Vec3& alpha_request = request.alpha;
   const CompliantState previous = state_;
-  const LimitedStep step = limit_translation(config_.safety, state_.position, state_.velocity,
-                                             acceleration_request, dt);
+  const LimitedStep step = limit_translation(config_->safety, state_.position, state_.velocity,
+                                             request.acceleration, dt);
   state_.velocity = step.velocity;
   state_.acceleration = step.acceleration;
   // The braking keeps the box; this guard only stops rounding from carrying the robot further out
   // than it already is (a robot started outside the box may move only inward, without a jump).
   const Vec3 position_next = state_.position + step.velocity * dt;
-  state_.position = position_next.cwiseMax(config_.safety.workspace_min.cwiseMin(state_.position))
-                        .cwiseMin(config_.safety.workspace_max.cwiseMax(state_.position));
-  const Vec3 alpha = clamp_norm(alpha_request, config_.safety.max_angular_acceleration);
-  const Vec3 omega = clamp_norm(state_.angular_velocity + alpha * dt, config_.safety.max_angular_velocity);
+  state_.position = position_next.cwiseMax(config_->safety.workspace_min.cwiseMin(state_.position))
+                        .cwiseMin(config_->safety.workspace_max.cwiseMax(state_.position));
+  const Vec3 alpha = clamp_norm(alpha_request, config_->safety.max_angular_acceleration);
+  const Vec3 omega = clamp_norm(state_.angular_velocity + alpha * dt, config_->safety.max_angular_velocity);
   const bool rot_saturated = (omega - (state_.angular_velocity + alpha_request * dt)).squaredNorm() > 1e-24;
   state_.angular_velocity = omega;
   state_.orientation = integrate_orientation(state_.orientation, omega, dt);
-  saturated_ = step.saturated || (status == Status::Ok && rot_saturated);
-  if (saturated_ && status == Status::Ok) ++counters_.saturated_cycles;
+  saturated_ = step.saturated || (ok && rot_saturated);
+  if (saturated_ && ok) ++counters_.saturated_cycles;
 
   // Last line of defence: nothing non-finite ever leaves the controller.
   if (!(state_.position.allFinite() && state_.velocity.allFinite() && state_.acceleration.allFinite() &&
@@ -308,14 +293,14 @@ bool Controller::envelope(const Vec3& acceleration_request, const Vec3& alpha_re
     // Back to the last good state, then one hold step from it: decelerating within the limits keeps
     // the command continuous (zeroing the velocity would be an unbounded acceleration).
     state_ = previous;
-    const LimitedStep hold = limit_translation(config_.safety, state_.position, state_.velocity,
+    const LimitedStep hold = limit_translation(config_->safety, state_.position, state_.velocity,
                                                -state_.velocity / dt, dt);
     state_.velocity = hold.velocity;
     state_.acceleration = hold.acceleration;
     state_.position += hold.velocity * dt;
     state_.angular_velocity =
         state_.angular_velocity -
-        clamp_norm(state_.angular_velocity / dt, config_.safety.max_angular_acceleration) * dt;
+        clamp_norm(state_.angular_velocity / dt, config_->safety.max_angular_acceleration) * dt;
     state_.orientation = integrate_orientation(state_.orientation, state_.angular_velocity, dt);
     motion_.make_passive(state_.position);
     desired_command_ = motion_.desired();
@@ -326,7 +311,7 @@ bool Controller::envelope(const Vec3& acceleration_request, const Vec3& alpha_re
   return true;
 }
 
-void Controller::fill_output(Output& out, Status status) noexcept {
+void Controller::fill_output(Output& out, Status status) const noexcept {
   out.pose_command.position = state_.position;
   out.pose_command.orientation = state_.orientation;
   out.twist_command.linear = state_.velocity;
@@ -345,19 +330,12 @@ void Controller::fill_output(Output& out, Status status) noexcept {
   out.desired_velocity = desired_command_.velocity;
   out.damping = variable_.damping();
   out.mass = variable_.mass();
-  out.tank_level = tank_.level();
-  out.tank_depleted = tank_.depleted();
-  out.port_energy = port_energy_;
+  out.tank_level = guard_.tank().level();
+  out.tank_depleted = guard_.tank().depleted();
+  out.port_energy = guard_.port_energy();
   out.saturated = saturated_;
   out.candidates = decision_.candidates().states();
   out.num_classes = intention_.num_classes();
-  const DecisionCounters& d = decision_.counters();
-  counters_.targets_selected = d.targets_selected;
-  counters_.targets_reached = d.targets_reached;
-  counters_.decision_restarts = d.decision_restarts;
-  counters_.target_switches = d.target_switches;
-  counters_.targets_released = d.targets_released;
-  counters_.overrides = d.overrides;
   out.counters = counters_;
   out.status = status;
 

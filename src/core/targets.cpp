@@ -62,8 +62,7 @@ void TargetConfig::validate() const {
 }
 
 CandidateSet::CandidateSet(const TargetConfig& config, const IntentionEstimator& intention)
-    : config_(config), simd_width_(intention.config().simd_width), workspace_(intention.workspace()) {
-  config_.validate();
+    : config_(&config), simd_width_(intention.config().simd_width), workspace_(intention.workspace()) {
   // The classifier's probability that the operator heads for a candidate, per class of its virtual
   // path: Coinciding toward it, Opposite away, Coinciding deviation (toward it, off the path) and
   // Accompany (no contact) no information either way.
@@ -74,7 +73,7 @@ CandidateSet::CandidateSet(const TargetConfig& config, const IntentionEstimator&
       default: toward_[k] = 0.5; break;
     }
   }
-  (void)assign(config_.candidates, Vec3::Zero());
+  (void)assign(config_->candidates, Vec3::Zero());
 }
 
 bool CandidateSet::assign(std::span<const Vec3> positions, const Vec3& x_c) noexcept {
@@ -99,6 +98,7 @@ void CandidateSet::start_decision_at(const Vec3& x_c) noexcept {
 
 void CandidateSet::restart(const Vec3& x_c) noexcept {
   start_decision_at(x_c);
+  selected_ = -1;
   const double uniform = count_ > 0 ? 1.0 / static_cast<double>(count_) : 0.0;
   for (std::size_t i = 0; i < count_; ++i) {
     auto& c = candidates_[i];
@@ -111,6 +111,7 @@ void CandidateSet::restart(const Vec3& x_c) noexcept {
 }
 
 void CandidateSet::mark_selected(int index) noexcept {
+  selected_ = index;
   for (std::size_t i = 0; i < count_; ++i) candidates_[i].selected = static_cast<int>(i) == index;
 }
 
@@ -131,7 +132,7 @@ void CandidateSet::classify(double dt, const Vec3& x_c, const Vec3& force_base, 
   operator_path_ += operator_velocity.norm() * dt;
 
   const std::size_t n = count_;
-  const double min_length2 = config_.min_path_length * config_.min_path_length;
+  const double min_length2 = config_->min_path_length * config_->min_path_length;
   for (std::size_t i = 0; i < n; ++i) {
     auto& c = candidates_[i];
     c.virtual_path = Segment{decision_start_, c.position};
@@ -146,7 +147,7 @@ void CandidateSet::classify(double dt, const Vec3& x_c, const Vec3& force_base, 
   intention.raw_posteriors(n, inputs_.data(), raw_.data(), workspace_);
   for (std::size_t i = 0; i < n; ++i)
     intention.update_state(dt, features_[i], raw_.data() + kMaxClasses * i, candidates_[i].classification);
-  if (config_.prediction == PredictionRule::Belief) update_belief(dt, intention);
+  if (config_->prediction == PredictionRule::Belief) update_belief(dt, intention);
 }
 
 void CandidateSet::update_belief(double dt, const IntentionEstimator& intention) noexcept {
@@ -157,8 +158,8 @@ void CandidateSet::update_belief(double dt, const IntentionEstimator& intention)
   // are integrated at one independent reading per belief_evidence_time and forgotten over
   // belief_memory_time: the operator may change goal.
   constexpr double kFloor = 0.05;
-  const double keep = config_.belief_memory_time / (config_.belief_memory_time + dt);
-  const double rate = dt / config_.belief_evidence_time;
+  const double keep = config_->belief_memory_time / (config_->belief_memory_time + dt);
+  const double rate = dt / config_->belief_evidence_time;
   const std::size_t n_classes = intention.num_classes();
   const bool classified = intention.has_model();
   // Evidence from the motion so far (Bayesian goal inference after Dragan & Srinivasa, 2013): the motion
@@ -178,7 +179,7 @@ void CandidateSet::update_belief(double dt, const IntentionEstimator& intention)
     q = std::clamp(q, 0.0, 1.0);  // posteriors sum to 1 up to rounding
     evidence_[i] = keep * evidence_[i] + rate * log_positive((kFloor + q) / (kFloor + 1.0 - q));
     const double detour = operator_path_ + (positions_[i] - reached).norm() - direct_[i];
-    score[i] = evidence_[i] - std::max(0.0, detour) / config_.belief_motion_scale;
+    score[i] = evidence_[i] - std::max(0.0, detour) / config_->belief_motion_scale;
     top = std::max(top, score[i]);
   }
   // Softmax, shifted by the largest score; scores more than 700 below it give 0.

@@ -81,6 +81,7 @@ nlohmann::json comparison_json(const std::vector<sim::ClassComparison>& cs) {
 
 struct GenerateOptions {
   std::string config, model, out, compare, compare_pose, compare_features, data, half = "first", plant = "mujoco";
+  std::string distance = "controller";
   double pose_dt = 0.026;
   int trials = 1;
   bool first_user_given = false;
@@ -127,6 +128,10 @@ void declare_options(CLI::App* cmd, const std::shared_ptr<GenerateOptions>& opt)
   cmd->add_option("--row-dt", opt->row_dt,
                   "with --compare-features: time between rows of a file without a t column [s]")
       ->check(in_range(1e-4, 1.0));
+  cmd->add_option("--distance", opt->distance,
+                  "the distance written to each row: controller (the controller's own, continuous) or lab (the lab "
+                  "recorder's, to points along the path spaced ever more widely; docs/LEARNING.md)")
+      ->check(CLI::IsMember({"controller", "lab"}));
   cmd->add_flag("--json", opt->json, "with --compare-features or --passive-stats: print JSON instead of tables");
   cmd->add_flag("--quiet", opt->quiet, "no progress bar");
 }
@@ -285,6 +290,7 @@ void print_motion_table(const sim::MotionStats& m, const std::optional<sim::Moti
 
 int run_passive_stats(const GenerateOptions& opt, const io::ConfigDocument& doc, const ControllerConfig& config,
                       const sim::UserPopulation& population) {
+  if (opt.distance != "controller") throw io::InputError("--distance", 0, 0, "not with --passive-stats (no dataset)");
   // Read the comparisons first so a bad file fails before the simulation runs.
   RealSession real;
   if (!opt.compare.empty()) {
@@ -320,6 +326,8 @@ void check_dataset_options(const GenerateOptions& opt) {
     throw io::InputError("--data", 0, 0, "only with --compare-features");
   if (!opt.data.empty() && !opt.out.empty())
     throw io::InputError("--out", 0, 0, "not with --data (nothing is generated)");
+  if (!opt.data.empty() && opt.distance != "controller")
+    throw io::InputError("--distance", 0, 0, "not with --data (nothing is generated)");
 }
 
 sim::DatasetOptions dataset_options(const GenerateOptions& opt, const sim::UserPopulation& population) {
@@ -330,6 +338,7 @@ sim::DatasetOptions dataset_options(const GenerateOptions& opt, const sim::UserP
   o.samples = opt.samples;
   o.sample_rate = opt.rate;
   o.population = population;
+  o.distance = opt.distance == "lab" ? sim::DatasetOptions::Distance::Lab : sim::DatasetOptions::Distance::Controller;
   if (o.samples < static_cast<std::size_t>(o.users) * sim::kNumIntentions)
     throw io::InputError("--samples", 0, 0, "must be at least 4 per user (one per class)");
   return o;
@@ -356,7 +365,8 @@ void print_feature_comparison(const GenerateOptions& opt, const sim::DatasetOpti
     j["reference"] = opt.compare_features;
     j["half"] = opt.half;
     j["simulated"] = opt.data.empty() ? nlohmann::json{{"users", o.users}, {"first_user", o.first_user},
-                                                       {"seed", o.seed}, {"samples", o.samples}}
+                                                       {"seed", o.seed}, {"samples", o.samples},
+                                                       {"distance", opt.distance}}
                                       : nlohmann::json(opt.data);
     std::cout << j.dump(2) << "\n";
   } else {
@@ -396,7 +406,9 @@ int run_dataset(const GenerateOptions& opt, const ControllerConfig& config, cons
   for (const auto& r : rows) learn::write_dataset_row(out->stream(), r.features, std::string(sim::to_string(r.label)), r.user, r.t);
   out->commit();
   std::cout << "wrote " << rows.size() << " rows from users " << o.first_user << ".." << o.first_user + o.users - 1
-            << " (seed " << o.seed << (model ? ", classifier in the loop" : "") << ") to " << opt.out << "\n";
+            << " (seed " << o.seed << (model ? ", classifier in the loop" : "")
+            << (o.distance == sim::DatasetOptions::Distance::Lab ? ", the lab's distance" : "") << ") to " << opt.out
+            << "\n";
   return 0;
 }
 

@@ -426,6 +426,88 @@ TEST(SimOperator, SharedModeTheRobotCarriesTheHandAndAFasterRobotIsFelt) {
   EXPECT_GT(shared_braking, passive_braking);
 }
 
+TEST(SimOperator, CarriedTowardItsGoalTheHandLetsGoAndComesBack) {
+  // Shared mode, the robot heading for the operator's goal by itself: an operator who lets go often
+  // takes the hand off while carried (force exactly 0 while the reach goes on), and comes back; the
+  // reach still ends at the goal. In passive mode the robot never carries the hand, so it never lets
+  // go, and with let_go_rate 0 neither does it in shared mode.
+  const Vec3 start(0.5, 0.0, 0.45), goal(0.55, 0.25, 0.30);
+  UserParams p;
+  p.reach_speed = 0.06;
+  p.let_go_rate = 5.0;
+  p.let_go_time = 0.5;
+  p.let_go_rest_share = 0.0;
+  struct Seen {
+    double carried_off = 0.0;  // [s] let go, force exactly 0, before arriving
+    int returns = 0;           // let-gos that ended with the hand back on the handle
+  };
+  auto run = [&](bool shared, const UserParams& params) {
+    ControllerConfig config = test_config();
+    config.targets.predict = false;
+    config.targets.candidates = {goal};
+    Rig rig(config, params, 4, start);
+    rig.controller.set_shared_enabled(shared);
+    for (int i = 0; i < 600; ++i) rig.cycle();
+    if (shared) rig.controller.select_target(0);
+    rig.op.reach(goal, 0.3, rig.plant.time());
+    Seen seen;
+    bool was_off = false;
+    for (int i = 0; i < 30000 && rig.op.phase() != Operator::Phase::Done; ++i) {
+      const Wrench w = rig.cycle();
+      const bool off = rig.op.letting_go();
+      if (off && rig.op.phase() == Operator::Phase::Acting) {
+        EXPECT_EQ(w.force.norm(), 0.0);
+        seen.carried_off += config.period;
+      }
+      if (was_off && !off && rig.op.phase() == Operator::Phase::Acting) ++seen.returns;
+      was_off = off;
+    }
+    EXPECT_EQ(rig.op.phase(), Operator::Phase::Done) << (shared ? "shared" : "passive");
+    EXPECT_LT((rig.plant.pose().position - goal).norm(), 0.03);
+    return seen;
+  };
+  const Seen shared = run(true, p);
+  EXPECT_GT(shared.carried_off, 0.3);
+  EXPECT_GE(shared.returns, 1);
+  EXPECT_EQ(run(false, p).carried_off, 0.0) << "passive: the robot never carries the hand";
+  UserParams never = p;
+  never.let_go_rate = 0.0;
+  EXPECT_EQ(run(true, never).carried_off, 0.0);
+}
+
+TEST(SimOperator, TheLabsDistanceIsToPointsSpacedEverMoreWidely) {
+  // check_sspace s = 5 mm, P0 at the origin, the waypoint 0.1 m along x: the points lie at
+  // s k (k + 1) / 2 = 0, 5, 15, 30, 50, 75 mm (the next, 105 mm, is beyond the waypoint).
+  const Vec3 p0 = Vec3::Zero(), w(0.1, 0.0, 0.0);
+  EXPECT_NEAR(lab_distance(p0, w, 0.005, Vec3(0.04, 0.01, 0.0)), std::sqrt(2.0) * 0.01, 1e-12);
+  EXPECT_NEAR(lab_distance(p0, w, 0.005, Vec3(0.09, 0.0, 0.0)), 0.015, 1e-12);
+  EXPECT_NEAR(lab_distance(p0, w, 0.005, Vec3(0.2, 0.0, 0.0)), 0.125, 1e-12);  // beyond the last point
+  EXPECT_NEAR(lab_distance(p0, w, 0.005, Vec3(0.015, 0.0, 0.0)), 0.0, 1e-12);   // on a point
+  EXPECT_NEAR(lab_distance(p0, p0, 0.005, Vec3(0.0, 0.03, 0.04)), 0.05, 1e-12); // no direction: |x - P0|
+  // On the path between two points it is not zero, unlike the distance from the segment.
+  EXPECT_NEAR(lab_distance(p0, w, 0.005, Vec3(0.0625, 0.0, 0.0)), 0.0125, 1e-12);
+}
+
+TEST(SimOperator, TheLabsDistanceIsWrittenOnlyWhenAsked) {
+  // The same users with the controller's distance and the lab's: the same rows but for the distance,
+  // which on the lab's points swings while the robot moves along the path.
+  DatasetOptions o;
+  o.users = 1;
+  o.samples = 800;
+  const auto controller = generate_dataset(test_config(), std::nullopt, o);
+  o.distance = DatasetOptions::Distance::Lab;
+  const auto lab = generate_dataset(test_config(), std::nullopt, o);
+  ASSERT_EQ(controller.size(), lab.size());
+  int differ = 0;
+  for (std::size_t i = 0; i < lab.size(); ++i) {
+    EXPECT_EQ(controller[i].features.force_norm, lab[i].features.force_norm);
+    EXPECT_EQ(controller[i].features.angle, lab[i].features.angle);
+    EXPECT_GE(lab[i].features.distance, 0.0);
+    if (std::abs(controller[i].features.distance - lab[i].features.distance) > 1e-3) ++differ;
+  }
+  EXPECT_GT(differ, static_cast<int>(lab.size() / 4));
+}
+
 TEST(SimOperator, PassiveSessionNearTheRealSession) {
   // The real passive session (data/prisma-iiwa, from its first to its last push): |F| mean 21.8 N, std
   // 15.3 N; its motion: dwell fraction 0.112, 0.74 s below 2 cm/s per stop between moves (what the

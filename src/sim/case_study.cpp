@@ -118,6 +118,7 @@ struct Accumulator {
 struct TrialResult {
   Accumulator force, fatigue;
   double path = 0.0, time = 0.0, latency_sum = 0.0, fight_time = 0.0;
+  double assisted_time = 0.0, assisted_light_time = 0.0, light_time = 0.0, measured_time = 0.0;
   int latency_n = 0;
   ModeResult counts;  //!< the integer fields of one trial
 };
@@ -281,7 +282,12 @@ void run_trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc)
         ++acc.counts.limit_violations;
     v_prev = v;
     if (measure) {
-      if (f > kFightForce && (out.mode == Mode::Active || out.mode == Mode::Guiding)) acc.fight_time += dt;
+      const bool assisting = out.mode == Mode::Active || out.mode == Mode::Guiding;
+      if (f > kFightForce && assisting) acc.fight_time += dt;
+      acc.measured_time += dt;
+      if (f < kLightForce) acc.light_time += dt;
+      if (assisting) acc.assisted_time += dt;
+      if (assisting && f < kLightForce) acc.assisted_light_time += dt;
       acc.force.add(f);
       acc.fatigue.add(fatigue);
       path += (p - last_position).norm();
@@ -424,6 +430,7 @@ ModeResult merge_trials(const CaseStudyMode& mode, const std::vector<TrialResult
   r.shared = mode.shared;
   Accumulator force, fatigue;
   double path_sum = 0.0, time_sum = 0.0, latency_sum = 0.0;
+  double assisted_time = 0.0, assisted_light_time = 0.0, light_time = 0.0, measured_time = 0.0;
   int latency_n = 0;
   for (int user = 0; user < users; ++user) {
     Accumulator user_force;
@@ -436,6 +443,10 @@ ModeResult merge_trials(const CaseStudyMode& mode, const std::vector<TrialResult
       latency_sum += t.latency_sum;
       latency_n += t.latency_n;
       r.fight_time += t.fight_time;
+      assisted_time += t.assisted_time;
+      assisted_light_time += t.assisted_light_time;
+      light_time += t.light_time;
+      measured_time += t.measured_time;
       const ModeResult& c = t.counts;
       r.tasks_completed += c.tasks_completed;
       r.tasks_attempted += c.tasks_attempted;
@@ -468,6 +479,9 @@ ModeResult merge_trials(const CaseStudyMode& mode, const std::vector<TrialResult
   r.force = force.stats();
   r.fatigue = fatigue.stats();
   r.force_mean_ci95 = mean_ci95(r.user_force_mean);
+  r.assisted_time = assisted_time;
+  r.assisted_light_share = assisted_time > 0.0 ? assisted_light_time / assisted_time : 0.0;
+  r.light_share = measured_time > 0.0 ? light_time / measured_time : 0.0;
   r.path_length = r.trials ? path_sum / r.trials : 0.0;
   r.completion_time = r.trials ? time_sum / r.trials : 0.0;
   r.prediction_latency = latency_n ? latency_sum / latency_n : 0.0;
@@ -685,6 +699,9 @@ nlohmann::json summary_json(const CaseStudyResult& r) {
     j["tasks_attempted"] = m.tasks_attempted;
     j["failed_actions"] = m.failed_actions;
     j["fight_time"] = m.fight_time;
+    j["assisted_time"] = m.assisted_time;
+    j["assisted_light_share"] = m.assisted_light_share;
+    j["light_share"] = m.light_share;
     j["trials"] = m.trials;
     j["user_force_mean"] = m.user_force_mean;
     j["limit_violations"] = m.limit_violations;

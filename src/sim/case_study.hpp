@@ -154,6 +154,11 @@ struct ModeResult {
   //! [s] summed over the run: the hand pushes more than kFightForce while the controller assists
   //! (active or guiding): the time spent fighting the robot.
   double fight_time = 0.0;
+  //! [s] summed over the run: the controller assists (active or guiding), the robot streaming a motion.
+  double assisted_time = 0.0;
+  //! Shares of the assisted time and of all measured time with the hand force below kLightForce.
+  double assisted_light_share = 0.0;
+  double light_share = 0.0;
   // Target prediction (shared modes): the first target selected during an action vs the operator's goal.
   int predictions = 0;          //!< actions with at least two candidates
   int predictions_correct = 0;
@@ -174,6 +179,8 @@ struct ModeResult {
 
 //! The force above which an assisting controller counts as fought (fight_time) [N].
 inline constexpr double kFightForce = 20.0;
+//! The force below which the hand counts as off or resting lightly (assisted_light_share, light_share) [N].
+inline constexpr double kLightForce = 1.0;
 
 struct CaseStudyResult {
   std::vector<ModeResult> modes;  //!< in the order asked for

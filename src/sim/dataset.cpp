@@ -12,7 +12,7 @@ namespace sharc::sim {
 namespace {
 
 // Independent random streams of one user, all derived from the generator's seed.
-enum Stream : std::uint64_t { kStreamScenario = 1, kStreamOperator = 2, kStreamSensor = 3 };
+enum Stream : std::uint64_t { kStreamScenario = 1, kStreamOperator = 2, kStreamSensor = 3, kStreamLab = 4 };
 std::uint64_t stream_seed(std::uint64_t seed, int user, Stream s) {
   return derive_seed(derive_seed(seed, static_cast<std::uint64_t>(user) + 0x5eed), s);
 }
@@ -74,7 +74,37 @@ double settle_time(const ControllerConfig& config) {
   return config.wrench.tare_samples * config.period + config.safety.release_time + 0.1;
 }
 
+// The lab recorder's start point of the segment that began at t_start: the measured position once
+// its delay has passed (until then, the previous segment's, as the lab's node kept it).
+struct LabStart {
+  Vec3 p0{Vec3::Zero()};
+  double take_at = 0.0;
+  bool taken = true;
+  void begin(double t_start, double delay) {
+    take_at = t_start + delay;
+    taken = false;
+  }
+  void update(double t, const Vec3& measured) {
+    if (taken || t < take_at) return;
+    p0 = measured;
+    taken = true;
+  }
+};
+
 }  // namespace
+
+double lab_distance(const Vec3& p0, const Vec3& waypoint, double spacing, const Vec3& x) {
+  const double length = (waypoint - p0).norm();
+  if (!(length > 0.0) || !(spacing > 0.0)) return (x - p0).norm();
+  const Vec3 u = (waypoint - p0) / length;
+  double best = (x - p0).norm(), along = 0.0;
+  for (int k = 1;; ++k) {
+    along += spacing * k;  // s k (k + 1) / 2
+    if (along > length) break;
+    best = std::min(best, (x - (p0 + along * u)).norm());
+  }
+  return best;
+}
 
 std::vector<DatasetRow> generate_dataset(const ControllerConfig& config_in, const std::optional<MlpModel>& model,
                                          const DatasetOptions& o, const ProgressFn& progress) {
@@ -88,6 +118,8 @@ std::vector<DatasetRow> generate_dataset(const ControllerConfig& config_in, cons
   check(o.end_progress > 0.0 && o.end_progress <= 1.0, "end progress must be in (0, 1]");
   check(o.episode_timeout > 0.0, "episode timeout must be > 0");
   check(o.min_robot_speed > 0.0 && o.max_robot_speed >= o.min_robot_speed, "robot speeds must be 0 < min <= max");
+  check(o.lab_point_spacing > 0.0, "lab point spacing must be > 0");
+  check(o.lab_start_delay >= 0.0, "lab start delay must be >= 0");
 
   ControllerConfig config = config_in;
   config.targets.predict = false;  // waypoints are given by select_target(), as in the paper's protocol
@@ -125,6 +157,8 @@ std::vector<DatasetRow> generate_dataset(const ControllerConfig& config_in, cons
     controller.reset(start);
     Loop loop{controller, plant, op, dt};
     loop.run_for(settle_time(config));
+    Rng lab_rng(stream_seed(o.seed, user, kStreamLab));
+    LabStart lab{plant.pose().position};
 
     // The lab's protocol: each class is acted out as one block of consecutive segments, the hand on
     // the handle throughout (pushes and rests), the classes in a shuffled order.
@@ -141,9 +175,11 @@ std::vector<DatasetRow> generate_dataset(const ControllerConfig& config_in, cons
         const Segment path{from, waypoint};
         const double t_start = plant.time();
         op.act(intention, path, t_start);
+        if (o.distance == DatasetOptions::Distance::Lab) lab.begin(t_start, lab_rng.uniform(0.0, o.lab_start_delay));
         std::size_t recorded = 0;
         while (quota[c] > 0) {
           loop.cycle();
+          lab.update(plant.time(), plant.pose().position);
           if (loop.out.selected_target != 0) break;  // target reached: the segment is over
           // Rows as the lab's recorder took them: while the operator touches the handle and the force
           // is not zero (reference.md 3). Accompany, which the lab's file lacks, keeps its zero-force
@@ -152,7 +188,10 @@ std::vector<DatasetRow> generate_dataset(const ControllerConfig& config_in, cons
           const bool touching = op.in_contact() && loop.out.status == Status::Ok;
           const bool force = loop.out.features.force_norm > 0.0 || intention == Intention::Accompany;
           if (touching && force && loop.cycles % decimation == 0) {
-            rows.push_back(DatasetRow{loop.out.features, intention, user, plant.time()});
+            Features features = loop.out.features;
+            if (o.distance == DatasetOptions::Distance::Lab)
+              features.distance = lab_distance(lab.p0, waypoint, o.lab_point_spacing, plant.pose().position);
+            rows.push_back(DatasetRow{features, intention, user, plant.time()});
             --quota[c];
             ++recorded;
           }

@@ -45,7 +45,24 @@ struct DatasetOptions {
   bool open_loop_guidance_yields = false;
   UserPopulation population{};
   SensorModel sensor{};
+  //! The distance written to each row: the controller's own (the distance of X_c from the segment,
+  //! continuous), or the one the lab's recorder wrote (lab_distance(), for like-for-like comparisons
+  //! with the lab's recordings; docs/LEARNING.md).
+  enum class Distance : std::uint8_t { Controller, Lab };
+  Distance distance = Distance::Controller;
+  //! Lab distance: the first point spacing, the lab's `check_sspace` [m].
+  double lab_point_spacing = 0.005;
+  //! Lab distance: the start point P0 is the measured position this long after the segment starts,
+  //! uniform in [0, lab_start_delay] [s] (the lab's waypoint loop runs at 10 Hz).
+  double lab_start_delay = 0.1;
 };
+
+//! The distance the lab's recorder wrote (`/iiwa/dist_from_traj` of the paper authors' ROS code): from
+//! the measured end effector `x` [m] to the nearest of the points P0 + s k (k + 1) / 2 u, k = 0, 1, ...,
+//! that lie no farther from P0 than the waypoint, u the unit direction from P0 to `waypoint` and s =
+//! `spacing` [m]: points spaced ever more widely along the path, not the path itself. |x - P0| when the
+//! waypoint is at P0.
+[[nodiscard]] double lab_distance(const Vec3& p0, const Vec3& waypoint, double spacing, const Vec3& x);
 
 //! One recorded row: the features the controller computed at that cycle.
 struct DatasetRow {

@@ -105,6 +105,10 @@ UserParams UserPopulation::default_spread() {
   s.opposite_aim_factor = 0.3;
   s.force_noise_ratio = 0.3;
   s.speed_amplitude_exponent = 0.15;
+  s.let_go_rate = 0.5;
+  s.let_go_time = 0.4;
+  s.let_go_rest_share = 0.3;
+  s.carried_speed = 0.3;
   return s;
 }
 
@@ -166,10 +170,15 @@ UserParams UserPopulation::draw(std::uint64_t seed, std::uint64_t user_id) const
   u.lift_height = ln(m.lift_height, s.lift_height, 0.0, 0.15);
   u.carry_time = ln(m.carry_time, s.carry_time, 0.05, 2.0);
   u.speed_amplitude_exponent = ln(m.speed_amplitude_exponent, s.speed_amplitude_exponent, 0.0, 1.0);
+  u.let_go_rate = ln(m.let_go_rate, s.let_go_rate, 0.0, 5.0);
+  u.let_go_time = ln(m.let_go_time, s.let_go_time, 0.1, 10.0);
+  u.let_go_rest_share = ln(m.let_go_rest_share, s.let_go_rest_share, 0.0, 1.0);
+  u.carried_speed = ln(m.carried_speed, s.carried_speed, 0.01, 0.2);
   return u;
 }
 
-Operator::Operator(const UserParams& params, std::uint64_t seed) : params_(params), rng_(seed) {
+Operator::Operator(const UserParams& params, std::uint64_t seed)
+    : params_(params), rng_(seed), let_go_rng_(derive_seed(seed, 0x1e760)) {
   load_factor_ = std::exp(params_.load_model_error * rng_.normal());
 }
 
@@ -445,6 +454,7 @@ void Operator::reach(const Vec3& goal, double dwell, double t, double tolerance,
   n_strokes_ = 0;
   v_auto_.setZero();
   carry_.setZero();
+  let_go_ = false;
 }
 
 void Operator::release() {
@@ -452,6 +462,7 @@ void Operator::release() {
   mode_ = Mode::None;
   activation_ = 0.0;
   pushing_ = false;
+  let_go_ = false;
   last_force_.setZero();
 }
 
@@ -561,6 +572,33 @@ Vec3 Operator::reach_wanted_velocity(const Vec3& v_plan, const Vec3& x_seen) con
   return wanted;
 }
 
+bool Operator::carried(const Vec3& x_seen) const {
+  // The robot's own motion heads for the goal (within about 30 degrees of it) faster than carried_speed.
+  constexpr double kCarriedCosine = 0.87;
+  const Vec3 to_goal = goal_ - x_seen;
+  if (to_goal.norm() <= tolerance_) return false;
+  const double along = v_auto_.dot(to_goal.normalized());
+  return along > params_.carried_speed && along > kCarriedCosine * v_auto_.norm();
+}
+
+void Operator::update_let_go(double t, double dt, const Vec3& x_seen) {
+  const bool carried_now = carried(x_seen);
+  if (let_go_) {
+    if (t < let_go_until_ && carried_now) return;
+    // The hand comes back: the grip closes again and the plan starts from where the handle is.
+    let_go_ = false;
+    t_contact_ = t;
+    next_replan_ = t;
+    return;
+  }
+  const bool gripping = t - t_contact_ >= params_.rise_time;
+  if (!carried_now || !gripping || !(dt > 0.0) || params_.let_go_rate <= 0.0) return;
+  if (let_go_rng_.uniform() >= -std::expm1(-params_.let_go_rate * dt)) return;
+  let_go_ = true;
+  let_go_resting_ = let_go_rng_.uniform() < params_.let_go_rest_share;
+  let_go_until_ = t + params_.let_go_time * std::exp(0.5 * let_go_rng_.normal());
+}
+
 std::optional<Vec3> Operator::reach_force(double t, double dt, const Vec3& x_seen, const Vec3& v_seen,
                                           const RobotState& robot, double tremor) {
   // Goal-directed: intermittent re-planning, the learned load model and the arm's impedance.
@@ -577,6 +615,13 @@ std::optional<Vec3> Operator::reach_force(double t, double dt, const Vec3& x_see
     const double aa = std::min(1.0, dt / std::max(params_.adaptation_time, 1e-3));
     v_auto_ += aa * ((v_seen - last_force_ / damping) - v_auto_);
   }
+  update_let_go(t, dt, x_seen);
+  if (let_go_) {
+    if (reach_arrived(t, robot)) return std::nullopt;
+    // Off the handle, or resting on it with the touch force.
+    if (!let_go_resting_) return Vec3::Zero();
+    return Vec3(-params_.touch_force * Vec3::UnitZ() + 0.3 * tremor * tremor_axis_);
+  }
   // Pushing harder does not make the robot exceed its speed limit, and the operator knows that: the
   // load model asks for no more than the limit allows.
   const Vec3 wanted = reach_wanted_velocity(v_plan, x_seen);
@@ -584,14 +629,18 @@ std::optional<Vec3> Operator::reach_force(double t, double dt, const Vec3& x_see
   Vec3 f = feedforward + params_.hand_stiffness * (x_plan_ - robot.position) +
            params_.hand_damping * (v_plan - robot.velocity);
   f += (params_.force_noise + params_.force_noise_ratio * feedforward.norm()) * fluctuation_ + tremor * tremor_axis_;
+  if (reach_arrived(t, robot)) return std::nullopt;
+  return f;
+}
+
+bool Operator::reach_arrived(double t, const RobotState& robot) {
   const bool slow = robot.velocity.norm() < 0.03;
   const bool arrived = (robot.position - goal_).norm() < tolerance_ && slow && plan_remaining(t).norm() < tolerance_;
-  if (arrived || t >= t_give_up_) {
-    phase_ = Phase::Dwelling;
-    t_release_ = t;
-    return std::nullopt;
-  }
-  return f;
+  if (!arrived && t < t_give_up_) return false;
+  phase_ = Phase::Dwelling;
+  t_release_ = t;
+  let_go_ = false;
+  return true;
 }
 
 Wrench Operator::step(double t, const RobotState& robot) {

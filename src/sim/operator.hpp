@@ -35,6 +35,11 @@
 //!   admittance needs, minus the motion the operator has felt the robot make by itself) plus the
 //!   co-contracted arm's impedance around the plan, so a robot moving on another speed profile is felt
 //!   until the next re-plan.
+//!   While the robot carries the hand toward the operator's own goal (its own motion, as felt, heads
+//!   for the goal faster than carried_speed), the hand may let go: at let_go_rate per second carried,
+//!   for about let_go_time, either off the handle or resting on it with touch_force. It returns when
+//!   that time is up or as soon as the robot no longer carries it there, the grip closing again over
+//!   rise_time and the plan starting afresh from the handle (docs/SIMULATION.md).
 
 #include "sharc/parameters.hpp"
 #include "sharc/path.hpp"
@@ -105,7 +110,11 @@ inline constexpr double kReachReferenceLength = 0.5;
   P(adaptation_time, double, 0.4, "s", at_least(0.0), "time to perceive motion the robot makes by itself") \
   P(carry_time, double, 0.4, "s", at_least(0.0), "a re-plan expects extra speed seen toward the goal to go on this long") \
   P(opposite_aim_factor, double, 0.3, "", at_least(0.0), "an opposing push's aim error relative to aim_error") \
-  P(speed_amplitude_exponent, double, 0.67, "", at_least(0.0), "a move's preferred speed grows as its length to this power (the real passive session's fit; 0: one speed for every move)")
+  P(speed_amplitude_exponent, double, 0.67, "", at_least(0.0), "a move's preferred speed grows as its length to this power (the real passive session's fit; 0: one speed for every move)") \
+  P(let_go_rate, double, 0.6, "1/s", at_least(0.0), "while the robot carries the hand toward the goal, how often the hand lets go (per second carried; 0: never)") \
+  P(let_go_time, double, 1.5, "s", at_least(0.0), "median duration of one let-go (log-normal, log-std 0.5); the hand returns sooner once the robot stops carrying") \
+  P(let_go_rest_share, double, 0.5, "", in(0.0, 1.0), "share of the let-gos in which the hand rests lightly on the handle (touch_force) instead of coming off") \
+  P(carried_speed, double, 0.05, "m/s", at_least(0.0), "the robot's own speed toward the goal, as felt, above which the hand counts as carried")
 
 //! Parameters of one simulated user, each also the population's median (`operator.median`) and
 //! log-spread (`operator.spread`) in the configuration.
@@ -179,6 +188,8 @@ class Operator {
   [[nodiscard]] const Vec3& planned_position() const noexcept { return x_plan_; }
   //! reach(): sub-movements launched so far in this reach.
   [[nodiscard]] int strokes_planned() const noexcept { return strokes_total_; }
+  //! reach(): the hand has let go (off the handle, or resting lightly on it) while carried.
+  [[nodiscard]] bool letting_go() const noexcept { return let_go_; }
   //! Last force returned [N].
   [[nodiscard]] const Vec3& last_force() const noexcept { return last_force_; }
 
@@ -213,6 +224,11 @@ class Operator {
   std::optional<Vec3> reach_force(double t, double dt, const Vec3& x_seen, const Vec3& v_seen,
                                   const RobotState& robot, double tremor);
   [[nodiscard]] Vec3 reach_wanted_velocity(const Vec3& v_plan, const Vec3& x_seen) const;
+  // reach(): letting go while carried.
+  [[nodiscard]] bool carried(const Vec3& x_seen) const;
+  void update_let_go(double t, double dt, const Vec3& x_seen);
+  //! Arrived at the goal (or given up): lets go and dwells.
+  bool reach_arrived(double t, const RobotState& robot);
 
   // act(): bouts of pushing and resting.
   void schedule_rest(double t);
@@ -286,6 +302,12 @@ class Operator {
   double load_mass_ = 10.0;           //!< [kg]
   double load_max_speed_ = 0.25;      //!< [m/s]
   double load_factor_ = 1.0;          //!< this user's error on it
+  // Letting go while carried: its own random stream, so a user who is never carried (passive mode)
+  // draws everything else as before.
+  Rng let_go_rng_;
+  bool let_go_ = false;               //!< the hand is off, or rests lightly, while carried
+  bool let_go_resting_ = false;       //!< ... rests lightly (touch_force) rather than off
+  double let_go_until_ = 0.0;         //!< [s]
 
   // Force disturbances.
   Vec3 fluctuation_{Vec3::Zero()};  //!< Ornstein-Uhlenbeck state [N]

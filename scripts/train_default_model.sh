@@ -16,6 +16,10 @@
 #            the case study worse in closed loop (30 of 36 tasks, mean force -35 % instead of -84 %;
 #            docs/LEARNING.md, Sec. 7), so the bundled model stays on the paper's network until that is solved.
 ARCH="${ARCH:-paper}"
+#   DISTANCE=lab: the training rows carry the lab recorder's distance (sharc generate --distance lab,
+#            docs/LEARNING.md) instead of the controller's own; the test users keep the controller's, the
+#            features the model meets online. The shipped model is trained with DISTANCE=controller.
+DISTANCE="${DISTANCE:-controller}"
 #   test:    users 1000-1009, once without and once with the final classifier in the loop
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -39,10 +43,11 @@ CONFIG="$WORK/config.yaml"
 sed 's/^  simd_width: 0 /  simd_width: 2 /' config/default.yaml > "$CONFIG"
 grep -q '^  simd_width: 2 ' "$CONFIG" || { echo "train_default_model.sh: no 'simd_width: 0' line in config/default.yaml" >&2; exit 1; }
 
-"$SHARC" generate --config "$CONFIG" --users "$USERS" --first-user 0 --seed "$SEED" --samples "$SAMPLES" --out "$WORK/train_open.csv"
+"$SHARC" generate --config "$CONFIG" --users "$USERS" --first-user 0 --seed "$SEED" --samples "$SAMPLES" \
+  --distance "$DISTANCE" --out "$WORK/train_open.csv"
 "$SHARC" train --data "$WORK/train_open.csv" --out "$WORK/round1.json" --seed "$SEED" --arch "$ARCH"
 "$SHARC" generate --config "$CONFIG" --users "$USERS" --first-user "$USERS" --seed "$SEED" --samples "$SAMPLES" \
-  --model "$WORK/round1.json" --out "$WORK/train_loop.csv"
+  --model "$WORK/round1.json" --distance "$DISTANCE" --out "$WORK/train_loop.csv"
 "$SHARC" train --data "$WORK/train_open.csv" --data "$WORK/train_loop.csv" --out "$OUT" --seed "$SEED" --arch "$ARCH" \
   --note "scripts/train_default_model.sh (SEED=$SEED): simulated users 0-$((2 * USERS - 1)), see docs/LEARNING.md"
 

@@ -135,6 +135,14 @@ run(0 generate --compare-features test.csv --data train.csv --half second)
 expect_contains("${OUT}" "mean KS over")
 run(2 generate --compare-features test.csv --data train.csv --out x.csv)
 expect_contains("${ERR}" "not with --data")
+# The lab's distance: generated, not read; not for the passive-mode statistics.
+run(0 generate --users 1 --first-user 50 --samples 400 --seed 3 --distance lab --out test_lab.csv --quiet)
+expect_contains("${OUT}" "the lab's distance")
+run(2 generate --compare-features test.csv --data train.csv --distance lab)
+expect_contains("${ERR}" "--distance")
+run(2 generate --passive-stats --users 1 --distance lab)
+expect_contains("${ERR}" "not with --passive-stats")
+run(2 generate --users 1 --samples 400 --distance straight --out y.csv)
 
 # The passive-mode calibration: the case study's passive mode, its force and motion statistics.
 run(0 generate --passive-stats --users 1 --plant ideal)

@@ -106,13 +106,14 @@ double lab_distance(const Vec3& p0, const Vec3& waypoint, double spacing, const 
   return best;
 }
 
-std::vector<DatasetRow> generate_dataset(const ControllerConfig& config_in, const std::optional<MlpModel>& model,
-                                         const DatasetOptions& o, const ProgressFn& progress) {
+namespace {
+
+void check_options(const DatasetOptions& o, const ControllerConfig& config) {
   check(o.users >= 1 && o.users <= 100000, "users must be in [1, 100000]");
   check(o.first_user >= 0, "first user id must be >= 0");
   check(o.samples >= static_cast<std::size_t>(o.users) * kNumIntentions,
         "samples must be at least 4 per user (one per class)");
-  check(o.sample_rate > 0.0 && o.sample_rate <= 1.0 / config_in.period, "sample rate must be in (0, 1 / period]");
+  check(o.sample_rate > 0.0 && o.sample_rate <= 1.0 / config.period, "sample rate must be in (0, 1 / period]");
   check((o.waypoint_max - o.waypoint_min).minCoeff() > 0.0, "waypoint box must have positive size");
   check(o.min_path_length > 0.0 && o.max_path_length >= o.min_path_length, "path lengths must be 0 < min <= max");
   check(o.end_progress > 0.0 && o.end_progress <= 1.0, "end progress must be in (0, 1]");
@@ -120,16 +121,59 @@ std::vector<DatasetRow> generate_dataset(const ControllerConfig& config_in, cons
   check(o.min_robot_speed > 0.0 && o.max_robot_speed >= o.min_robot_speed, "robot speeds must be 0 < min <= max");
   check(o.lab_point_spacing > 0.0, "lab point spacing must be > 0");
   check(o.lab_start_delay >= 0.0, "lab start delay must be >= 0");
+}
 
+// The controller as the recording runs it.
+ControllerConfig recording_config(const ControllerConfig& config_in, bool with_model, const DatasetOptions& o) {
   ControllerConfig config = config_in;
   config.targets.predict = false;  // waypoints are given by select_target(), as in the paper's protocol
   config.targets.candidates.clear();
-  if (!model && !o.open_loop_guidance_yields) {
+  if (!with_model && !o.open_loop_guidance_yields) {
     // No force is ever "against" the guidance: it keeps the whole pull toward the waypoint.
     config.shared.yield_onset = 1e9;
     config.shared.yield_full = 2e9;
   }
   config.validate();
+  return config;
+}
+
+// One segment toward `waypoint`, acted out with `intention`: rows are recorded until the quota is
+// met or the segment ends. Returns the rows recorded.
+std::size_t record_segment(Loop& loop, LabStart& lab, const Segment& path, Intention intention, int user,
+                           const DatasetOptions& o, std::uint64_t decimation, std::size_t& quota,
+                           std::vector<DatasetRow>& rows) {
+  const double t_start = loop.plant.time();
+  std::size_t recorded = 0;
+  while (quota > 0) {
+    loop.cycle();
+    lab.update(loop.plant.time(), loop.plant.pose().position);
+    if (loop.out.selected_target != 0) break;  // target reached: the segment is over
+    // Rows as the lab's recorder took them: while the operator touches the handle and the force
+    // is not zero (reference.md 3). Accompany, which the lab's file lacks, keeps its zero-force
+    // rows: touching without contributing is a force inside the deadband, and the model has to
+    // map F = 0 to it.
+    const bool touching = loop.op.in_contact() && loop.out.status == Status::Ok;
+    const bool force = loop.out.features.force_norm > 0.0 || intention == Intention::Accompany;
+    if (touching && force && loop.cycles % decimation == 0) {
+      Features features = loop.out.features;
+      if (o.distance == DatasetOptions::Distance::Lab)
+        features.distance = lab_distance(lab.p0, path.end, o.lab_point_spacing, loop.plant.pose().position);
+      rows.push_back(DatasetRow{features, intention, user, loop.plant.time()});
+      --quota;
+      ++recorded;
+    }
+    if (closest_point(path, loop.out.pose_command.position).progress >= o.end_progress) break;
+    if (loop.plant.time() - t_start >= o.episode_timeout) break;
+  }
+  return recorded;
+}
+
+}  // namespace
+
+std::vector<DatasetRow> generate_dataset(const ControllerConfig& config_in, const std::optional<MlpModel>& model,
+                                         const DatasetOptions& o, const ProgressFn& progress) {
+  check_options(o, config_in);
+  const ControllerConfig config = recording_config(config_in, model.has_value(), o);
   const double dt = config.period;
   const auto decimation = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1.0 / (o.sample_rate * dt))));
 
@@ -173,31 +217,10 @@ std::vector<DatasetRow> generate_dataset(const ControllerConfig& config_in, cons
         controller.set_candidates(std::span<const Vec3>(&waypoint, 1));
         controller.select_target(0);
         const Segment path{from, waypoint};
-        const double t_start = plant.time();
-        op.act(intention, path, t_start);
-        if (o.distance == DatasetOptions::Distance::Lab) lab.begin(t_start, lab_rng.uniform(0.0, o.lab_start_delay));
-        std::size_t recorded = 0;
-        while (quota[c] > 0) {
-          loop.cycle();
-          lab.update(plant.time(), plant.pose().position);
-          if (loop.out.selected_target != 0) break;  // target reached: the segment is over
-          // Rows as the lab's recorder took them: while the operator touches the handle and the force
-          // is not zero (reference.md 3). Accompany, which the lab's file lacks, keeps its zero-force
-          // rows: touching without contributing is a force inside the deadband, and the model has to
-          // map F = 0 to it.
-          const bool touching = op.in_contact() && loop.out.status == Status::Ok;
-          const bool force = loop.out.features.force_norm > 0.0 || intention == Intention::Accompany;
-          if (touching && force && loop.cycles % decimation == 0) {
-            Features features = loop.out.features;
-            if (o.distance == DatasetOptions::Distance::Lab)
-              features.distance = lab_distance(lab.p0, waypoint, o.lab_point_spacing, plant.pose().position);
-            rows.push_back(DatasetRow{features, intention, user, plant.time()});
-            --quota[c];
-            ++recorded;
-          }
-          if (closest_point(path, loop.out.pose_command.position).progress >= o.end_progress) break;
-          if (plant.time() - t_start >= o.episode_timeout) break;
-        }
+        op.act(intention, path, plant.time());
+        if (o.distance == DatasetOptions::Distance::Lab)
+          lab.begin(plant.time(), lab_rng.uniform(0.0, o.lab_start_delay));
+        const std::size_t recorded = record_segment(loop, lab, path, intention, user, o, decimation, quota[c], rows);
         stalled = recorded == 0 ? stalled + 1 : 0;
         if (stalled > 50) throw std::runtime_error("dataset generation makes no progress (no contact samples)");
         if (progress) progress(rows.size(), o.samples);

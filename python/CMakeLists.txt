@@ -73,10 +73,15 @@ if(SHARC_BUILD_TESTS)
   else()
     # -p no:cacheprovider and no bytecode: nothing is written into the source tree.
     add_test(NAME python COMMAND ${Python_EXECUTABLE} -B -m pytest -q -p no:cacheprovider -rs
-             ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+             --ignore=${CMAKE_CURRENT_SOURCE_DIR}/tests/study ${CMAKE_CURRENT_SOURCE_DIR}/tests)
     set_tests_properties(python PROPERTIES
       ENVIRONMENT "PYTHONPATH=${SHARC_PYTHON_DIR};SHARC_CLI=$<TARGET_FILE:sharc>;PYTHONDONTWRITEBYTECODE=1"
       TIMEOUT 600)
+    # sharc.study on real dask clusters (docs/TUNING.md); skips without python3-distributed.
+    add_test(NAME python_study COMMAND ${Python_EXECUTABLE} -B -m pytest -q -p no:cacheprovider -rs
+             ${CMAKE_CURRENT_SOURCE_DIR}/tests/study)
+    set_tests_properties(python_study PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${SHARC_PYTHON_DIR};PYTHONDONTWRITEBYTECODE=1" TIMEOUT 900 RUN_SERIAL TRUE)
   endif()
   # pip install into a venv, as docs/PYTHON.md says.
   add_test(NAME python_pip_install COMMAND ${CMAKE_COMMAND} -DPYTHON=${Python_EXECUTABLE} -DPACKAGE=${SHARC_PYTHON_DIR}

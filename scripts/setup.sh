@@ -20,14 +20,18 @@ core_pkgs=(
   python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest
   python3-venv python3-setuptools python3-wheel   # the offline `pip install --no-build-isolation` into a venv (its test)
 )
-# Optional: OpenCV's ANN_MLP as a benchmark reference, ROS 1 for the adapters, libFuzzer, matplotlib.
+# Optional: OpenCV's ANN_MLP as a benchmark reference, ROS 1 for the adapters, libFuzzer, matplotlib, sharc.study.
 extra_pkgs=(
   libopencv-ml-dev
   ros-core-dev libroscpp-dev catkin libgeometry-msgs-dev libvisualization-msgs-dev
   libstd-srvs-dev librosbag-dev python3-roslaunch rosout python3-rosnode python3-rostopic
   python3-rospy python3-std-msgs python3-geometry-msgs python3-std-srvs python3-visualization-msgs  # ROS test
   clang libfuzzer-14-dev libclang-rt-14-dev
-  python3-matplotlib       # the figure of examples/python/quickstart.py (it prints a table without)
+  python3-matplotlib       # the figure of examples/python/quickstart.py (it prints a table without); sharc.study's figures
+  # sharc.study (docs/TUNING.md): population sweeps on a dask.distributed cluster (python3-dask brings
+  # python3-yaml, which reads the base configuration), multi-objective tuning with Optuna (its SQLite
+  # storage through SQLAlchemy), the progress bar. Its test (python_study) skips without them.
+  python3-distributed python3-dask python3-optuna python3-tqdm
 )
 
 SUDO=""

@@ -253,3 +253,33 @@ TEST(CaseStudy, TheTankOnTheSharedModeIsMeasuredAndCounted) {
   EXPECT_EQ(summary_json(r)["shared"]["tank_depletions"].get<std::uint64_t>(), at(r, "shared").tank_depletions);
   EXPECT_EQ(at(r, "shared").limit_violations, 0u);
 }
+
+TEST(CaseStudy, FirstUserGivesEachUserItsOwnTrials) {
+  // Users 1 and 2 of a three-user run, run alone as blocks starting at first_user: the same trials.
+  CaseStudyRun whole = small_run(false);
+  whole.config.users = 3;
+  whole.modes = {"shared"};
+  const CaseStudyResult all = run_case_study(whole);
+  for (int user : {1, 2}) {
+    CaseStudyRun one = whole;
+    one.config.users = 1;
+    one.first_user = user;
+    const CaseStudyResult r = run_case_study(one);
+    ASSERT_EQ(at(r, "shared").user_force_mean.size(), 1u);
+    EXPECT_EQ(at(r, "shared").user_force_mean[0], at(all, "shared").user_force_mean[static_cast<std::size_t>(user)]);
+  }
+  CaseStudyRun bad = whole;
+  bad.first_user = -1;
+  EXPECT_THROW((void)run_case_study(bad), std::invalid_argument);
+}
+
+TEST(CaseStudyOperator, EveryPopulationHasItsOwnIds) {
+  // The case study's first thousand users keep ids 2000-2999; the later ones start above the passive
+  // calibration's range (3000 on, at most 100 000 users), so no id is in two populations at any size.
+  EXPECT_EQ(case_study_population_id(0), 2000u);
+  EXPECT_EQ(case_study_population_id(999), 2999u);
+  EXPECT_EQ(case_study_population_id(1000), kCaseStudyLaterUsers);
+  EXPECT_GE(case_study_population_id(1000), static_cast<std::uint64_t>(kCaseStudyPassiveFirstUser) + 100'000u);
+  EXPECT_EQ(case_study_population_id(kCaseStudyMaxUsers - 1) - case_study_population_id(1000),
+            static_cast<std::uint64_t>(kCaseStudyMaxUsers - 1001));
+}

@@ -1,5 +1,6 @@
 #include "sim/case_study.hpp"
 
+#include "sim/case_study_operator.hpp"
 #include "sim/statistics.hpp"
 
 #include "io/atomic_file.hpp"
@@ -482,6 +483,9 @@ CaseStudyResult run_case_study(const CaseStudyRun& run) {
   for (const std::string& name : run.modes) modes.push_back(&case_study_mode(name));
   if (modes.empty()) throw std::invalid_argument("the case study needs at least one mode");
   const int users = run.config.users, per_user = run.config.trials;
+  if (run.first_user < 0 || run.first_user > kCaseStudyMaxUsers - users)
+    throw std::invalid_argument("first_user: must be in [0, " + std::to_string(kCaseStudyMaxUsers - users) + "] for " +
+                                std::to_string(users) + " users");
   const int per_mode = users * per_user;
   const int total = per_mode * static_cast<int>(modes.size());
   // Every (mode, user, trial) is a job with its own slot: the threads only decide who computes it.
@@ -491,7 +495,7 @@ CaseStudyResult run_case_study(const CaseStudyRun& run) {
   int done = 0;
   auto work = [&] {
     for (int job = next.fetch_add(1); job < total; job = next.fetch_add(1)) {
-      const int m = job / per_mode, user = (job % per_mode) / per_user, trial = job % per_user;
+      const int m = job / per_mode, user = run.first_user + (job % per_mode) / per_user, trial = job % per_user;
       // The same task order and noise in every mode: the comparison differs only in the controller.
       const unsigned seed = run.config.seed * 7919u + static_cast<unsigned>(user) * 104729u +
                             static_cast<unsigned>(trial) * 1299709u;

@@ -199,6 +199,9 @@ struct CaseStudyRun {
   PlantFactory plant;
   OperatorFactory make_operator;
   std::vector<std::string> modes{"shared", "passive"};  //!< names from case_study_modes()
+  //! The first user's index: the run's users are first_user .. first_user + users - 1, each with the
+  //! seed and operator it has in any run, so a population split into blocks gives the same trials.
+  int first_user = 0;
   //! Worker threads over the trials; 0: one per core. The result does not depend on it: every trial
   //! is computed alone and the trials are merged in a fixed order.
   int threads = 0;

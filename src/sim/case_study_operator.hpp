@@ -7,12 +7,28 @@
 
 namespace sharc::sim {
 
-//! User ids of the case study's population: disjoint from the dataset generator's training users
-//! (0-39) and its held-out test users (1000-1009) of the same population seed.
+//! Population ids (UserPopulation::draw) of the simulated users: each population has its own range, so
+//! no user belongs to two of them at any size.
+//!   [0, 1000)            the dataset generator's training users (`sharc generate`; 0-39 trained the default model)
+//!   [1000, 2000)         its held-out test users (1000-1009)
+//!   [2000, 3000)         the case study's users 0-999
+//!   [3000, 1 000 000)    the passive-mode calibration's users (`sharc generate --passive-stats`, at most 100 000),
+//!                        so the case study's figures are not the ones the operator was calibrated on
+//!   [1 000 000, ...)     the case study's users from 1000 on
+//! The case study's first thousand keep the ids every published figure was measured on.
 inline constexpr int kCaseStudyFirstUser = 2000;
-//! The passive-mode calibration's users (`sharc generate --passive-stats`): disjoint from the case
-//! study's, so the case study's figures are not the ones the operator was calibrated on.
 inline constexpr int kCaseStudyPassiveFirstUser = 3000;
+inline constexpr std::uint64_t kCaseStudyLaterUsers = 1'000'000;
+//! Case-study users (first_user + users) beyond this are refused: ids stay far below 2^32.
+inline constexpr int kCaseStudyMaxUsers = 100'000'000;
+
+//! The population id of case-study user `user` (0-based, CaseStudyRun::first_user included).
+[[nodiscard]] constexpr std::uint64_t case_study_population_id(int user) noexcept {
+  return user < 1000 ? static_cast<std::uint64_t>(kCaseStudyFirstUser + user)
+                     : kCaseStudyLaterUsers + static_cast<std::uint64_t>(user - 1000);
+}
+static_assert(case_study_population_id(999) < kCaseStudyPassiveFirstUser);
+static_assert(kCaseStudyPassiveFirstUser + 100'000 <= kCaseStudyLaterUsers);
 
 class CaseStudyOperator final : public GoalOperator {
  public:
@@ -38,7 +54,7 @@ class CaseStudyOperator final : public GoalOperator {
   double give_up_;
 };
 
-//! Operator factory for run_case_study(): user `i` is population user kCaseStudyFirstUser + i; the
+//! Operator factory for run_case_study(): user `i` is population user case_study_population_id(i); the
 //! users have learned the robot of `controller` in passive mode (its admittance's x axis and its
 //! speed limit).
 [[nodiscard]] inline OperatorFactory case_study_operators(const CaseStudyConfig& config,
@@ -49,8 +65,7 @@ class CaseStudyOperator final : public GoalOperator {
   const double max_speed = controller.safety.max_velocity;
   return [config, population_seed, population, damping, mass, max_speed](
              int user, unsigned seed) -> std::unique_ptr<GoalOperator> {
-    const UserParams params =
-        population.draw(population_seed, static_cast<std::uint64_t>(kCaseStudyFirstUser + user));
+    const UserParams params = population.draw(population_seed, case_study_population_id(user));
     auto op = std::make_unique<CaseStudyOperator>(params, seed, config.dwell_time, config.action_timeout);
     op->set_load(damping, mass, max_speed);
     return op;

@@ -57,6 +57,7 @@ CaseStudyRun case_study_run(const io::ConfigDocument& doc, std::optional<MlpMode
   }
   if (!overrides.tank.empty()) cs.controller.tank.enabled = overrides.tank == "on";
   cs.threads = overrides.threads;
+  if (overrides.first_user) cs.first_user = *overrides.first_user;
   cs.model = std::move(model);
   cs.plant = plant_factory(overrides.plant == "mujoco");
   // Held-out users: not those the default model was trained or tested on; the population of the

@@ -19,6 +19,7 @@ struct CaseStudyOverrides {
   std::optional<int> users;
   std::optional<int> trials;
   std::optional<unsigned> seed;
+  std::optional<int> first_user;  //!< CaseStudyRun::first_user
   bool faults = false;           //!< inject sensor faults (case_study.faults.enabled)
   std::string plant = "mujoco";  //!< "mujoco" (the simulated iiwa) or "ideal" (robot = command)
   std::vector<std::string> modes{"shared", "passive"};  //!< names from case_study_modes()

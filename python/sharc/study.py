@@ -52,6 +52,18 @@ DEFAULT_SPACE = {
 }
 
 
+# sensitivity() screens these as well: the intention filter and the paper rule's decision time (under the
+# default belief rule it only times an Opposite's restart), which TUNING.md gives rules for.
+SENSITIVITY_SPACE = dict(DEFAULT_SPACE, **{
+    "intention.posterior_time_constant": (0.02, 0.2),  # s
+    "targets.decision_time": (0.05, 0.4),              # s
+})
+
+# What sensitivity() reports: the objectives and the target prediction (mean per user of its actions).
+SENSITIVITY_METRICS = OBJECTIVES + (("target_prediction_accuracy", "target prediction accuracy"),
+                                    ("target_prediction_latency", "prediction latency [s]"))
+
+
 class StudyError(Exception):
     """A study that cannot run as asked: a bad override, a failed task, a cluster of another build."""
 
@@ -252,6 +264,81 @@ def make_client(scheduler=None, workers=None):
     cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
                            dashboard_address=None, silence_logs=logging.ERROR)
     return Client(cluster)
+
+
+class ProcessCluster:
+    """A dask cluster of separate processes on this machine, started as on several machines: `dask scheduler`
+    on 127.0.0.1 (a free port, read back from its scheduler file) and `workers` `dask worker` processes
+    with one thread each and no nanny (a killed worker is gone), connected by address, each in its own
+    session (the kernel's autogroup scheduler gives a session, not a process, its share of the CPUs).
+    `nice` (0-19) lowers every process's session priority. For the tests and the benchmark."""
+
+    def __init__(self, workers, directory, nice=0):
+        import subprocess
+        import time
+        self.directory = directory
+        self.nice = nice
+        os.makedirs(directory, exist_ok=True)
+        self._subprocess = subprocess
+        self.procs = []
+        file = os.path.join(directory, "scheduler.json")
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(file)
+        self._start([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", "0",
+                     "--no-dashboard", "--scheduler-file", file], "scheduler")
+        end = time.monotonic() + 60
+        self.address = None
+        while self.address is None:
+            with contextlib.suppress(OSError, ValueError, KeyError):
+                with open(file) as f:
+                    self.address = json.load(f)["address"]
+            if self.address is None:
+                if time.monotonic() > end or self.procs[0].poll() is not None:
+                    self.close()
+                    raise StudyError(f"dask scheduler did not start (see {directory}/scheduler.log)")
+                time.sleep(0.2)
+        self.workers = [self._start([sys.executable, "-m", "distributed.cli.dask_worker", self.address,
+                                     "--nthreads", "1", "--no-nanny", "--no-dashboard", "--host", "127.0.0.1",
+                                     "--name", f"w{i}"], f"worker{i}") for i in range(workers)]
+
+    def _start(self, cmd, name):
+        env = dict(os.environ)
+        here = os.path.dirname(os.path.dirname(os.path.abspath(sharc.__file__)))
+        env["PYTHONPATH"] = os.pathsep.join(p for p in (here, env.get("PYTHONPATH", "")) if p)
+        with open(os.path.join(self.directory, name + ".log"), "w") as log:
+            p = self._subprocess.Popen(cmd, env=env, stdout=log, stderr=self._subprocess.STDOUT,
+                                       start_new_session=True)
+        if self.nice:
+            with contextlib.suppress(OSError):
+                with open(f"/proc/{p.pid}/autogroup", "w") as f:
+                    f.write(str(self.nice))
+            with contextlib.suppress(OSError):
+                os.setpriority(os.PRIO_PROCESS, p.pid, self.nice)
+        self.procs.append(p)
+        return p
+
+    def client(self, timeout=120):
+        from distributed import Client
+        c = Client(self.address, timeout=60)
+        c.wait_for_workers(len(self.workers), timeout=timeout)
+        return c
+
+    def close(self):
+        for p in reversed(self.procs):
+            if p.poll() is None:
+                p.terminate()
+        for p in self.procs:
+            try:
+                p.wait(timeout=20)
+            except self._subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
 
 
 def _close(client):
@@ -525,10 +612,10 @@ def _as_value(key, x, table):
     return [x] * len(v) if isinstance(v, list) else x
 
 
-def parse_space(items):
-    """['motion.omega=1:4', ...] as {'motion.omega': (1.0, 4.0)}; an empty list: DEFAULT_SPACE."""
+def parse_space(items, default=None):
+    """['motion.omega=1:4', ...] as {'motion.omega': (1.0, 4.0)}; an empty list: `default` (DEFAULT_SPACE)."""
     if not items:
-        return dict(DEFAULT_SPACE)
+        return dict(default or DEFAULT_SPACE)
     space = {}
     for item in items:
         key, sep, rng = item.partition("=")
@@ -561,7 +648,7 @@ def _trial_overrides(params, table):
 def tune(space=None, *, n_trials=40, users=60, first_user=0, trials=1, seed=1, config=None, model="default",
          plant="mujoco", block=4, storage="sqlite:///tune.db", study_name="sharc", sampler_seed=0, parallel=None,
          client=None, scheduler=None, workers=None, out=None, progress=True, validate_users=None,
-         validate_seeds=(101, 102, 103), validate_first_user=100_000):
+         validate_seeds=(101, 102, 103), validate_first_user=100_000, validate_plant=None):
     """Minimises mean force, fight time and completion time of the shared mode over `space` ({key: (low,
     high)}, DEFAULT_SPACE by default) with Optuna's multi-objective TPE. Each trial runs its population
     (users first_user.., `trials` each, `seed`) as a task set on the cluster; up to `parallel` trials at
@@ -569,7 +656,8 @@ def tune(space=None, *, n_trials=40, users=60, first_user=0, trials=1, seed=1, c
     again (their finished tasks come from out/tasks). Trial 0 is today's configuration.
 
     With `out`: out/pareto.csv, out/pareto.png, and the validation (validation.csv, validation.json) of
-    the chosen Pareto configuration and the default on users and seeds the study never saw."""
+    the chosen Pareto configuration and the default on users and seeds the study never saw (and on
+    `validate_plant`, default `plant`)."""
     import optuna
     from optuna.trial import TrialState
 
@@ -637,7 +725,8 @@ def tune(space=None, *, n_trials=40, users=60, first_user=0, trials=1, seed=1, c
         if out:
             write_front(study, front, default_params, out)
             if validate_users != 0:
-                validate(study, front, default_params, space, base=base, model=model, plant=plant,
+                validate(study, front, default_params, space, base=base, model=model,
+                         plant=validate_plant or plant,
                          users=validate_users or users, first_user=validate_first_user, seeds=validate_seeds,
                          trials=trials, runner=runner, journal=journal, out=out, progress=progress)
     return study
@@ -777,7 +866,7 @@ def validate(study, front, default_params, space, *, base, model, plant, users, 
     chosen = choose(front, default)
     report = {"chosen_trial": None if chosen is None else chosen.number,
               "default_trial": None if default is None else default.number,
-              "users": users, "first_user": first_user, "seeds": list(seeds), "trials": trials}
+              "users": users, "first_user": first_user, "seeds": list(seeds), "trials": trials, "plant": plant}
     if chosen is None:
         report["note"] = "the front holds the default configuration only"
         _atomic_write(os.path.join(out, "validation.json"), json.dumps(report, indent=2) + "\n")
@@ -790,6 +879,7 @@ def validate(study, front, default_params, space, *, base, model, plant, users, 
     t = _assemble(configurations, layout, results, seeds=list(seeds), modes=["shared", "passive"], trials=trials)
     t.write(os.path.join(out, "validation.csv"))
     per_seed = summarise(t)
+    passive = summarise(t, mode="passive")
     for ci, name in ((0, "default"), (1, "chosen")):
         entry = {"params": default_params if ci == 0 else chosen.params,
                  "tuning": dict(zip((k for k, _ in OBJECTIVES), (default if ci == 0 else chosen).values))
@@ -797,6 +887,7 @@ def validate(study, front, default_params, space, *, base, model, plant, users, 
         for k, _ in OBJECTIVES:
             vals = [per_seed[(ci, s)][k] for s in seeds]
             entry[k] = {"per_seed": vals, "mean": mean(vals), "seed_std": std(vals)}
+        entry["passive"] = {k: mean(passive[(ci, s)][k] for s in seeds) for k, _ in OBJECTIVES}
         report[name] = entry
     # Paired over seeds: chosen - default, against the seeds' spread of that difference.
     report["difference"] = {}
@@ -825,11 +916,11 @@ def _run_tasks(runner, tasks, journal, progress):
 
 def sensitivity(space=None, *, users=100, first_user=0, trials=1, seed=1, config=None, model="default",
                 plant="mujoco", block=4, client=None, scheduler=None, workers=None, out=None, progress=True):
-    """One-at-a-time screening: the default configuration, and each parameter of `space` (DEFAULT_SPACE)
+    """One-at-a-time screening: the default configuration, and each parameter of `space` (SENSITIVITY_SPACE)
     at its range's low and high end, the others at their defaults, on the same users. Returns the effects:
     per parameter and metric the paired per-user change against the default (mean and 95 % interval).
     With `out`: results.csv (the sweep), effects.csv and sensitivity.png."""
-    space = dict(space or DEFAULT_SPACE)
+    space = dict(space or SENSITIVITY_SPACE)
     table = _check_space(space)
     configurations = [{}]
     for k, (lo, hi) in space.items():
@@ -857,7 +948,7 @@ def _effects(t, space, table, seed):
     effects = []
     for i, (k, (lo, hi)) in enumerate(space.items()):
         for end, ci, value in (("low", 1 + 2 * i, lo), ("high", 2 + 2 * i, hi)):
-            for m, _ in OBJECTIVES:
+            for m, _ in SENSITIVITY_METRICS:
                 diffs = [_per_trial(by[ci][u], m) - _per_trial(base[u], m) for u in sorted(base)]
                 b = mean(_per_trial(base[u], m) for u in base)
                 d = mean(diffs)
@@ -874,8 +965,9 @@ def plot_effects(effects, space, path, users, trials):
     import matplotlib.pyplot as plt
 
     keys = list(space)
-    fig, axes = plt.subplots(1, len(OBJECTIVES), figsize=(13, 0.55 * len(keys) + 1.8), dpi=110, sharey=True)
-    for ax, (m, label) in zip(axes, OBJECTIVES):
+    fig, axes = plt.subplots(1, len(SENSITIVITY_METRICS), figsize=(19, 0.5 * len(keys) + 2.2), dpi=100,
+                             sharey=True)
+    for ax, (m, label) in zip(axes, SENSITIVITY_METRICS):
         for j, k in enumerate(keys):
             y = len(keys) - 1 - j
             for end, colour, dy in (("low", "tab:blue", 0.18), ("high", "tab:orange", -0.18)):
@@ -884,11 +976,12 @@ def plot_effects(effects, space, path, users, trials):
                         label=f"at the range's {end} end" if j == 0 else None)
         base = next(e["baseline"] for e in effects if e["metric"] == m)
         ax.axvline(0.0, color="black", linewidth=0.8)
-        ax.set_xlabel(f"change of {label}\n(default: {base:.3g}; bars: mean over users, 95 % interval)")
+        ax.set_xlabel(f"change of {label}\n(default {base:.3g}; mean over users, 95 % interval)", fontsize=9)
         ax.grid(True, axis="x", alpha=0.3)
     axes[0].set_yticks(range(len(keys)))
     axes[0].set_yticklabels([f"{k} [{space[k][0]:g}, {space[k][1]:g}]" for k in reversed(keys)], fontsize=8)
-    axes[0].legend(loc="lower left", fontsize=8)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper right", fontsize=8, ncol=2)
     fig.suptitle(f"One-at-a-time sensitivity of the shared mode: {users} users x {trials} trial, paired against "
                  f"the default configuration", fontsize=10)
     fig.tight_layout()
@@ -993,11 +1086,14 @@ def main(argv=None):
     pt.add_argument("--validate-seeds", default="101,102,103", help="seeds of the validation (default 101,102,103)")
     pt.add_argument("--validate-first-user", type=int, default=100_000,
                     help="first user of the validation (default 100000: users the study never saw)")
+    pt.add_argument("--validate-plant", choices=["mujoco", "ideal"], help="plant of the validation (default: --plant)")
     _common(pt, 60)
     pv = sub.add_parser("sensitivity", help="one parameter at a time at its range's ends; out/effects.csv, "
                                             "out/sensitivity.png")
     pv.add_argument("--param", action="append", default=[], metavar="KEY=LOW:HIGH",
-                    help="a parameter and its range (several; default: those of tune)")
+                    help="a parameter and its range (several; default: those of tune, and " +
+                         ", ".join(f"{k}={lo:g}:{hi:g}" for k, (lo, hi) in SENSITIVITY_SPACE.items()
+                                   if k not in DEFAULT_SPACE) + ")")
     pv.add_argument("--seed", type=int, default=1, help="case-study seed (default 1)")
     _common(pv, 100)
     a = parser.parse_args(argv)
@@ -1020,10 +1116,11 @@ def main(argv=None):
                          storage=a.storage, study_name=a.study_name, sampler_seed=a.sampler_seed,
                          parallel=a.parallel, out=a.out, progress=not a.quiet, validate_users=a.validate_users,
                          validate_seeds=[int(s) for s in _split_values(a.validate_seeds)],
-                         validate_first_user=a.validate_first_user, **_runner_args(a))
+                         validate_first_user=a.validate_first_user, validate_plant=a.validate_plant,
+                         **_runner_args(a))
             _print_tune(study, a.out)
         else:
-            effects = sensitivity(parse_space(a.param), users=a.users, first_user=a.first_user, trials=a.trials,
+            effects = sensitivity(parse_space(a.param, SENSITIVITY_SPACE), users=a.users, first_user=a.first_user, trials=a.trials,
                                   seed=a.seed, config=a.config, model=model, plant=a.plant, block=a.block,
                                   out=a.out, progress=not a.quiet, **_runner_args(a))
             for e in effects:
@@ -1054,13 +1151,14 @@ def _print_tune(study, out):
             print("validation: " + v.get("note", "nothing to validate"))
             return
         print(f"validation on users {v['first_user']}-{v['first_user'] + v['users'] - 1}, seeds "
-              f"{','.join(map(str, v['seeds']))} (never seen by the study): trial {v['chosen_trial']} vs the default")
+              f"{','.join(map(str, v['seeds']))} (never seen by the study), plant {v.get('plant')}: trial "
+              f"{v['chosen_trial']} vs the default (means over users; +- the seed-to-seed std)")
         for name in ("default", "chosen"):
             e = v[name]
             tun = e.get("tuning") or {}
             print(f"  {name:8s} " + "; ".join(
                 f"{k} tuning {tun.get(k, float('nan')):.3f}, unseen {e[k]['mean']:.3f} +- {e[k]['seed_std']:.3f}"
-                for k, _ in OBJECTIVES))
+                for k, _ in OBJECTIVES) + f"; passive force {e['passive']['force_mean']:.3f}")
         print("  chosen beats the default on force and fight time beyond the seed-to-seed spread: "
               f"{'yes' if v['beats_default'] else 'no'}")
 

@@ -5,12 +5,10 @@ interrupted and resumed from its SQLite file. The tables must equal a serial run
 Run by ctest as `python_study` (or: PYTHONPATH=build/python /usr/bin/python3 -m pytest python/tests/study).
 The ideal plant and one trial per user keep it short; the MuJoCo plant runs the same code."""
 
-import json
 import os
 import signal
 import subprocess
 import sys
-import tempfile
 import threading
 import time
 
@@ -32,6 +30,14 @@ def _env():
     return env
 
 
+def _finished(directory):
+    """Tasks in a journal (not the temporary files of one being written)."""
+    directory = str(directory)
+    if not os.path.isdir(directory):
+        return 0
+    return sum(1 for f in os.listdir(directory) if f.endswith(".json") and not f.startswith("."))
+
+
 def _wait(predicate, timeout, what):
     end = time.monotonic() + timeout
     while time.monotonic() < end:
@@ -41,43 +47,6 @@ def _wait(predicate, timeout, what):
     raise AssertionError(f"timed out after {timeout} s waiting for {what}")
 
 
-class LoopbackCluster:
-    """`dask scheduler` on 127.0.0.1 (a free port: port 0, read back from its scheduler file) and `dask worker`
-    processes that connect to it by address, as on other machines. No nanny: a killed worker is gone."""
-
-    def __init__(self, workers, tmp):
-        self.tmp = tmp
-        self.file = os.path.join(tmp, "scheduler.json")
-        self.procs = []
-        self.scheduler = self._start([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
-                                      "--port", "0", "--no-dashboard", "--scheduler-file", self.file], "scheduler")
-        _wait(lambda: os.path.exists(self.file) and os.path.getsize(self.file) > 0, 60, "the scheduler file")
-        time.sleep(0.2)
-        with open(self.file) as f:
-            self.address = json.load(f)["address"]
-        assert self.address.startswith("tcp://127.0.0.1:")
-        self.workers = [self._start([sys.executable, "-m", "distributed.cli.dask_worker", self.address,
-                                     "--nthreads", "1", "--no-nanny", "--no-dashboard", "--host", "127.0.0.1",
-                                     "--name", f"w{i}"], f"worker{i}") for i in range(workers)]
-
-    def _start(self, cmd, name):
-        log = open(os.path.join(self.tmp, name + ".log"), "w")
-        p = subprocess.Popen(cmd, env=_env(), stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-        self.procs.append(p)
-        return p
-
-    def close(self):
-        for p in reversed(self.procs):
-            if p.poll() is None:
-                p.terminate()
-        for p in self.procs:
-            try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
-
-
 @pytest.fixture(scope="module")
 def serial_table():
     return st.sweep(GRID, client="serial", **RUN)
@@ -85,14 +54,16 @@ def serial_table():
 
 @pytest.fixture()
 def loopback(tmp_path):
-    cluster = LoopbackCluster(2, str(tmp_path))
-    from distributed import Client
-    client = Client(cluster.address, timeout=60)
+    # `dask scheduler` and two `dask worker` processes connected by address, as on other machines.
+    cluster = st.ProcessCluster(2, str(tmp_path / "cluster"))
     try:
-        client.wait_for_workers(2, timeout=120)
-        yield cluster, client
+        assert cluster.address.startswith("tcp://127.0.0.1:")
+        client = cluster.client()
+        try:
+            yield cluster, client
+        finally:
+            client.close()
     finally:
-        client.close()
         cluster.close()
 
 
@@ -120,8 +91,8 @@ def test_loopback_cluster_equals_serial_bit_for_bit(serial_table, loopback, tmp_
     assert table.to_csv() == serial_table.to_csv()
     with open(tmp_path / "out" / "results.csv") as f:
         assert f.read() == serial_table.to_csv()
-    # Both workers computed tasks (4 configurations x 2 blocks + 2 passive blocks).
-    assert len(os.listdir(tmp_path / "out" / "tasks")) == 10
+    # 4 configurations x 2 blocks, and the 2 passive blocks they share.
+    assert _finished(tmp_path / "out" / "tasks") == 10
 
 
 def test_default_local_cluster_equals_serial(serial_table):
@@ -142,14 +113,14 @@ def test_killed_worker_still_gives_the_same_table(serial_table, loopback, tmp_pa
     thread = threading.Thread(target=run)
     thread.start()
     # Kill one worker once a few of the 20 tasks are done and the rest are queued or running.
-    _wait(lambda: os.path.isdir(out / "tasks") and len(os.listdir(out / "tasks")) >= 3, 180, "three finished tasks")
+    _wait(lambda: _finished(out / "tasks") >= 3, 180, "three finished tasks")
     victim = cluster.workers[0]
     os.killpg(victim.pid, signal.SIGKILL)
     victim.wait(timeout=30)
     thread.join(timeout=600)
     assert not thread.is_alive(), "the sweep did not finish after a worker was killed"
     assert "error" not in result, result.get("error")
-    assert len(os.listdir(out / "tasks")) == 20
+    assert _finished(out / "tasks") == 20
     assert result["table"].to_csv() == serial_table.to_csv()
 
 
@@ -157,7 +128,7 @@ def test_sweep_resumes_without_recomputing(serial_table, tmp_path, monkeypatch):
     out = str(tmp_path / "resume")
     st.sweep(GRID, client="serial", block=2, out=out, **RUN)
     tasks = sorted(os.listdir(os.path.join(out, "tasks")))
-    assert len(tasks) == 10
+    assert len(tasks) == _finished(os.path.join(out, "tasks")) == 10
     # Lose three tasks and the table, as an interruption would: only those three run again.
     for name in tasks[:3]:
         os.unlink(os.path.join(out, "tasks", name))
@@ -176,15 +147,14 @@ def test_ctrl_c_cancels_and_the_same_command_resumes(serial_table, tmp_path):
            "--grid", "motion.omega=1.5,2.5", "--users", "4", "--plant", "ideal", "--block", "1",
            "--scheduler", "serial", "--quiet", "--out", out]
     p = subprocess.Popen(cmd, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    _wait(lambda: os.path.isdir(os.path.join(out, "tasks")) and len(os.listdir(os.path.join(out, "tasks"))) >= 2,
-          120, "two finished tasks")
+    _wait(lambda: _finished(os.path.join(out, "tasks")) >= 2, 120, "two finished tasks")
     p.send_signal(signal.SIGINT)
     stdout, stderr = p.communicate(timeout=120)
     assert p.returncode == 130, stderr
     assert "interrupted" in stderr and "Traceback" not in stderr
     assert not os.path.exists(os.path.join(out, "results.csv"))
-    done = len(os.listdir(os.path.join(out, "tasks")))
-    assert 2 <= done < 20
+    assert not [f for f in os.listdir(os.path.join(out, "tasks")) if not f.endswith(".json")]  # no half-written task
+    assert 2 <= _finished(os.path.join(out, "tasks")) < 20
     rerun = subprocess.run(cmd, env=_env(), capture_output=True, text=True, timeout=300)
     assert rerun.returncode == 0, rerun.stderr
     with open(os.path.join(out, "results.csv")) as f:

@@ -167,12 +167,17 @@ def build_fingerprint():
 
 
 def _model_identity(model):
-    """(path or None, content hash) of the model argument."""
+    """(what a worker loads, content hash) of the model argument: 'default' stays 'default', so that a
+    worker with its build elsewhere loads its own models/default.json; another model is read by path."""
     if model is None:
         return None, "none"
     path = sharc.data_path("models/default.json") if model == "default" else os.path.abspath(os.fspath(model))
-    with open(path, "rb") as f:
-        return path, hashlib.sha256(f.read()).hexdigest()[:16]
+    try:
+        with open(path, "rb") as f:
+            digest = hashlib.sha256(f.read()).hexdigest()[:16]
+    except OSError as e:
+        raise StudyError(f"model {model}: {e.strerror} ({path})") from None
+    return ("default" if model == "default" else path), digest
 
 
 def _flat_metrics(mode_summary):
@@ -198,13 +203,13 @@ def run_block(task):
                                  trials=task["trials"], seed=task["seed"], first_user=user,
                                  modes=task["modes"], plant=task["plant"], threads=1)
         rows.append({m: _flat_metrics(s[m]) for m in task["modes"]})
-    return {"build": build_fingerprint(), "users": rows}
+    return {"build": build_fingerprint(), "model": _model_identity(model)[1], "users": rows}
 
 
 def _task(doc, model_path, model_hash, seed, first_user, users, trials, modes, plant):
-    task = {"doc": doc, "model": model_path, "seed": seed, "first_user": first_user, "users": users,
+    task = {"doc": doc, "model": model_path, "model_hash": model_hash, "seed": seed, "first_user": first_user, "users": users,
             "trials": trials, "modes": list(modes), "plant": plant}
-    ident = dict(task, model=model_hash, build=build_fingerprint())
+    ident = dict(task, model=model_hash, model_hash=None, build=build_fingerprint())
     key = hashlib.sha256(json.dumps(ident, sort_keys=True).encode()).hexdigest()[:24]
     return key, task
 
@@ -394,7 +399,7 @@ class Runner:
         try:
             if self.serial:
                 for key in sorted(todo):
-                    results[key] = self._finish(key, run_block(todo[key]), journal, bar)
+                    results[key] = self._finish(key, run_block(todo[key]), journal, bar, todo[key])
             else:
                 from distributed import as_completed
                 futures = {self.submit(key, task): key for key, task in todo.items()}
@@ -405,7 +410,7 @@ class Runner:
                             result = future.result()
                         except Exception as e:
                             raise StudyError(f"task {key} ({_task_text(todo[key])}) failed: {e}") from e
-                        results[key] = self._finish(key, result, journal, bar)
+                        results[key] = self._finish(key, result, journal, bar, todo[key])
                 finally:
                     pending = [f for f in futures if not f.done()]
                     if pending:
@@ -416,10 +421,13 @@ class Runner:
         return results
 
     @staticmethod
-    def _finish(key, result, journal, bar):
+    def _finish(key, result, journal, bar, task):
         if result.get("build") != build_fingerprint():
             raise StudyError(f"task {key}: a worker runs another sharc build ({result.get('build')}, here "
                              f"{build_fingerprint()}); every worker needs the same build")
+        if result.get("model") != task["model_hash"]:
+            raise StudyError(f"task {key}: a worker loaded another model ({task['model']}: {result.get('model')}, "
+                             f"here {task['model_hash']})")
         journal.put(key, result)
         if bar is not None:
             bar.update(1)
@@ -776,7 +784,14 @@ def _run_first(runner, in_flight, journal):
                     result = f.result()
                 except Exception as e:
                     raise StudyError(f"task {key} failed: {e}") from e
-                state[key] = Runner._finish(key, result, journal, None)
+                state[key] = Runner._finish(key, result, journal, None, _task_of(in_flight, key))
+
+
+def _task_of(in_flight, key):
+    for _, _, tasks, _ in in_flight.values():
+        if key in tasks:
+            return tasks[key]
+    raise KeyError(key)
 
 
 def pareto_front(study):

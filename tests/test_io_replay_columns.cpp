@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -88,7 +89,7 @@ TEST(ReplayInto, EqualsTheCsvReplayOfTheSampleStream) {
   const CsvTable written = parse_csv(text.str(), "replay.csv", [] {
     CsvSchema s;
     s.allow_extra = true;
-    s.text_columns = {"behaviour", "mode", "status"};
+    s.text_columns = {"behaviour", "mode", "status", "latch"};
     return s;
   }());
 
@@ -105,8 +106,12 @@ TEST(ReplayInto, EqualsTheCsvReplayOfTheSampleStream) {
   EXPECT_GE(sb.counters.targets_selected, 1u);
   const int cx = written.column("x"), cvy = written.column("vy"), cp = written.column("p_coinciding"),
             cg = written.column("guidance"), cb = written.column("belief_0"), cs = written.column("selected_target");
+  const int ca = written.column("acceleration_command_z"), cm = written.column("force_measured_base_y"),
+            ct = written.column("x_target_x"), cr = written.column("release_elapsed"),
+            cq = written.column("reached_target"), cl = written.column("saturated");
   ASSERT_GE(cp, 0);
   ASSERT_GE(cb, 0);
+  ASSERT_GE(std::min({ca, cm, ct, cr, cq, cl}), 0);
   for (std::size_t i = 0; i < n; ++i) {
     const auto& row = written.rows[i];
     ASSERT_EQ(o.position[3 * i], row[static_cast<std::size_t>(cx)]) << i;  // the text has round-trip precision
@@ -116,5 +121,12 @@ TEST(ReplayInto, EqualsTheCsvReplayOfTheSampleStream) {
     ASSERT_EQ(o.belief[k * i], row[static_cast<std::size_t>(cb)]) << i;
     ASSERT_EQ(o.selected_target[i], static_cast<int>(row[static_cast<std::size_t>(cs)])) << i;
     ASSERT_EQ(std::string(to_string(static_cast<Status>(o.status[i]))), written.text[i][2]) << i;
+    ASSERT_EQ(std::string(to_string(static_cast<Latch>(o.latch[i]))), written.text[i][3]) << i;
+    ASSERT_EQ(o.acceleration[3 * i + 2], row[static_cast<std::size_t>(ca)]) << i;
+    ASSERT_EQ(o.force_measured[3 * i + 1], row[static_cast<std::size_t>(cm)]) << i;
+    ASSERT_EQ(o.x_target[3 * i], row[static_cast<std::size_t>(ct)]) << i;
+    ASSERT_EQ(o.release_elapsed[i], row[static_cast<std::size_t>(cr)]) << i;
+    ASSERT_EQ(o.reached_target[i], static_cast<int>(row[static_cast<std::size_t>(cq)])) << i;
+    ASSERT_EQ(o.saturated[i], row[static_cast<std::size_t>(cl)] != 0.0) << i;
   }
 }

@@ -96,7 +96,7 @@ struct Rig {
     pose_arrives();
     if (force) wrench_arrives(*force);
     const CycleSnapshot& s = step();
-    if (s.commanding) pose = s.pose_command_base;
+    if (s.commanding) pose = s.pose_command;
     now_ns += dt_ms * kMs;
     return s;
   }
@@ -132,7 +132,7 @@ TEST(RosCycle, InvalidFirstPosesAreNeverCommandedAndTheStartDoesNotJump) {
     rig.wrench_arrives(Vec3::Zero());
     const CycleSnapshot& s = rig.step();
     rig.now_ns += 10 * kMs;
-    ASSERT_FALSE(s.commanding) << "cycle " << i << " commands (" << s.pose_command_base.position.transpose()
+    ASSERT_FALSE(s.commanding) << "cycle " << i << " commands (" << s.pose_command.position.transpose()
                                << ") before a valid pose";
     EXPECT_EQ(s.status, Status::InvalidInput);
     EXPECT_EQ(s.waiting_for, WaitingFor::ValidInput);
@@ -143,15 +143,15 @@ TEST(RosCycle, InvalidFirstPosesAreNeverCommandedAndTheStartDoesNotJump) {
   const Vec3 none = Vec3::Zero();
   const CycleSnapshot& first = rig.run(&none);
   ASSERT_TRUE(first.commanding);
-  EXPECT_LT((first.pose_command_base.position - measured.position).norm(), 1e-12);
-  EXPECT_LT(first.pose_command_base.orientation.angularDistance(measured.orientation), 1e-9);
-  Vec3 previous = first.pose_command_base.position;
+  EXPECT_LT((first.pose_command.position - measured.position).norm(), 1e-12);
+  EXPECT_LT(first.pose_command.orientation.angularDistance(measured.orientation), 1e-9);
+  Vec3 previous = first.pose_command.position;
   const Vec3 push(0.0, 10.0, 0.0);
   for (int i = 0; i < 100; ++i) {
     const CycleSnapshot& s = rig.run(&push);
     ASSERT_TRUE(s.commanding);
-    EXPECT_LE((s.pose_command_base.position - previous).norm(), 0.25 * 0.01 + 1e-12);  // |v| <= v_max
-    previous = s.pose_command_base.position;
+    EXPECT_LE((s.pose_command.position - previous).norm(), 0.25 * 0.01 + 1e-12);  // |v| <= v_max
+    previous = s.pose_command.position;
   }
 }
 
@@ -227,7 +227,7 @@ TEST(RosCycle, WatchdogTripsJustAfterTheTimeoutAndHolds) {
   const Vec3 push(0.0, 10.0, 0.0);
   for (int i = 0; i < 100; ++i) rig.run(&push);
   ASSERT_EQ(rig.run(&push).status, Status::Ok);
-  const Vec3 v_before = rig.run(&push).twist_command_base.linear;
+  const Vec3 v_before = rig.run(&push).twist_command.linear;
   ASSERT_GT(v_before.norm(), 0.01);  // moving
 
   // The wrench stream stops: poses keep coming. At 90 ms the watchdog is quiet, past 100 ms it trips.
@@ -241,7 +241,7 @@ TEST(RosCycle, WatchdogTripsJustAfterTheTimeoutAndHolds) {
   EXPECT_NEAR(s.wrench_age_s, 0.101, 1e-9);
   // Holding: the commanded motion comes to rest and stays there.
   for (int i = 0; i < 30; ++i) rig.run(nullptr);
-  EXPECT_LT(rig.run(nullptr).twist_command_base.linear.norm(), 1e-9);
+  EXPECT_LT(rig.run(nullptr).twist_command.linear.norm(), 1e-9);
   const Vec3 held = rig.pose.position;
   for (int i = 0; i < 20; ++i) rig.run(nullptr);
   EXPECT_LT((rig.pose.position - held).norm(), 1e-12);
@@ -301,7 +301,7 @@ TEST(RosCycle, HoldStepsBrakeWithinTheLimitForAnySpacingOfCycles) {
   for (int round = 0; round < 40; ++round) {
     for (int i = 0; i < 6; ++i) rig.run(&none);  // releases the previous round's latch
     for (int i = 0; i < 30; ++i) rig.run(&push);  // back up to speed
-    Vec3 v_prev = rig.run(&push).twist_command_base.linear;
+    Vec3 v_prev = rig.run(&push).twist_command.linear;
     rig.now_ns -= 10 * kMs;  // the spacing from here on is the test's
     for (std::int64_t dt_ms : spacing_ms) {
       rig.now_ns += dt_ms * kMs;
@@ -310,13 +310,13 @@ TEST(RosCycle, HoldStepsBrakeWithinTheLimitForAnySpacingOfCycles) {
       const CycleSnapshot& s = rig.step();
       ASSERT_NE(s.status, Status::Ok);
       ++holds;
-      const Vec3& v = s.twist_command_base.linear;
+      const Vec3& v = s.twist_command.linear;
       const double a = (v - v_prev).norm() / (static_cast<double>(dt_ms) * 1e-3);
       worst_mps2 = std::max(worst_mps2, a);
       EXPECT_LE(a, a_max * (1 + 1e-9)) << "round " << round << ": " << to_string(s.status) << " " << dt_ms
                                        << " ms after the previous cycle braked at " << a << " m/s^2";
       v_prev = v;
-      rig.pose = s.pose_command_base;
+      rig.pose = s.pose_command;
     }
     rig.now_ns += 10 * kMs;
   }
@@ -397,7 +397,7 @@ TEST(RosCycle, TareWhilePushingIsRefusedAndNothingDriftsAfterwards) {
   const Vec3 rest = rig.pose.position;
   for (int i = 0; i < 200; ++i) {
     const CycleSnapshot& s = rig.run(&none);
-    ASSERT_LT(s.twist_command_base.linear.norm(), 1e-6) << "drifting " << i * 10 << " ms after letting go";
+    ASSERT_LT(s.twist_command.linear.norm(), 1e-6) << "drifting " << i * 10 << " ms after letting go";
   }
   EXPECT_LT((rig.pose.position - rest).norm(), 1e-6);
 

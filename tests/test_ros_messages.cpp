@@ -1,6 +1,7 @@
 // Message conversions of the ROS adapter: poses and wrenches both ways, candidates from a PoseArray,
 // the status JSON and the rviz markers.
 #include "messages.hpp"
+#include "output_variants.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -8,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <set>
 
 namespace {
 
@@ -95,14 +97,14 @@ CycleSnapshot example_snapshot() {
   s.posteriors = {0.1, 0.2, 0.6, 0.1};
   s.force_base = Vec3(1.0, 2.0, std::numeric_limits<double>::quiet_NaN());
   s.num_candidates = 2;
-  s.candidates[0].position_base = Vec3(0.5, 0.2, 0.3);
-  s.candidates[0].behaviour = Behaviour::Opposite;
-  s.candidates[1].position_base = Vec3(0.5, -0.2, 0.3);
-  s.candidates[1].behaviour = Behaviour::Coinciding;
-  s.candidates[1].selected = true;
-  s.candidates[1].selectable = true;
-  s.candidates[0].belief = 0.2;
-  s.candidates[1].belief = 0.8;
+  s.candidate_copies[0].position_base = Vec3(0.5, 0.2, 0.3);
+  s.candidate_copies[0].behaviour = Behaviour::Opposite;
+  s.candidate_copies[1].position_base = Vec3(0.5, -0.2, 0.3);
+  s.candidate_copies[1].behaviour = Behaviour::Coinciding;
+  s.candidate_copies[1].selected = true;
+  s.candidate_copies[1].selectable = true;
+  s.candidate_copies[0].belief = 0.2;
+  s.candidate_copies[1].belief = 0.8;
   s.counters.stale_events = 3;
   s.force_measured_base = Vec3(0.0, 10.0, 0.0);
   s.latch = Latch::StaleSensor;
@@ -114,6 +116,34 @@ StatusContext example_context() {
   ctx.class_names = {"accompany", "opposite", "coinciding", "coinciding_\"deviation\""};
   ctx.watchdog_timeout_s = 0.1;
   return ctx;
+}
+
+TEST(RosMessages, StatusJsonShowsEveryOutputFieldItDoesNotExclude) {
+  const StatusContext ctx = example_context();
+  const std::vector<CandidateState> candidates(2);
+  const auto status_of = [&](const Output& o) {
+    CycleSnapshot s = example_snapshot();
+    static_cast<Output&>(s) = o;
+    s.candidates = {};
+    std::string out;
+    write_status_json(s, ctx, NodeStats{}, out);
+    return out;
+  };
+  const Output reference = test::reference_output(candidates);
+  const std::string reference_status = status_of(reference);
+  std::size_t checked = 0;
+  test::for_each_output_variant(reference, [&](const test::OutputVariant& v) {
+    if (excluded(kStatusExclusions, v.field)) return;
+    EXPECT_NE(status_of(v.output), reference_status) << v.field << ", " << v.what << ": not in ~status";
+    ++checked;
+  });
+  EXPECT_GT(checked, 60u);
+  std::set<std::string> names;
+  Output::visit_members([&](const FieldInfo& f, auto) { names.insert(std::string(f.name)); });
+  for (const FieldExclusion& e : kStatusExclusions) EXPECT_TRUE(names.count(std::string(e.name))) << e.name;
+  const auto j = nlohmann::json::parse(reference_status);
+  EXPECT_TRUE(j["counters"].contains("tank_depletions"));
+  EXPECT_TRUE(j.contains("tank_level"));
 }
 
 TEST(RosMessages, StatusJsonParsesAndSaysWhatHappened) {
@@ -146,7 +176,7 @@ TEST(RosMessages, AHoldSaysWhyWhatReleasesItAndTheForceStillApplied) {
   s.latch = Latch::ProtectiveStop;
   s.watchdog = false;
   s.force_base = Vec3::Zero();
-  s.release_elapsed_s = 0.0;
+  s.release_elapsed = 0.0;
   std::string out;
   write_status_json(s, example_context(), NodeStats{}, out);
   const auto j = nlohmann::json::parse(out);

@@ -95,7 +95,7 @@ TEST(CaseStudy, ShortRunMatchesItsGoldenDigest) {
   for (const unsigned char c : summary) digest = (digest ^ c) * 0x100000001b3ULL;
   char hex[32];
   std::snprintf(hex, sizeof hex, "0x%016llx", static_cast<unsigned long long>(digest));
-  EXPECT_STREQ(hex, "0xb6a510f5950b2133") << "summary.json of the short run:\n" << summary;
+  EXPECT_STREQ(hex, "0x391ea1de0e5aceb1") << "summary.json of the short run:\n" << summary;
 }
 
 TEST(CaseStudy, SummaryJsonMatchesThePrintedTable) {
@@ -141,7 +141,7 @@ TEST(CaseStudy, InjectedFaultsNeverBreakTheEnvelope) {
     EXPECT_GT(m->faults.spikes, 0u);
     EXPECT_EQ(m->limit_violations, 0u);
     EXPECT_EQ(m->nonfinite_outputs, 0u);
-    EXPECT_GT(m->safe_stops, 0u);  // spikes above 140 N and dropouts past the timeout do stop the robot
+    EXPECT_GT(safe_stops(*m), 0u);  // spikes above 140 N and dropouts past the timeout do stop the robot
   }
   const nlohmann::json j = summary_json(r);
   ASSERT_TRUE(j.contains("faults"));
@@ -249,7 +249,31 @@ TEST(CaseStudy, TheTankOnTheSharedModeIsMeasuredAndCounted) {
   run.controller.tank.fade_level = 0.01;
   run.controller.tank.resume_level = 0.02;
   const CaseStudyResult r = run_case_study(run);
-  EXPECT_GT(at(r, "shared").tank_depletions, 0u);
-  EXPECT_EQ(summary_json(r)["shared"]["tank_depletions"].get<std::uint64_t>(), at(r, "shared").tank_depletions);
+  EXPECT_GT(at(r, "shared").counters.tank_depletions, 0u);
+  EXPECT_EQ(summary_json(r)["shared"]["tank_depletions"].get<std::uint64_t>(), at(r, "shared").counters.tank_depletions);
   EXPECT_EQ(at(r, "shared").limit_violations, 0u);
+}
+
+TEST(CaseStudy, SummaryJsonHasEveryCounterOfEveryMode) {
+  CaseStudyResult r;
+  r.modes.resize(2);
+  r.modes[0].mode = "shared";
+  r.modes[1].mode = "passive";
+  r.modes[1].shared = false;
+  std::uint64_t k = 1;
+  for (ModeResult& m : r.modes)
+    Counters::visit_fields(m.counters, [&](const FieldInfo&, std::uint64_t& n) { n = k++; });
+  const nlohmann::json j = summary_json(r);
+  std::size_t checked = 0;
+  for (const ModeResult& m : r.modes) {
+    Counters::visit_fields(m.counters, [&](const FieldInfo& f, std::uint64_t n) {
+      const std::string name(f.name);
+      ASSERT_TRUE(j[m.mode]["counters"].contains(name)) << m.mode << ": " << name;
+      EXPECT_EQ(j[m.mode]["counters"][name].get<std::uint64_t>(), n) << m.mode << ": " << name;
+      ++checked;
+    });
+    EXPECT_EQ(j[m.mode]["tank_depletions"].get<std::uint64_t>(), m.counters.tank_depletions);
+    EXPECT_EQ(j[m.mode]["safe_stops"].get<std::uint64_t>(), m.counters.protective_stops + m.counters.stale_events);
+  }
+  EXPECT_EQ(checked, 2 * 14u);
 }

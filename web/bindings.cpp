@@ -9,12 +9,15 @@
 
 #include "io/config_json.hpp"
 #include "io/model_json.hpp"
+#include "io/step_columns.hpp"
 #include "web/session.hpp"
 
 #include <emscripten/bind.h>
 #include <emscripten/val.h>
 
 #include <fstream>
+#include <string_view>
+#include <type_traits>
 #include <memory>
 #include <sstream>
 
@@ -71,17 +74,107 @@ val features(const Features& f) {
 
 val counters(const Counters& c) {
   val o = val::object();
-  o.set("cycles", static_cast<double>(c.cycles));
-  o.set("invalid_inputs", static_cast<double>(c.invalid_inputs));
-  o.set("protective_stops", static_cast<double>(c.protective_stops));
-  o.set("nonfinite_recoveries", static_cast<double>(c.nonfinite_recoveries));
-  o.set("targets_selected", static_cast<double>(c.targets_selected));
-  o.set("targets_reached", static_cast<double>(c.targets_reached));
-  o.set("decision_restarts", static_cast<double>(c.decision_restarts));
-  o.set("target_switches", static_cast<double>(c.target_switches));
-  o.set("targets_released", static_cast<double>(c.targets_released));
-  o.set("overrides", static_cast<double>(c.overrides));
+  Counters::visit_fields(c, [&](const FieldInfo& f, std::uint64_t n) { o.set(std::string(f.name), static_cast<double>(n)); });
   return o;
+}
+
+// The replay table's columns by name (io/step_columns.hpp), as `sharc replay` writes them.
+struct ColumnsObject {
+  val& o;
+  template <class Number>
+  void operator()(const io::ColumnName& name, Number x) {
+    o.set(name.text(), static_cast<double>(x));
+  }
+  void operator()(const io::ColumnName& name, std::string_view text) { o.set(name.text(), std::string(text)); }
+};
+
+// The state's keys of the Output fields the page has always called otherwise; a Pose is two keys
+// (position, orientation), a Twist too (velocity, angular_velocity).
+struct StateKey {
+  std::string_view field, key;
+};
+constexpr StateKey kStateKeys[] = {{"selected_target", "selected"}};
+
+// Output fields the state does not show as they are, and why.
+constexpr FieldExclusion kStateExclusions[] = {
+    {"candidates", "\"candidates\" are the session's, each with its path's start"},
+    {"num_classes", "the length of \"posteriors\""},
+};
+
+std::string state_key(std::string_view field) {
+  for (const StateKey& k : kStateKeys)
+    if (k.field == field) return std::string(k.key);
+  return std::string(field);
+}
+
+// Sets each Output field that kStateExclusions does not exclude on the page's state object.
+struct StateFields {
+  val& o;
+  std::size_t num_classes;
+  std::string key{};
+
+  void operator()(const Pose& p) {
+    o.set("position", vec3(p.position));
+    val q = val::array();
+    for (const double c : {p.orientation.x(), p.orientation.y(), p.orientation.z(), p.orientation.w()})
+      q.call<void>("push", c);
+    o.set("orientation", q);
+  }
+  void operator()(const Twist& t) {
+    o.set("velocity", vec3(t.linear));
+    o.set("angular_velocity", vec3(t.angular));
+  }
+  void operator()(const Vec3& v) { o.set(key, vec3(v)); }
+  void operator()(const Features& f) { o.set(key, features(f)); }
+  void operator()(const Posteriors& p) { o.set(key, posteriors(p, num_classes)); }
+  void operator()(const Counters& c) { o.set(key, counters(c)); }
+  void operator()(Behaviour b) { o.set(key, name(b)); }
+  void operator()(Mode m) { o.set(key, name(m)); }
+  void operator()(Status s) { o.set(key, name(s)); }
+  void operator()(Latch l) { o.set(key, std::string(to_string(l))); }
+  void operator()(std::span<const CandidateState>) {}  // excluded: see kStateExclusions
+  void operator()(bool b) { o.set(key, b); }
+  template <class Number>
+    requires std::is_arithmetic_v<Number>
+  void operator()(Number x) {
+    o.set(key, static_cast<double>(x));
+  }
+};
+
+void set_output_fields(const Output& out, val& o) {
+  StateFields writer{o, out.num_classes};
+  Output::visit_fields(out, [&](const FieldInfo& info, const auto& value) {
+    if (excluded(kStateExclusions, info.name)) return;
+    writer.key = state_key(info.name);
+    writer(value);
+  });
+}
+
+// Every field of the Output table: its name, unit, description and the state's keys that show it, or
+// why none does.
+val output_fields() {
+  val fields = val::array();
+  const Output reference{};
+  Output::visit_fields(reference, [&](const FieldInfo& info, const auto& value) {
+    val f = val::object();
+    f.set("name", std::string(info.name));
+    f.set("unit", std::string(info.unit));
+    f.set("description", std::string(info.description));
+    val keys = val::array();
+    f.set("excluded", val::null());
+    for (const FieldExclusion& e : kStateExclusions)
+      if (e.name == info.name) f.set("excluded", std::string(e.reason));
+    if (!excluded(kStateExclusions, info.name)) {
+      val one = val::object();  // the keys this field alone sets
+      StateFields writer{one, reference.num_classes};
+      writer.key = state_key(info.name);
+      writer(value);
+      keys = val::global("Object").call<val>("keys", one);
+    }
+    f.set("keys", keys);
+    fields.call<void>("push", f);
+  });
+  return fields;
 }
 
 }  // namespace
@@ -157,23 +250,13 @@ class WebSession {
     const ControllerConfig& c = s.config();
     o.set("t", s.time());
     o.set("handle", vec3(s.handle()));
-    o.set("velocity", vec3(out.twist_command.linear));
     o.set("mouse", vec3(s.mouse()));
     o.set("grabbing", s.grabbing());
     o.set("watching", s.watching());
     o.set("watch_goal", s.watch_goal());
     o.set("shared", s.shared());
     o.set("hand_force", vec3(s.hand_force()));
-    o.set("force_base", vec3(out.force_base));
-    o.set("x_target", vec3(out.x_target));
-    o.set("mode", name(out.mode));
-    o.set("status", name(out.status));
-    o.set("behaviour", name(out.behaviour));
-    o.set("selected", out.selected_target);
-    o.set("features_target", out.features_target);
-    o.set("guidance", out.guidance);
-    o.set("features", features(out.features));
-    o.set("posteriors", posteriors(out.posteriors, out.num_classes));
+    set_output_fields(out, o);
     val classes = val::array();
     for (const auto& n : classes_) classes.call<void>("push", n);
     o.set("classes", classes);
@@ -190,7 +273,6 @@ class WebSession {
       cands.call<void>("push", k);
     }
     o.set("candidates", cands);
-    o.set("counters", counters(out.counters));
     val cfg = val::object();
     cfg.set("period", c.period);
     cfg.set("mass", c.admittance.mass.x());
@@ -257,26 +339,7 @@ class CoreController {
     in.wrench_sensor.torque = Vec3(tx, ty, tz);
     in.sample_age = age;
     controller_->update(in, output_);
-    const Output& r = output_;
-    const char* names[] = {"x", "y", "z", "qx", "qy", "qz", "qw", "vx", "vy", "vz", "wx", "wy", "wz",
-                           "fx", "fy", "fz", "force_norm", "distance", "angle"};
-    const double values[] = {r.pose_command.position.x(), r.pose_command.position.y(), r.pose_command.position.z(),
-                             r.pose_command.orientation.x(), r.pose_command.orientation.y(),
-                             r.pose_command.orientation.z(), r.pose_command.orientation.w(),
-                             r.twist_command.linear.x(), r.twist_command.linear.y(), r.twist_command.linear.z(),
-                             r.twist_command.angular.x(), r.twist_command.angular.y(), r.twist_command.angular.z(),
-                             r.force_base.x(), r.force_base.y(), r.force_base.z(),
-                             r.features.force_norm, r.features.distance, r.features.angle};
-    for (std::size_t i = 0; i < std::size(names); ++i) o.set(names[i], values[i]);
-    for (std::size_t k = 0; k < r.num_classes && k < classes_.size(); ++k) o.set("p_" + classes_[k], r.posteriors[k]);
-    o.set("behaviour", name(r.behaviour));
-    o.set("mode", name(r.mode));
-    o.set("selected_target", r.selected_target);
-    o.set("features_target", r.features_target);
-    o.set("guidance", r.guidance);
-    o.set("tracking_error", r.tracking_error);
-    for (std::size_t i = 0; i < r.candidates.size(); ++i) o.set("belief_" + std::to_string(i), r.candidates[i].belief);
-    o.set("status", name(r.status));
+    io::visit_step_columns(output_, classes_, ColumnsObject{o});
     return o;
   }
 
@@ -309,6 +372,7 @@ EMSCRIPTEN_BINDINGS(sharc_web) {
       .function("reset", &WebSession::reset)
       .function("advance", &WebSession::advance)
       .function("state", &WebSession::state);
+  function("outputFields", &sharc::web::output_fields);
   class_<CoreController>("CoreController")
       .constructor<>()
       .function("error", &CoreController::error)

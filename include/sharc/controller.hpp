@@ -67,60 +67,69 @@ struct Input {
   double sample_age = 0.0;     //!< age of that wrench reading [s]
 };
 
-//! Event counters since construction (or reset).
-struct Counters {
-  std::uint64_t cycles = 0;
-  std::uint64_t invalid_inputs = 0;
-  std::uint64_t stale_events = 0;      //!< transitions into StaleSensor
-  std::uint64_t protective_stops = 0;  //!< transitions into ProtectiveStop
-  std::uint64_t tracking_holds = 0;    //!< transitions into TrackingError: the robot did not follow
-  std::uint64_t saturated_cycles = 0;  //!< cycles where a safety limit shaped the motion
-  std::uint64_t nonfinite_recoveries = 0;
-  std::uint64_t targets_selected = 0;
-  std::uint64_t targets_reached = 0;
-  std::uint64_t decision_restarts = 0;  //!< after a persistent Opposite (Sec. 6)
-  std::uint64_t target_switches = 0;    //!< belief rule: another candidate replaced the selected one
-  std::uint64_t targets_released = 0;   //!< belief rule: the selected candidate lost the belief
-  std::uint64_t overrides = 0;          //!< the operator kept the guidance yielded: selection dropped
-  std::uint64_t tank_depletions = 0;    //!< the energy tank ran empty: the autonomy faded to passive
+// name, type, initial value, unit, description
+#define SHARC_CONTROLLER_COUNTERS(F)                                                                      \
+  F(cycles, std::uint64_t, 0, "", "control cycles run")                                                   \
+  F(invalid_inputs, std::uint64_t, 0, "", "cycles refused for a non-finite or out-of-range input")        \
+  F(stale_events, std::uint64_t, 0, "", "transitions into StaleSensor")                                   \
+  F(protective_stops, std::uint64_t, 0, "", "transitions into ProtectiveStop")                            \
+  F(tracking_holds, std::uint64_t, 0, "", "transitions into TrackingError: the robot did not follow")     \
+  F(saturated_cycles, std::uint64_t, 0, "", "cycles where a safety limit shaped the motion")              \
+  F(nonfinite_recoveries, std::uint64_t, 0, "", "recoveries from a non-finite state: the motion went passive") \
+  F(tank_depletions, std::uint64_t, 0, "", "the energy tank ran empty: the autonomy faded to passive")
+
+//! Event counters since construction (or reset): the controller's own, then the decision layer's.
+struct Counters : DecisionCounters {
+  SHARC_CONTROLLER_COUNTERS(SHARC_FIELD_MEMBER)
+
+  template <class Visitor>
+  static void visit_members(Visitor&& visitor) {
+    using Self = Counters;
+    SHARC_CONTROLLER_COUNTERS(SHARC_FIELD_POINTER)
+    DecisionCounters::visit_members(visitor);
+  }
+  SHARC_FIELDS_BY_MEMBERS
 };
+
+// name, type, initial value, unit, description. The order is that of the replay table's columns.
+#define SHARC_OUTPUT_FIELDS(F)                                                                                    \
+  F(pose_command, Pose, {}, "m", "X_c with its orientation, base frame: the command to the robot")              \
+  F(twist_command, Twist, {}, "m/s, rad/s", "X_c' and the angular velocity, base frame")                          \
+  F(force_base, Vec3, Vec3::Zero(), "N", "operator force F_t the controller acted on, base frame; zero while holding") \
+  F(features, Features, {}, "", "of the executed path, or of the leading candidate's while deciding")            \
+  F(posteriors, Posteriors, {}, "", "filtered class posteriors belonging to `features` (num_classes of them)")    \
+  F(behaviour, Behaviour, Behaviour::None, "", "the class of `features`")                                        \
+  F(mode, Mode, Mode::Idle, "", "the controller's mode")                                                          \
+  F(selected_target, int, -1, "", "index into the candidates, -1: none")                                          \
+  F(features_target, int, -1, "", "candidate whose path `features` refer to, -1: none")                           \
+  F(guidance, double, 1.0, "", "share of the guidance kept (1: none yielded to the operator)")                    \
+  F(tracking_error, double, 0.0, "m", "|measured - last commanded position|")                                     \
+  F(candidates, std::span<const CandidateState>, {}, "", "the candidates with their classification and belief")  \
+  F(status, Status, Status::Ok, "", "of the cycle; anything but Ok: holding")                                      \
+  F(acceleration_command, Vec3, Vec3::Zero(), "m/s^2", "X_c''")                                                   \
+  /* Bias and tool weight removed, low-passed, before the deadband; reported also while holding (when      */   \
+  /* force_base is zero), so a hold that does not release shows why. The newest sample the preprocessing   */   \
+  /* took (kept while samples are stale or refused); zero while taring (no bias known yet).                */   \
+  F(force_measured_base, Vec3, Vec3::Zero(), "N", "operator force as measured, base frame, also while holding")  \
+  F(x_target, Vec3, Vec3::Zero(), "m", "X_t of the motion generator")                                            \
+  F(reached_target, int, -1, "", "index of the candidate reached this cycle, else -1")                           \
+  F(desired_velocity, Vec3, Vec3::Zero(), "m/s", "X_d' the admittance followed this cycle (blended, tank-scaled)") \
+  F(damping, Vec3, Vec3::Zero(), "N s/m", "D of Eq. 6 this cycle, per base axis (the law's)")                    \
+  F(mass, Vec3, Vec3::Zero(), "kg", "M of Eq. 6 this cycle, per base axis")                                       \
+  F(tank_level, double, 0.0, "J", "energy tank level (measured even when tank.enabled is false)")                \
+  F(tank_depleted, bool, false, "", "the tank is empty: the autonomy is faded to passive")                        \
+  /* -sum F . v_bar dt: negative while the operator does the work, positive only by what the controller    */   \
+  /* (autonomy, a growing mass) added.                                                                     */   \
+  F(port_energy, double, 0.0, "J", "net energy the robot gave the operator's hand since reset")                  \
+  F(saturated, bool, false, "", "a safety limit shaped this cycle's motion")                                      \
+  F(latch, Latch, Latch::None, "", "the latched hold, if any (ends after the release check)")                     \
+  F(release_elapsed, double, 0.0, "s", "how long the force has been at most safety.release_force")              \
+  F(num_classes, std::size_t, 0, "", "classes of the model (0 without one): the length of `posteriors`")         \
+  F(counters, Counters, {}, "", "event counters since construction or reset")
 
 //! Outputs of one cycle.
 struct Output {
-  Pose pose_command{};            //!< X_c with its orientation: the command to the robot
-  Twist twist_command{};          //!< X_c' and the angular velocity
-  Vec3 acceleration_command{Vec3::Zero()};  //!< X_c'' [m/s^2]
-  Vec3 force_base{Vec3::Zero()};  //!< operator force F_t the controller acted on [N]; zero while holding
-  //! Operator force as measured [N], base frame: bias and tool weight removed, low-passed, before the
-  //! deadband. Reported also while holding (when `force_base` is zero), so a hold that does not release
-  //! shows why; it is the newest sample the preprocessing took (kept while samples are stale or
-  //! refused), and zero while taring (no bias known yet).
-  Vec3 force_measured_base{Vec3::Zero()};
-  Vec3 x_target{Vec3::Zero()};    //!< X_t of the motion generator [m]
-  Features features{};            //!< of the executed path, or of the leading candidate while deciding
-  Posteriors posteriors{};        //!< filtered class posteriors belonging to `features`
-  std::size_t num_classes = 0;
-  Behaviour behaviour = Behaviour::None;
-  Mode mode = Mode::Idle;
-  int selected_target = -1;       //!< index into the candidates, -1: none
-  int reached_target = -1;        //!< index of the candidate reached this cycle, else -1
-  int features_target = -1;       //!< candidate whose path `features` refer to, -1: none
-  double guidance = 1.0;          //!< share of the guidance kept (1: none yielded to the operator)
-  double tracking_error = 0.0;    //!< |measured - last commanded position| [m]
-  Vec3 desired_velocity{Vec3::Zero()};  //!< X_d' the admittance followed this cycle (blended, tank-scaled) [m/s]
-  Vec3 damping{Vec3::Zero()};     //!< D of Eq. 6 this cycle, per base axis [N s/m] (the law's)
-  Vec3 mass{Vec3::Zero()};        //!< M of Eq. 6 this cycle, per base axis [kg]
-  double tank_level = 0.0;        //!< energy tank level [J] (measured even when tank.enabled is false)
-  bool tank_depleted = false;     //!< the tank is empty: the autonomy is faded to passive
-  //! Net energy the robot gave the operator's hand since reset, -sum F . v_bar dt [J]: negative while
-  //! the operator does the work, positive only by what the controller (autonomy, a growing mass) added.
-  double port_energy = 0.0;
-  bool saturated = false;         //!< a safety limit shaped this cycle's motion
-  std::span<const CandidateState> candidates{};  //!< with their classification and belief
-  Counters counters{};
-  Status status = Status::Ok;
-  Latch latch = Latch::None;      //!< the latched hold, if any (ends after the release check)
-  double release_elapsed = 0.0;   //!< [s] the force has been at most safety.release_force this long
+  SHARC_FIELDS(Output, SHARC_OUTPUT_FIELDS)
 };
 
 class Controller {

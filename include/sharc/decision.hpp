@@ -12,6 +12,7 @@
 //! - with the belief rule (targets.prediction), the selection follows a posterior over the candidates:
 //!   chosen when confident, replaced or given up when the evidence turns.
 
+#include "sharc/fields.hpp"
 #include "sharc/intention.hpp"
 #include "sharc/parameters.hpp"
 #include "sharc/path.hpp"
@@ -48,14 +49,18 @@ struct DecisionInput {
   Vec3 operator_velocity{Vec3::Zero()};     //!< the motion F_t alone induces, F_t / D [m/s]
 };
 
+// name, type, initial value, unit, description
+#define SHARC_DECISION_COUNTERS(F)                                                                        \
+  F(targets_selected, std::uint64_t, 0, "", "targets selected (Algorithm 1, or the belief rule)")         \
+  F(targets_reached, std::uint64_t, 0, "", "selected targets reached")                                    \
+  F(decision_restarts, std::uint64_t, 0, "", "decisions restarted after a persistent Opposite (Sec. 6)")  \
+  F(target_switches, std::uint64_t, 0, "", "belief rule: another candidate replaced the selected one")    \
+  F(targets_released, std::uint64_t, 0, "", "belief rule: the selected candidate lost the operator's belief") \
+  F(overrides, std::uint64_t, 0, "", "the operator kept the guidance yielded: the selection was dropped")
+
 //! Events of the decision layer since construction or reset.
 struct DecisionCounters {
-  std::uint64_t targets_selected = 0;
-  std::uint64_t targets_reached = 0;
-  std::uint64_t decision_restarts = 0;  //!< after a persistent Opposite (Sec. 6)
-  std::uint64_t target_switches = 0;    //!< belief rule: another candidate replaced the selected one
-  std::uint64_t targets_released = 0;   //!< belief rule: the selected candidate lost the operator's belief
-  std::uint64_t overrides = 0;          //!< the operator kept the guidance yielded: selection dropped
+  SHARC_FIELDS(DecisionCounters, SHARC_DECISION_COUNTERS)
 };
 
 class DecisionLayer {

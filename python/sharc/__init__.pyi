@@ -1,7 +1,7 @@
 # Type stubs of the sharc package (the objects are those of the C++ extension sharc._core).
 import enum
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, ClassVar, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -115,6 +115,8 @@ class Model:
 
 class Output:
     """What one Controller.update() returns."""
+    FIELDS: ClassVar[Dict[str, Dict[str, Any]]]
+    EXCLUDED: ClassVar[Dict[str, str]]
     @property
     def status(self) -> Status: ...
     @property
@@ -157,6 +159,18 @@ class Output:
     def saturated(self) -> bool: ...
     @property
     def release_elapsed(self) -> float: ...
+    @property
+    def desired_velocity(self) -> FloatArray: ...
+    @property
+    def damping(self) -> FloatArray: ...
+    @property
+    def mass(self) -> FloatArray: ...
+    @property
+    def tank_level(self) -> float: ...
+    @property
+    def tank_depleted(self) -> bool: ...
+    @property
+    def port_energy(self) -> float: ...
     @property
     def counters(self) -> Dict[str, int]: ...
     @property

@@ -11,6 +11,8 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <string_view>
+#include <type_traits>
 #include <vector>
 
 namespace sharc::python {
@@ -19,19 +21,7 @@ namespace {
 
 py::dict counters_dict(const Counters& c) {
   py::dict d;
-  d["cycles"] = c.cycles;
-  d["invalid_inputs"] = c.invalid_inputs;
-  d["stale_events"] = c.stale_events;
-  d["protective_stops"] = c.protective_stops;
-  d["tracking_holds"] = c.tracking_holds;
-  d["saturated_cycles"] = c.saturated_cycles;
-  d["nonfinite_recoveries"] = c.nonfinite_recoveries;
-  d["targets_selected"] = c.targets_selected;
-  d["targets_reached"] = c.targets_reached;
-  d["decision_restarts"] = c.decision_restarts;
-  d["target_switches"] = c.target_switches;
-  d["targets_released"] = c.targets_released;
-  d["overrides"] = c.overrides;
+  Counters::visit_fields(c, [&](const FieldInfo& f, std::uint64_t n) { d[py::str(f.name.data(), f.name.size())] = n; });
   return d;
 }
 
@@ -298,6 +288,12 @@ class PyController {
     o.reached_target = column("reached_target", std::int32_t{}, -1);
     o.features_target = column("features_target", std::int32_t{}, -1);
     o.saturated = column("saturated", bool{}, -1);
+    o.desired_velocity = column("desired_velocity", double{}, 3);
+    o.damping = column("damping", double{}, 3);
+    o.mass = column("mass", double{}, 3);
+    o.tank_level = column("tank_level", double{}, -1);
+    o.port_energy = column("port_energy", double{}, -1);
+    o.tank_depleted = column("tank_depleted", bool{}, -1);
     io::ReplaySummary summary;
     {
       py::gil_scoped_release release;
@@ -392,56 +388,102 @@ py::array_t<double> posteriors_of(const Output& o) {
   return p;
 }
 
+
+// One Output field as Python sees it (the candidates: the copies `s` keeps).
+py::object to_python_value(const StepOutput&, const Vec3& v) { return to_numpy(v); }
+py::object to_python_value(const StepOutput&, const Features& f) {
+  py::dict d;
+  d["force_norm"] = f.force_norm;
+  d["angle"] = f.angle;
+  d["distance"] = f.distance;
+  return d;
+}
+py::object to_python_value(const StepOutput& s, const Posteriors&) { return posteriors_of(s.output); }
+py::object to_python_value(const StepOutput& s, std::span<const CandidateState>) {
+  return candidates_list(s.candidates, s.output.num_classes);
+}
+py::object to_python_value(const StepOutput&, const Counters& c) { return counters_dict(c); }
+template <class Enum>
+  requires std::is_enum_v<Enum>
+py::object to_python_value(const StepOutput&, Enum e) {
+  return to_python(e);
+}
+template <class Number>
+  requires std::is_arithmetic_v<Number>
+py::object to_python_value(const StepOutput&, Number x) {
+  return py::cast(x);
+}
+
+// The Python names of the Output fields whose C++ names would not read well in Python; a Pose is two
+// properties (position, orientation), a Twist too (velocity, angular_velocity).
+struct PythonName {
+  std::string_view field, attribute;
+};
+constexpr PythonName kPythonNames[] = {
+    {"acceleration_command", "acceleration"}, {"force_base", "force"}, {"force_measured_base", "force_measured"}};
+
+// Output fields that are not properties of sharc.Output.
+constexpr FieldExclusion kPythonExclusions[] = {{"num_classes", "the length of `posteriors`"}};
+
+std::string python_name(std::string_view field) {
+  for (const PythonName& n : kPythonNames)
+    if (n.field == field) return std::string(n.attribute);
+  return std::string(field);
+}
+
+std::string doc_of(const FieldInfo& f, std::string_view part = {}) {
+  std::string doc(f.description);
+  if (!part.empty()) doc += " (" + std::string(part) + ")";
+  if (!f.unit.empty()) doc += " [" + std::string(f.unit) + "]";
+  return doc + ".";
+}
+
+// Binds every field of the Output table (SHARC_OUTPUT_FIELDS) as a read-only property of `cls`, and
+// Output.FIELDS (name -> unit, description, the properties that show it) and Output.EXCLUDED (name ->
+// why it is not a property).
+void bind_output_fields(py::class_<StepOutput>& cls) {
+  py::dict fields, excluded_fields;
+  Output::visit_members([&](const FieldInfo& info, auto member) {
+    const std::string name(info.name);
+    for (const FieldExclusion& e : kPythonExclusions)
+      if (e.name == info.name) excluded_fields[py::str(name)] = std::string(e.reason);
+    if (excluded(kPythonExclusions, info.name)) return;
+    using T = std::remove_cvref_t<decltype(std::declval<const Output&>().*member)>;
+    py::list attributes;
+    auto property = [&](const std::string& attribute, auto get, const std::string& doc) {
+      cls.def_property_readonly(attribute.c_str(), get, doc.c_str());
+      attributes.append(attribute);
+    };
+    if constexpr (std::is_same_v<T, Pose>) {
+      property("position", [member](const StepOutput& s) { return to_numpy((s.output.*member).position); },
+               doc_of(info, "position"));
+      property("orientation", [member](const StepOutput& s) { return to_numpy((s.output.*member).orientation); },
+               doc_of(info, "orientation, quaternion [x, y, z, w]"));
+    } else if constexpr (std::is_same_v<T, Twist>) {
+      property("velocity", [member](const StepOutput& s) { return to_numpy((s.output.*member).linear); },
+               doc_of(info, "linear"));
+      property("angular_velocity", [member](const StepOutput& s) { return to_numpy((s.output.*member).angular); },
+               doc_of(info, "angular"));
+    } else {
+      property(python_name(info.name), [member](const StepOutput& s) { return to_python_value(s, s.output.*member); },
+               doc_of(info));
+    }
+    py::dict f;
+    f["unit"] = std::string(info.unit);
+    f["description"] = std::string(info.description);
+    f["attributes"] = attributes;
+    fields[py::str(name)] = f;
+  });
+  cls.attr("FIELDS") = fields;
+  cls.attr("EXCLUDED") = excluded_fields;
+}
+
 }  // namespace
 
 void bind_controller(py::module_& m) {
-  py::class_<StepOutput>(m, "Output", "What one Controller.update() returns (sharc::Output): copies, safe to keep.")
-      .def_property_readonly("status", [](const StepOutput& s) { return to_python(s.output.status); },
-                             "sharc.Status of the cycle; anything but OK: holding.")
-      .def_property_readonly("mode", [](const StepOutput& s) { return to_python(s.output.mode); })
-      .def_property_readonly("behaviour", [](const StepOutput& s) { return to_python(s.output.behaviour); })
-      .def_property_readonly("latch", [](const StepOutput& s) { return to_python(s.output.latch); })
-      .def_property_readonly("position", [](const StepOutput& s) { return to_numpy(s.output.pose_command.position); },
-                             "X_c, the commanded position [m], base frame.")
-      .def_property_readonly("orientation", [](const StepOutput& s) { return to_numpy(s.output.pose_command.orientation); },
-                             "Commanded orientation, quaternion [x, y, z, w].")
-      .def_property_readonly("velocity", [](const StepOutput& s) { return to_numpy(s.output.twist_command.linear); },
-                             "X_c' [m/s].")
-      .def_property_readonly("angular_velocity", [](const StepOutput& s) { return to_numpy(s.output.twist_command.angular); },
-                             "[rad/s], base frame.")
-      .def_property_readonly("acceleration", [](const StepOutput& s) { return to_numpy(s.output.acceleration_command); },
-                             "X_c'' [m/s^2].")
-      .def_property_readonly("force", [](const StepOutput& s) { return to_numpy(s.output.force_base); },
-                             "The operator force F_t the controller acted on [N], base frame; zero while holding.")
-      .def_property_readonly("force_measured", [](const StepOutput& s) { return to_numpy(s.output.force_measured_base); },
-                             "The operator force as measured [N] (bias and tool weight removed, low-passed, before the "
-                             "deadband), also while holding.")
-      .def_property_readonly("x_target", [](const StepOutput& s) { return to_numpy(s.output.x_target); },
-                             "X_t of the motion generator [m].")
-      .def_property_readonly("features",
-                             [](const StepOutput& s) {
-                               py::dict d;
-                               d["force_norm"] = s.output.features.force_norm;
-                               d["angle"] = s.output.features.angle;
-                               d["distance"] = s.output.features.distance;
-                               return d;
-                             },
-                             "Features of the executed path (or the leading candidate's while deciding).")
-      .def_property_readonly("posteriors", [](const StepOutput& s) { return posteriors_of(s.output); },
-                             "Filtered class posteriors belonging to `features` (num_classes values).")
-      .def_property_readonly("selected_target", [](const StepOutput& s) { return s.output.selected_target; },
-                             "Index into the candidates, -1: none.")
-      .def_property_readonly("reached_target", [](const StepOutput& s) { return s.output.reached_target; })
-      .def_property_readonly("features_target", [](const StepOutput& s) { return s.output.features_target; })
-      .def_property_readonly("guidance", [](const StepOutput& s) { return s.output.guidance; },
-                             "Share of the guidance kept (1: none yielded to the operator).")
-      .def_property_readonly("tracking_error", [](const StepOutput& s) { return s.output.tracking_error; }, "[m]")
-      .def_property_readonly("saturated", [](const StepOutput& s) { return s.output.saturated; })
-      .def_property_readonly("release_elapsed", [](const StepOutput& s) { return s.output.release_elapsed; }, "[s]")
-      .def_property_readonly("counters", [](const StepOutput& s) { return counters_dict(s.output.counters); })
-      .def_property_readonly("candidates",
-                             [](const StepOutput& s) { return candidates_list(s.candidates, s.output.num_classes); },
-                             "Each candidate: position, belief, selectable, selected, behaviour, features, posteriors.")
+  py::class_<StepOutput> output(m, "Output", "What one Controller.update() returns (sharc::Output): copies, safe to keep.");
+  bind_output_fields(output);
+  output
       .def("__repr__", [](const StepOutput& s) {
         const Vec3& p = s.output.pose_command.position;
         return "sharc.Output(status=" + std::string(to_string(s.output.status)) + ", mode=" +

@@ -1,10 +1,12 @@
 """Controller.update and the candidate calls: physics the admittance predicts, refusals, enums."""
 
 import math
+import os
+import re
 
 import pytest
 
-from conftest import np, sharc
+from conftest import SOURCE_DIR, np, sharc
 
 # Pure admittance (shared control off, no model) with the force reaching Eq. 6 unchanged: no taring,
 # low-pass or deadband.
@@ -139,3 +141,35 @@ def test_enums_match_the_cli_text():
         "ok", "taring", "awaiting_release", "invalid_input", "stale_sensor", "protective_stop",
         "nonfinite_recovered", "tracking_error"]
     assert sharc.Mode(3) is sharc.Mode.PASSIVE and int(sharc.Behaviour.OPPOSITE) == 2
+
+
+def table_rows(macro):
+    """The field names of an X-macro table in include/sharc (the C++ declaration, read independently)."""
+    for header in ("controller.hpp", "decision.hpp"):
+        with open(os.path.join(SOURCE_DIR, "include", "sharc", header)) as f:
+            text = f.read()
+        start = text.find("#define " + macro + "(F)")
+        if start >= 0:
+            body = text[start:text.find("\n\n", start)]
+            return re.findall(r"\bF\((\w+),", body)
+    raise AssertionError(f"no table {macro}")
+
+
+def test_output_has_a_property_for_every_field_of_the_table():
+    fields = table_rows("SHARC_OUTPUT_FIELDS")
+    assert "tank_level" in fields and "counters" in fields
+    assert set(sharc.Output.FIELDS) | set(sharc.Output.EXCLUDED) == set(fields)
+    assert all(reason for reason in sharc.Output.EXCLUDED.values())
+    out = sharc.Controller().update([0.5, 0.0, 0.4], [0.0, 0.0, 0.0])
+    for name, field in sharc.Output.FIELDS.items():
+        assert field["description"] and field["attributes"], name
+        for attribute in field["attributes"]:
+            assert getattr(out, attribute) is not None, attribute
+    assert out.tank_level >= 0.0 and out.tank_depleted is False and out.damping.shape == (3,)
+
+
+def test_counters_are_every_counter_of_the_tables():
+    out = sharc.Controller().update([0.5, 0.0, 0.4], [0.0, 0.0, 0.0])
+    expected = table_rows("SHARC_CONTROLLER_COUNTERS") + table_rows("SHARC_DECISION_COUNTERS")
+    assert len(expected) == 14 and "tank_depletions" in expected
+    assert list(out.counters) == expected

@@ -32,17 +32,30 @@ def compare_with_cli(cli, tmp_path, csv_path, stream, pose, model):
         "force_norm": out["force_norm"], "distance": out["distance"], "angle": out["angle"],
         "selected_target": out["selected_target"], "features_target": out["features_target"],
         "guidance": out["guidance"], "tracking_error": out["tracking_error"],
+        "reached_target": out["reached_target"], "release_elapsed": out["release_elapsed"],
+        "saturated": out["saturated"],
     }
+    columns.update({name: out[name] for name in ("tank_level", "tank_depleted", "port_energy")})
+    for array, column in (("acceleration", "acceleration_command"), ("force_measured", "force_measured_base"),
+                          ("x_target", "x_target"), ("desired_velocity", "desired_velocity"), ("damping", "damping"),
+                          ("mass", "mass")):
+        for k, axis in enumerate("xyz"):
+            columns[f"{column}_{axis}"] = out[array][:, k]
     assert out["belief"].shape == (n, len(controller.candidates)) and len(controller.candidates) == 4
     for k in range(out["belief"].shape[1]):
         columns[f"belief_{k}"] = out["belief"][:, k]
     for k, name in enumerate(out["class_names"]):
         columns["p_" + name] = out["posteriors"][:, k]
-    assert set(columns) | {"behaviour", "mode", "status"} == set(ref.dtype.names)
+    # The counters are not arrays: the summary has their last values.
+    counters = set(out["summary"]["counters"])
+    assert set(columns) | {"behaviour", "mode", "status", "latch"} | counters == set(ref.dtype.names)
     for name, values in columns.items():
         np.testing.assert_allclose(values, ref[name].astype(float), rtol=0, atol=1e-12, err_msg=name)
-    for name, enum in (("behaviour", sharc.Behaviour), ("mode", sharc.Mode), ("status", sharc.Status)):
+    for name, enum in (("behaviour", sharc.Behaviour), ("mode", sharc.Mode), ("status", sharc.Status),
+                       ("latch", sharc.Latch)):
         assert [enum(v).name.lower() for v in out[name]] == list(ref[name]), name
+    for name in counters:
+        assert int(ref[name][-1]) == out["summary"]["counters"][name], name
     assert out["summary"]["rows_not_ok"] == int(np.count_nonzero(out["status"] != sharc.Status.OK))
     return out
 

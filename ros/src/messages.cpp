@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string_view>
+#include <type_traits>
 
 namespace sharc::ros1 {
 
@@ -121,7 +123,7 @@ std::string hold_cause(const CycleSnapshot& snap, const StatusContext& ctx) {
     case Status::NonFiniteRecovered: return "an internal value became non-finite; the last good state was restored";
     case Status::TrackingError:
       return format("the robot is %.3f m from its command (safety.tracking_error_limit %g m); the command follows it",
-                    snap.tracking_error_m, ctx.tracking_error_limit_m);
+                    snap.tracking_error, ctx.tracking_error_limit_m);
   }
   return "";
 }
@@ -129,7 +131,7 @@ std::string hold_cause(const CycleSnapshot& snap, const StatusContext& ctx) {
 std::string releases_when(const CycleSnapshot& snap, const StatusContext& ctx) {
   const std::string check = format("|force_measured| <= %g N for %g s", ctx.release_force_N, ctx.release_time_s);
   const std::string progress = format(" (now %.2f N, %.3f s of %g s)", snap.force_measured_base.norm(),
-                                      snap.release_elapsed_s, ctx.release_time_s);
+                                      snap.release_elapsed, ctx.release_time_s);
   switch (snap.status) {
     case Status::Ok: return "";
     case Status::Taring:
@@ -173,6 +175,66 @@ std::string describe(const RefusedRequest& r) {
   return "";
 }
 
+namespace {
+
+// The status keys of the Output fields whose C++ names the status has always spelt otherwise.
+struct StatusKey {
+  std::string_view field, key;
+};
+constexpr StatusKey kStatusKeys[] = {{"force_base", "force"}, {"force_measured_base", "force_measured"}};
+
+// Writes each Output field of the snapshot that kStatusExclusions does not exclude.
+struct StatusFields {
+  json& j;
+  const StatusContext& ctx;
+  std::size_t num_classes;
+  std::string key{};
+
+  void operator()(const Pose& p) {  // the command: "x_command" and "orientation_command" [x, y, z, w]
+    j["x_command"] = vec3(p.position);
+    j["orientation_command"] = json::array({p.orientation.x(), p.orientation.y(), p.orientation.z(), p.orientation.w()});
+  }
+  void operator()(const Twist& t) {  // the command: "velocity_command" and "angular_velocity_command"
+    j["velocity_command"] = vec3(t.linear);
+    j["angular_velocity_command"] = vec3(t.angular);
+  }
+  void operator()(const Vec3& v) { j[key] = vec3(v); }
+  void operator()(const Features& f) { j[key] = features(f); }
+  void operator()(const Posteriors& p) {
+    json posteriors = json::object();
+    for (std::size_t c = 0; c < num_classes && c < ctx.class_names.size(); ++c) posteriors[ctx.class_names[c]] = p[c];
+    j[key] = posteriors;
+  }
+  void operator()(const Counters& c) {
+    json counters = json::object();
+    Counters::visit_fields(c, [&](const FieldInfo& f, std::uint64_t n) { counters[std::string(f.name)] = n; });
+    j[key] = counters;
+  }
+  void operator()(Behaviour b) { j[key] = std::string(to_string(b)); }
+  void operator()(Mode m) { j[key] = std::string(to_string(m)); }
+  void operator()(Status s) { j[key] = std::string(to_string(s)); }
+  void operator()(Latch l) { j[key] = std::string(to_string(l)); }
+  void operator()(std::span<const CandidateState>) {}  // excluded: see kStatusExclusions
+  template <class Number>
+    requires std::is_arithmetic_v<Number>
+  void operator()(Number x) {
+    j[key] = x;
+  }
+};
+
+void write_output_fields(const CycleSnapshot& snap, const StatusContext& ctx, json& j) {
+  StatusFields writer{j, ctx, snap.num_classes};
+  Output::visit_fields(static_cast<const Output&>(snap), [&](const FieldInfo& info, const auto& value) {
+    if (excluded(kStatusExclusions, info.name)) return;
+    writer.key = std::string(info.name);
+    for (const StatusKey& k : kStatusKeys)
+      if (k.field == info.name) writer.key = std::string(k.key);
+    writer(value);
+  });
+}
+
+}  // namespace
+
 void write_status_json(const CycleSnapshot& snap, const StatusContext& ctx, const NodeStats& node, std::string& out) {
   json j;
   j["stamp"] = static_cast<double>(snap.stamp_wall_ns) * 1e-9;
@@ -184,7 +246,7 @@ void write_status_json(const CycleSnapshot& snap, const StatusContext& ctx, cons
     j["hold"] = {{"cause", hold_cause(snap, ctx)},
                  {"latch", std::string(to_string(snap.latch))},
                  {"releases_when", releases_when(snap, ctx)},
-                 {"release_elapsed", snap.release_elapsed_s},
+                 {"release_elapsed", snap.release_elapsed},
                  {"force_measured_norm", snap.force_measured_base.norm()}};
   } else {
     j["hold"] = nullptr;
@@ -196,26 +258,11 @@ void write_status_json(const CycleSnapshot& snap, const StatusContext& ctx, cons
   j["negative_ages"] = snap.negative_ages;
   j["stamp_policy"] = std::string(to_string(ctx.stamps));
   j["shared"] = snap.shared_enabled;
-  j["mode"] = std::string(to_string(snap.mode));
-  j["behaviour"] = std::string(to_string(snap.behaviour));
-  j["selected_target"] = snap.selected_target;
+  write_output_fields(snap, ctx, j);
   j["reached_target"] = snap.last_reached_target;
-  j["features_target"] = snap.features_target;
-  json posteriors = json::object();
-  for (std::size_t c = 0; c < snap.num_classes && c < ctx.class_names.size(); ++c)
-    posteriors[ctx.class_names[c]] = snap.posteriors[c];
-  j["posteriors"] = posteriors;
-  j["features"] = features(snap.features);
-  j["force"] = vec3(snap.force_base);
-  j["force_measured"] = vec3(snap.force_measured_base);
-  j["x_target"] = vec3(snap.x_target_base);
-  j["x_command"] = vec3(snap.pose_command_base.position);
-  j["saturated"] = snap.saturated;
-  j["guidance"] = snap.guidance;
-  j["tracking_error"] = snap.tracking_error_m;
   json candidates = json::array();
   for (std::size_t i = 0; i < snap.num_candidates; ++i) {
-    const CandidateSnapshot& c = snap.candidates[i];
+    const CandidateSnapshot& c = snap.candidate_copies[i];
     candidates.push_back({{"position", vec3(c.position_base)},
                           {"path_start", vec3(c.path_start_base)},
                           {"behaviour", std::string(to_string(c.behaviour))},
@@ -238,16 +285,6 @@ void write_status_json(const CycleSnapshot& snap, const StatusContext& ctx, cons
                 {"pose_refused", empty(snap.pose_fault) ? json(nullptr) : json(std::string(view(snap.pose_fault)))},
                 {"wrench_refused",
                  empty(snap.wrench_fault) ? json(nullptr) : json(std::string(view(snap.wrench_fault)))}};
-  const Counters& k = snap.counters;
-  j["counters"] = {{"cycles", k.cycles},
-                   {"invalid_inputs", k.invalid_inputs},
-                   {"stale_events", k.stale_events},
-                   {"protective_stops", k.protective_stops},
-                   {"saturated_cycles", k.saturated_cycles},
-                   {"nonfinite_recoveries", k.nonfinite_recoveries},
-                   {"targets_selected", k.targets_selected},
-                   {"targets_reached", k.targets_reached},
-                   {"decision_restarts", k.decision_restarts}};
   j["loop"] = {{"missed_deadlines", snap.loop.missed_deadlines},
                {"lateness_us", static_cast<double>(snap.loop.lateness_ns) * 1e-3},
                {"max_lateness_us", static_cast<double>(snap.loop.max_lateness_ns) * 1e-3},
@@ -312,7 +349,7 @@ const visualization_msgs::MarkerArray& MarkerBuilder::build(const CycleSnapshot&
   using visualization_msgs::Marker;
   used_ = 0;
   for (std::size_t i = 0; i < snap.num_candidates; ++i) {
-    const CandidateSnapshot& c = snap.candidates[i];
+    const CandidateSnapshot& c = snap.candidate_copies[i];
     const int id = static_cast<int>(i);
     const Rgba rgba = behaviour_colour(c.behaviour);
     // Opacity says how selectable, size how believed: a candidate the operator is believed to head for
@@ -350,13 +387,13 @@ const visualization_msgs::MarkerArray& MarkerBuilder::build(const CycleSnapshot&
   previous_candidates_ = snap.num_candidates;
 
   Marker& target = next("x_target", 0, Marker::SPHERE, stamp);
-  pose_to_msg(Pose{snap.x_target_base, Quat::Identity()}, target.pose);
+  pose_to_msg(Pose{snap.x_target, Quat::Identity()}, target.pose);
   target.scale.x = target.scale.y = target.scale.z = 0.025;
   colour(target, Rgba{1.0F, 1.0F, 1.0F, 1.0F}, snap.commanding ? 0.9F : 0.0F);
 
   Marker& force = next("force", 0, Marker::ARROW, stamp);
-  force.points.push_back(point(snap.pose_command_base.position));
-  force.points.push_back(point(snap.pose_command_base.position + kForceScale * snap.force_measured_base));
+  force.points.push_back(point(snap.pose_command.position));
+  force.points.push_back(point(snap.pose_command.position + kForceScale * snap.force_measured_base));
   force.scale.x = 0.01;
   force.scale.y = 0.02;
   force.scale.z = 0.02;

@@ -72,16 +72,26 @@ struct NodeStats {
 //! A refused request in words, naming the request, the value and the reason.
 [[nodiscard]] std::string describe(const RefusedRequest& r);
 
+//! Output fields that ~status writes otherwise than as they are in the snapshot's Output, and why.
+inline constexpr FieldExclusion kStatusExclusions[] = {
+    {"status", "\"status\" is \"waiting\" until the controller has run"},
+    {"reached_target", "\"reached_target\" is the last candidate reached: a cycle's own is gone by the next publication"},
+    {"candidates", "\"candidates\" are the snapshot's copies: the Output's span points into the controller"},
+    {"num_classes", "\"posteriors\" has one key per class"},
+};
+
 //! Writes the node's status as one JSON object into `out` (nlohmann-json; non-finite numbers are null):
 //! {"stamp": s, "cycle": n, "status": "ok" | the core's Status | "waiting" (the controller has not run),
 //!  "commanding": bool, "waiting_for": "..." | null, "hold": {"cause", "latch", "releases_when",
 //!  "release_elapsed", "force_measured_norm"} | null, "watchdog": bool, "watchdog_timeout": s,
 //!  "wrench_age": s, "pose_age": s, "negative_ages": n, "stamp_policy": "arrival", "shared": bool,
-//!  "mode", "behaviour", "selected_target", "reached_target", "features_target", "posteriors": {...},
-//!  "features": {...}, "force": [x, y, z] (acted on), "force_measured": [x, y, z], "x_target",
-//!  "x_command", "saturated", "candidates": [...], "rejected_requests": n, "requests": {...},
-//!  "input": {"pose": {...}, "wrench": {...}, "pose_refused", "wrench_refused"}, "counters": {...},
-//!  "loop": {...}}
+//!  every field of the Output table by its name (sharc/controller.hpp: "mode", "behaviour",
+//!  "selected_target", "features_target", "guidance", "tank_level", "counters": {...}, ...; except those
+//!  of kStatusExclusions), the pose command as "x_command" and "orientation_command" [x, y, z, w], the
+//!  twist as "velocity_command" and "angular_velocity_command", "force" (force_base, acted on) and
+//!  "force_measured", "posteriors": {class: p}, "reached_target" (the last reached), "candidates": [...],
+//!  "rejected_requests": n, "requests": {...}, "input": {"pose": {...}, "wrench": {...}, "pose_refused",
+//!  "wrench_refused"}, "loop": {...}}
 void write_status_json(const CycleSnapshot& snap, const StatusContext& ctx, const NodeStats& node, std::string& out);
 
 //! RGBA colour of a behaviour in the markers (Fig. 4): none grey, accompany blue, opposite red,

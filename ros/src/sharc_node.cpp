@@ -333,7 +333,7 @@ class SharcNode {
       // The start-up gate: nothing before the controller has started from a valid state.
       if (snap.commanding) {
         command_msg_.header.stamp = stamp;
-        pose_to_msg(snap.pose_command_base, command_msg_.pose);
+        pose_to_msg(snap.pose_command, command_msg_.pose);
         command_pub_.publish(command_msg_);
       }
 
@@ -383,7 +383,7 @@ class SharcNode {
              const StatusContext& ctx) {
       if (first) ROS_INFO("waiting for %s: not commanding", waiting_for(s).c_str());
       if (s.commanding && (first || !p.commanding)) {
-        const Vec3& x = s.pose_command_base.position;
+        const Vec3& x = s.pose_command.position;
         ROS_INFO("commanding from the measured pose (%.4f, %.4f, %.4f) m; status %s", x.x(), x.y(), x.z(),
                  std::string(to_string(s.status)).c_str());
       } else if (!s.commanding && !first && s.waiting_for != p.waiting_for) {

@@ -105,8 +105,11 @@ struct RefusedRequest {
   double force_N = 0.0;          //!< measured force at a refused tare
 };
 
-//! Everything the publishing thread needs from one control cycle.
-struct CycleSnapshot {
+//! Everything the publishing thread needs from one control cycle: the controller's Output (every field
+//! of its table, so that ~status can show each one) and the node's own state. The Output's span of
+//! candidates points into the controller, which the loop goes on updating: it is left empty here, and
+//! the candidates are copied into `candidate_copies`.
+struct CycleSnapshot : Output {
   std::uint64_t cycle = 0;
   std::int64_t stamp_wall_ns = 0;    //!< wall-clock time of the cycle (the command's header stamp)
   bool controller_ran = false;       //!< the controller has run at least once (status is its status)
@@ -119,60 +122,24 @@ struct CycleSnapshot {
   std::uint64_t negative_ages = 0;   //!< ages computed below zero and clamped (arrival stamps: a race)
   FaultText pose_fault{};            //!< why the newest pose was refused (empty: it was not)
   FaultText wrench_fault{};
-  Pose pose_command_base{};
-  Twist twist_command_base{};
-  Vec3 force_base{Vec3::Zero()};     //!< operator force F_t the controller acted on [N] (zero while holding)
-  Vec3 force_measured_base{Vec3::Zero()};  //!< operator force as measured, also while holding [N]
-  Latch latch = Latch::None;
-  double release_elapsed_s = 0.0;
-  Vec3 x_target_base{Vec3::Zero()};  //!< X_t of the motion generator [m]
-  Posteriors posteriors{};
-  Features features{};
-  std::size_t num_classes = 0;
-  Behaviour behaviour = Behaviour::None;
-  Mode mode = Mode::Idle;
-  Status status = Status::Ok;
-  int selected_target = -1;
   int last_reached_target = -1;      //!< sticky: the last candidate reached, -1 before any
-  int features_target = -1;
-  bool saturated = false;
-  double guidance = 1.0;             //!< share of the guidance kept (yielding to the operator)
-  double tracking_error_m = 0.0;     //!< measured - commanded position [m]
   std::uint64_t rejected_requests = 0;  //!< requests the loop refused (selections, candidate sets, tares)
   std::uint64_t candidate_sets_accepted = 0;
   RefusedRequest last_refused{};
-  std::array<CandidateSnapshot, kMaxCandidates> candidates{};
+  std::array<CandidateSnapshot, kMaxCandidates> candidate_copies{};
   std::size_t num_candidates = 0;
-  Counters counters{};
   LoopStats loop{};
 };
 
 //! Copies the controller's output into `snap` (the per-cycle part; the caller sets the rest).
 inline void copy_output(const Output& out, CycleSnapshot& snap) noexcept {
-  snap.pose_command_base = out.pose_command;
-  snap.twist_command_base = out.twist_command;
-  snap.force_base = out.force_base;
-  snap.force_measured_base = out.force_measured_base;
-  snap.latch = out.latch;
-  snap.release_elapsed_s = out.release_elapsed;
-  snap.x_target_base = out.x_target;
-  snap.posteriors = out.posteriors;
-  snap.features = out.features;
-  snap.num_classes = out.num_classes;
-  snap.behaviour = out.behaviour;
-  snap.mode = out.mode;
-  snap.status = out.status;
-  snap.selected_target = out.selected_target;
+  static_cast<Output&>(snap) = out;
+  snap.candidates = {};
   if (out.reached_target >= 0) snap.last_reached_target = out.reached_target;
-  snap.features_target = out.features_target;
-  snap.saturated = out.saturated;
-  snap.guidance = out.guidance;
-  snap.tracking_error_m = out.tracking_error;
-  snap.counters = out.counters;
   snap.num_candidates = out.candidates.size() < kMaxCandidates ? out.candidates.size() : kMaxCandidates;
   for (std::size_t i = 0; i < snap.num_candidates; ++i) {
     const CandidateState& c = out.candidates[i];
-    CandidateSnapshot& s = snap.candidates[i];
+    CandidateSnapshot& s = snap.candidate_copies[i];
     s.position_base = c.position;
     s.path_start_base = c.virtual_path.start;
     s.posteriors = c.classification.posteriors;

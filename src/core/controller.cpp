@@ -351,13 +351,7 @@ void Controller::fill_output(Output& out, Status status) noexcept {
   out.saturated = saturated_;
   out.candidates = decision_.candidates().states();
   out.num_classes = intention_.num_classes();
-  const DecisionCounters& d = decision_.counters();
-  counters_.targets_selected = d.targets_selected;
-  counters_.targets_reached = d.targets_reached;
-  counters_.decision_restarts = d.decision_restarts;
-  counters_.target_switches = d.target_switches;
-  counters_.targets_released = d.targets_released;
-  counters_.overrides = d.overrides;
+  static_cast<DecisionCounters&>(counters_) = decision_.counters();
   out.counters = counters_;
   out.status = status;
 

@@ -1,6 +1,7 @@
 #include "io/replay.hpp"
 
 #include "io/error.hpp"
+#include "io/step_columns.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -80,14 +81,6 @@ void validate_stream(const CsvTable& stream) {
     throw InputError(stream.file, stream.line_of_row[problem->row], problem->column == "t" ? 1 : 0, problem->message);
 }
 
-void write_step_header(std::ostream& out, const std::vector<std::string>& class_names, std::size_t candidates) {
-  out << "t,x,y,z,qx,qy,qz,qw,vx,vy,vz,wx,wy,wz,fx,fy,fz,force_norm,distance,angle";
-  for (const auto& c : class_names) out << ",p_" << c;
-  out << ",behaviour,mode,selected_target,features_target,guidance,tracking_error";
-  for (std::size_t i = 0; i < candidates; ++i) out << ",belief_" << i;
-  out << ",status\n";
-}
-
 namespace {
 // The shortest text that reads back as the same double: a time stamped in epoch seconds keeps its
 // milliseconds, and a replayed value can be compared to 1e-12 with another run.
@@ -99,23 +92,46 @@ std::ostream& operator<<(std::ostream& out, Exact x) {
   const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, x.value);
   return out.write(buf, ec == std::errc() ? end - buf : 0);
 }
+
+// Writes the header's names.
+struct HeaderSink {
+  std::ostream& out;
+  template <class Value>
+  void operator()(const ColumnName& name, const Value&) {
+    out << ',' << name.base;
+    if (name.index >= 0)
+      out << name.index;
+    else
+      out << name.suffix;
+  }
+};
+
+// Writes a row's values.
+struct RowSink {
+  std::ostream& out;
+  void operator()(const ColumnName&, double x) { out << ',' << Exact{x}; }
+  void operator()(const ColumnName&, std::int64_t i) { out << ',' << i; }
+  void operator()(const ColumnName&, std::uint64_t n) { out << ',' << n; }
+  void operator()(const ColumnName&, bool b) { out << ',' << (b ? '1' : '0'); }
+  void operator()(const ColumnName&, std::string_view text) { out << ',' << text; }
+};
 }  // namespace
 
-void write_step_row(std::ostream& out, double t, const Output& o) {
-  const auto& p = o.pose_command.position;
-  const auto& q = o.pose_command.orientation;
-  const auto& v = o.twist_command.linear;
-  const auto& w = o.twist_command.angular;
-  const auto& f = o.force_base;
+void write_step_header(std::ostream& out, const std::vector<std::string>& class_names, std::size_t candidates) {
+  // The names do not depend on the values: an Output with as many candidates as the replay has.
+  const std::vector<CandidateState> states(candidates);
+  Output o;
+  o.num_classes = class_names.size();
+  o.candidates = states;
+  out << 't';
+  visit_step_columns(o, class_names, HeaderSink{out});
+  out << '\n';
+}
+
+void write_step_row(std::ostream& out, double t, const Output& o, const std::vector<std::string>& class_names) {
   out << Exact{t};
-  for (const double x : {p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w(), v.x(), v.y(), v.z(), w.x(), w.y(), w.z(),
-                         f.x(), f.y(), f.z(), o.features.force_norm, o.features.distance, o.features.angle})
-    out << ',' << Exact{x};
-  for (std::size_t k = 0; k < o.num_classes; ++k) out << ',' << Exact{o.posteriors[k]};
-  out << ',' << to_string(o.behaviour) << ',' << to_string(o.mode) << ',' << o.selected_target << ','
-      << o.features_target << ',' << Exact{o.guidance} << ',' << Exact{o.tracking_error};
-  for (const CandidateState& c : o.candidates) out << ',' << Exact{c.belief};
-  out << ',' << to_string(o.status) << '\n';
+  visit_step_columns(o, class_names, RowSink{out});
+  out << '\n';
 }
 
 ReplaySummary replay_into(Controller& controller, const StreamView& stream, PoseSource pose_source,
@@ -157,6 +173,12 @@ ReplaySummary replay_into(Controller& controller, const StreamView& stream, Pose
     o.reached_target[i] = out.reached_target;
     o.features_target[i] = out.features_target;
     o.saturated[i] = out.saturated;
+    put3(o.desired_velocity, out.desired_velocity);
+    put3(o.damping, out.damping);
+    put3(o.mass, out.mass);
+    o.tank_level[i] = out.tank_level;
+    o.port_energy[i] = out.port_energy;
+    o.tank_depleted[i] = out.tank_depleted;
   });
 }
 
@@ -166,26 +188,27 @@ ReplaySummary replay(Controller& controller, const CsvTable& stream, std::ostrea
   write_step_header(out, classes, controller.candidates().size());
   const StreamColumns columns = stream_columns(stream);
   return replay_stream(controller, columns.view, pose_source,
-                       [&](std::size_t i, const Output& o) { write_step_row(out, columns.view.t[i], o); });
+                       [&](std::size_t i, const Output& o) { write_step_row(out, columns.view.t[i], o, classes); });
 }
 
 ReplayBuffers::ReplayBuffers(std::size_t n, std::size_t classes, std::size_t candidates, bool touch)
-    : doubles(new double[n * (7 + 3 * 7 + 4 + classes + candidates)]), codes(new std::uint8_t[n * 4]),
-      indices(new std::int32_t[n * 3]), flags(new bool[n]) {
+    : doubles(new double[n * (9 + 3 * 10 + 4 + classes + candidates)]), codes(new std::uint8_t[n * 4]),
+      indices(new std::int32_t[n * 3]), flags(new bool[2 * n]) {
   if (touch) {
-    std::fill_n(doubles.get(), n * (7 + 3 * 7 + 4 + classes + candidates), 0.0);
+    std::fill_n(doubles.get(), n * (9 + 3 * 10 + 4 + classes + candidates), 0.0);
     std::fill_n(codes.get(), n * 4, std::uint8_t{0});
     std::fill_n(indices.get(), n * 3, 0);
-    std::fill_n(flags.get(), n, false);
+    std::fill_n(flags.get(), 2 * n, false);
   }
   double* d = doubles.get();
   ReplayColumns& o = columns;
-  for (double** one : {&o.t, &o.force_norm, &o.angle, &o.distance, &o.guidance, &o.tracking_error, &o.release_elapsed}) {
+  for (double** one : {&o.t, &o.force_norm, &o.angle, &o.distance, &o.guidance, &o.tracking_error, &o.release_elapsed,
+                       &o.tank_level, &o.port_energy}) {
     *one = d;
     d += n;
   }
   for (double** three : {&o.position, &o.velocity, &o.angular_velocity, &o.acceleration, &o.force, &o.force_measured,
-                         &o.x_target}) {
+                         &o.x_target, &o.desired_velocity, &o.damping, &o.mass}) {
     *three = d;
     d += 3 * n;
   }
@@ -204,6 +227,7 @@ ReplayBuffers::ReplayBuffers(std::size_t n, std::size_t classes, std::size_t can
   o.reached_target = indices.get() + n;
   o.features_target = indices.get() + 2 * n;
   o.saturated = flags.get();
+  o.tank_depleted = flags.get() + n;
 }
 
 }  // namespace sharc::io

@@ -70,11 +70,11 @@ struct StreamColumns {
 //! check_stream() on a CSV table; the problem becomes InputError at the row's line.
 void validate_stream(const CsvTable& stream);
 
-//! Header of the per-step result table for a model with `class_names` and `candidates` candidate
-//! targets (one belief column each).
+//! Header of the per-step result table (t, then the columns of io/step_columns.hpp) for a model with
+//! `class_names` and `candidates` candidate targets (one belief column each).
 void write_step_header(std::ostream& out, const std::vector<std::string>& class_names, std::size_t candidates);
 //! One row of that table (the candidates as many as in the header: replay does not change them).
-void write_step_row(std::ostream& out, double t, const Output& o);
+void write_step_row(std::ostream& out, double t, const Output& o, const std::vector<std::string>& class_names);
 
 struct ReplaySummary {
   std::size_t rows = 0;
@@ -151,6 +151,11 @@ struct ReplayColumns {
   double* guidance = nullptr;
   double* tracking_error = nullptr;    //!< [m]
   double* release_elapsed = nullptr;   //!< [s]
+  double* desired_velocity = nullptr;  //!< X_d' [m/s]
+  double* damping = nullptr;           //!< D of Eq. 6 [N s/m]
+  double* mass = nullptr;              //!< M of Eq. 6 [kg]
+  double* tank_level = nullptr;        //!< [J]
+  double* port_energy = nullptr;       //!< [J]
   std::uint8_t* status = nullptr;
   std::uint8_t* mode = nullptr;
   std::uint8_t* behaviour = nullptr;
@@ -159,6 +164,7 @@ struct ReplayColumns {
   std::int32_t* reached_target = nullptr;
   std::int32_t* features_target = nullptr;
   bool* saturated = nullptr;
+  bool* tank_depleted = nullptr;
 };
 
 //! Arrays of its own for replay_into(), for callers that have none (the benchmarks, the tests): one block

@@ -16,7 +16,6 @@
 #include <limits>
 #include <mutex>
 #include <numbers>
-#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -406,12 +405,7 @@ void run_trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc)
   in_task = false;
   acc.path = path;
   acc.time = t - task_start;
-  acc.counts.safe_stops += out.counters.protective_stops + out.counters.stale_events;
-  acc.counts.tracking_holds += out.counters.tracking_holds;
-  acc.counts.target_switches += out.counters.target_switches;
-  acc.counts.decision_restarts += out.counters.decision_restarts;
-  acc.counts.overrides += out.counters.overrides;
-  acc.counts.tank_depletions += out.counters.tank_depletions;
+  add_fields(acc.counts.counters, out.counters);
   ++acc.counts.trials;
   if (log) log->commit();
   if (decisions) decisions->commit();
@@ -443,19 +437,14 @@ ModeResult merge_trials(const CaseStudyMode& mode, const std::vector<TrialResult
       r.trials += c.trials;
       r.predictions += c.predictions;
       r.predictions_correct += c.predictions_correct;
-      r.target_switches += c.target_switches;
-      r.decision_restarts += c.decision_restarts;
-      r.overrides += c.overrides;
       r.limit_violations += c.limit_violations;
       r.nonfinite_outputs += c.nonfinite_outputs;
-      r.safe_stops += c.safe_stops;
-      r.tracking_holds += c.tracking_holds;
+      add_fields(r.counters, c.counters);
       if (c.energy_actions > 0)
         r.energy_injected_max = r.energy_actions ? std::max(r.energy_injected_max, c.energy_injected_max)
                                                  : c.energy_injected_max;
       r.energy_injected_total += c.energy_injected_total;
       r.energy_actions += c.energy_actions;
-      r.tank_depletions += c.tank_depletions;
       r.faults.injected += c.faults.injected;
       r.faults.dropouts += c.faults.dropouts;
       r.faults.nan_bursts += c.faults.nan_bursts;
@@ -535,211 +524,6 @@ CaseStudyResult run_case_study(const CaseStudyRun& run) {
     r.modes.push_back(merge_trials(*modes[m], slice, users, per_user));
   }
   return r;
-}
-
-namespace {
-// The first shared mode and passive, the pair Table 3 and force_mean_p compare (either may be absent).
-std::pair<const ModeResult*, const ModeResult*> shared_and_passive(const CaseStudyResult& r) {
-  const ModeResult* shared = nullptr;
-  for (const ModeResult& m : r.modes)
-    if (m.shared && !shared) shared = &m;
-  return {shared, r.find("passive")};
-}
-
-double prediction_accuracy(const ModeResult& m) {
-  return m.predictions ? static_cast<double>(m.predictions_correct) / m.predictions : 0.0;
-}
-
-double energy_per_action(const ModeResult& m) {
-  return m.energy_actions ? m.energy_injected_total / m.energy_actions : 0.0;
-}
-}  // namespace
-
-std::string format_table(const CaseStudyResult& r) {
-  char buf[256];
-  std::ostringstream o;
-  const auto [shared, passive] = shared_and_passive(r);
-  if (shared && passive) {
-    o << "Table 3 (simulated): operator effort, " << shared->mode << " (S) vs passive (P)\n";
-    o << "                     min       max      mean       std\n";
-    auto row = [&](const char* name, const Stats& s) {
-      std::snprintf(buf, sizeof buf, "%-14s %9.2f %9.2f %9.2f %9.2f\n", name, s.min, s.max, s.mean, s.std);
-      o << buf;
-    };
-    row("Fatigue (S)", shared->fatigue);
-    row("Fatigue (P)", passive->fatigue);
-    row("Force (S) [N]", shared->force);
-    row("Force (P) [N]", passive->force);
-    o << "\n";
-  }
-  // One column per mode; the change against passive where there is one.
-  int width = 15;  // wide enough for the longest mode name and a space
-  for (const ModeResult& m : r.modes) width = std::max(width, static_cast<int>(m.mode.size()) + 2);
-  auto header = [&] {
-    std::snprintf(buf, sizeof buf, "%-26s", "");
-    o << buf;
-    for (const ModeResult& m : r.modes) {
-      std::snprintf(buf, sizeof buf, "%*s", width, m.mode.c_str());
-      o << buf;
-    }
-    o << "\n";
-  };
-  auto line = [&](const char* name, auto cell) {
-    std::snprintf(buf, sizeof buf, "%-26s", name);
-    o << buf;
-    for (const ModeResult& m : r.modes) {
-      const std::string c = cell(m);
-      std::snprintf(buf, sizeof buf, "%*s", width, c.c_str());
-      o << buf;
-    }
-    o << "\n";
-  };
-  auto number = [&](double v, const char* unit_format, double reference, bool is_reference) {
-    char cell[64];
-    if (passive && !is_reference && reference != 0.0)
-      std::snprintf(cell, sizeof cell, unit_format, v, 100.0 * (v - reference) / reference);
-    else
-      std::snprintf(cell, sizeof cell, "%.2f", v);
-    return std::string(cell);
-  };
-  header();
-  const char* pct = "%.2f (%+.0f%%)";
-  line("mean force [N]", [&](const ModeResult& m) {
-    return number(m.force.mean, pct, passive ? passive->force.mean : 0.0, &m == passive);
-  });
-  line("  95 % CI over users [N]", [&](const ModeResult& m) {
-    char cell[64];
-    std::snprintf(cell, sizeof cell, "%.2f-%.2f", m.force_mean_ci95[0], m.force_mean_ci95[1]);
-    return std::string(cell);
-  });
-  line("max force [N]", [&](const ModeResult& m) { return number(m.force.max, "%.2f", 0.0, true); });
-  line("mean fatigue proxy [N]", [&](const ModeResult& m) {
-    return number(m.fatigue.mean, pct, passive ? passive->fatigue.mean : 0.0, &m == passive);
-  });
-  line("path length [m]", [&](const ModeResult& m) {
-    return number(m.path_length, pct, passive ? passive->path_length : 0.0, &m == passive);
-  });
-  line("completion time [s]", [&](const ModeResult& m) {
-    return number(m.completion_time, pct, passive ? passive->completion_time : 0.0, &m == passive);
-  });
-  line("tasks completed", [&](const ModeResult& m) {
-    return std::to_string(m.tasks_completed) + "/" + std::to_string(m.tasks_attempted);
-  });
-  line("failed actions", [&](const ModeResult& m) { return std::to_string(m.failed_actions); });
-  line("fight time [s] (>20 N)", [&](const ModeResult& m) {
-    char cell[32];
-    std::snprintf(cell, sizeof cell, "%.1f", m.fight_time);
-    return std::string(cell);
-  });
-  line("target prediction", [&](const ModeResult& m) {
-    if (!m.shared) return std::string("-");
-    char cell[64];
-    std::snprintf(cell, sizeof cell, "%.1f %% (%d)", 100.0 * prediction_accuracy(m), m.predictions);
-    return std::string(cell);
-  });
-  line("  mean latency [s]", [&](const ModeResult& m) {
-    if (!m.shared) return std::string("-");
-    char cell[32];
-    std::snprintf(cell, sizeof cell, "%.2f", m.prediction_latency);
-    return std::string(cell);
-  });
-  line("safety holds", [&](const ModeResult& m) {
-    return std::to_string(m.safe_stops + m.tracking_holds);
-  });
-  line("energy into hand [J/act]", [&](const ModeResult& m) {
-    char cell[32];
-    std::snprintf(cell, sizeof cell, "%.3f", energy_per_action(m));
-    return std::string(cell);
-  });
-  line("  max over actions [J]", [&](const ModeResult& m) {
-    char cell[32];
-    std::snprintf(cell, sizeof cell, "%.3f", m.energy_injected_max);
-    return std::string(cell);
-  });
-  line("tank depletions", [&](const ModeResult& m) { return std::to_string(m.tank_depletions); });
-  if (shared && passive) {
-    std::snprintf(buf, sizeof buf,
-                  "mean force per user, %s vs passive: paired Wilcoxon signed-rank p = %.3g (%zu users)\n",
-                  shared->mode.c_str(), wilcoxon_signed_rank_p(shared->user_force_mean, passive->user_force_mean),
-                  shared->user_force_mean.size());
-    o << buf;
-  }
-  return o.str();
-}
-
-nlohmann::json summary_json(const CaseStudyResult& r) {
-  auto mode = [](const ModeResult& m) {
-    nlohmann::json j;
-    j["force_mean"] = m.force.mean;
-    j["force_mean_ci95"] = {m.force_mean_ci95[0], m.force_mean_ci95[1]};
-    j["force_max"] = m.force.max;
-    j["force_min"] = m.force.min;
-    j["force_std"] = m.force.std;
-    j["fatigue_mean"] = m.fatigue.mean;
-    j["fatigue_max"] = m.fatigue.max;
-    j["fatigue_min"] = m.fatigue.min;
-    j["fatigue_std"] = m.fatigue.std;
-    j["path_length"] = m.path_length;
-    j["completion_time"] = m.completion_time;
-    j["tasks_completed"] = m.tasks_completed;
-    j["tasks_attempted"] = m.tasks_attempted;
-    j["failed_actions"] = m.failed_actions;
-    j["fight_time"] = m.fight_time;
-    j["trials"] = m.trials;
-    j["user_force_mean"] = m.user_force_mean;
-    j["limit_violations"] = m.limit_violations;
-    j["nonfinite_outputs"] = m.nonfinite_outputs;
-    j["safe_stops"] = m.safe_stops;
-    j["tracking_holds"] = m.tracking_holds;
-    j["energy_injected"] = {{"total", m.energy_injected_total},
-                            {"per_action", energy_per_action(m)},
-                            {"max", m.energy_injected_max},
-                            {"actions", m.energy_actions}};
-    j["tank_depletions"] = m.tank_depletions;
-    j["faults"] = {{"injected", m.faults.injected},
-                   {"dropouts", m.faults.dropouts},
-                   {"nan_bursts", m.faults.nan_bursts},
-                   {"spikes", m.faults.spikes},
-                   {"drifts", m.faults.drifts},
-                   {"limit_violations", m.limit_violations},
-                   {"nonfinite_outputs", m.nonfinite_outputs},
-                   {"safe_stops", m.safe_stops},
-                   {"tasks_completed", m.tasks_completed}};
-    if (m.shared) {
-      j["target_prediction_accuracy"] = prediction_accuracy(m);
-      j["target_predictions"] = m.predictions;
-      j["target_prediction_latency"] = m.prediction_latency;
-      j["target_switches"] = m.target_switches;
-      j["decision_restarts"] = m.decision_restarts;
-      j["overrides"] = m.overrides;
-    }
-    return j;
-  };
-  nlohmann::json j;
-  std::uint64_t injected = 0;
-  for (const ModeResult& m : r.modes) {
-    j[m.mode] = mode(m);
-    injected += m.faults.injected;
-  }
-  if (injected > 0) {
-    nlohmann::json f = {{"injected", 0}, {"limit_violations", 0}, {"nonfinite_outputs", 0}, {"safe_stops", 0},
-                        {"tasks_completed", 0}, {"tasks_attempted", 0}};
-    for (const ModeResult& m : r.modes) {
-      f["injected"] = f["injected"].get<std::uint64_t>() + m.faults.injected;
-      f["limit_violations"] = f["limit_violations"].get<std::uint64_t>() + m.limit_violations;
-      f["nonfinite_outputs"] = f["nonfinite_outputs"].get<std::uint64_t>() + m.nonfinite_outputs;
-      f["safe_stops"] = f["safe_stops"].get<std::uint64_t>() + m.safe_stops;
-      f["tasks_completed"] = f["tasks_completed"].get<int>() + m.tasks_completed;
-      f["tasks_attempted"] = f["tasks_attempted"].get<int>() + m.tasks_attempted;
-    }
-    j["faults"] = f;
-  }
-  const auto [shared, passive] = shared_and_passive(r);
-  if (shared && passive) {
-    j["force_mean_p"] = wilcoxon_signed_rank_p(shared->user_force_mean, passive->user_force_mean);
-    j["force_mean_p_modes"] = {shared->mode, "passive"};
-  }
-  return j;
 }
 
 }  // namespace sharc::sim

@@ -158,19 +158,21 @@ struct ModeResult {
   int predictions = 0;          //!< actions with at least two candidates
   int predictions_correct = 0;
   double prediction_latency = 0.0;  //!< mean time from the operator's first push to a correct selection [s]
-  std::uint64_t target_switches = 0, decision_restarts = 0, overrides = 0;  //!< Counters, summed
   std::uint64_t limit_violations = 0;   //!< commanded speed/acceleration/workspace beyond the limits
   std::uint64_t nonfinite_outputs = 0;
-  std::uint64_t safe_stops = 0;         //!< protective stops + stale holds
-  std::uint64_t tracking_holds = 0;     //!< holds for a measured pose too far from the command
   //! Energy the robot put into the operator's hand during each action: -integral of F_hand . v dt at the
   //! real port (the simulated hand's force, the plant's velocity), net over the action [J].
   double energy_injected_total = 0.0;   //!< summed over all actions
   double energy_injected_max = 0.0;     //!< of the action with the most (-inf: no action)
   int energy_actions = 0;               //!< actions measured
-  std::uint64_t tank_depletions = 0;    //!< Counters::tank_depletions, summed
+  Counters counters{};                  //!< the controller's, summed over the trials
   FaultCounts faults{};
 };
+
+//! Protective stops and stale holds, summed over the trials.
+[[nodiscard]] inline std::uint64_t safe_stops(const ModeResult& m) noexcept {
+  return m.counters.protective_stops + m.counters.stale_events;
+}
 
 //! The force above which an assisting controller counts as fought (fight_time) [N].
 inline constexpr double kFightForce = 20.0;

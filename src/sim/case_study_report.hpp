@@ -1,5 +1,6 @@
 #pragma once
-//! The case study's figures (gnuplot PNGs from the per-step logs, each with the .gp script beside it
+//! The case study's report: the table and summary.json (format_table, summary_json: case_study.hpp) and
+//! the figures (gnuplot PNGs from the per-step logs, each with the .gp script beside it
 //! that regenerates it: `cd out/case_study && gnuplot workspace.png.gp`).
 
 #include "sim/case_study.hpp"

@@ -40,7 +40,6 @@ const stream = readCsv(readFileSync(args.stream, 'utf8'));
 const col = (name) => stream.header.indexOf(name);
 const num = (row, name, fallback) => (col(name) >= 0 ? Number(row[col(name)]) : fallback);
 mkdirSync(args.work, { recursive: true });
-const textColumns = new Set(['behaviour', 'mode', 'status']);
 
 function compare(pose) {
   // 1. The command line.
@@ -87,7 +86,7 @@ function compare(pose) {
         failures += 1;
         return;
       }
-      if (textColumns.has(name)) {
+      if (typeof b === 'string') {  // an enum's name
         if (a !== b) {
           if (failures++ < 10) console.error(`row ${i + 1} ${name}: sharc replay '${a}', WebAssembly '${b}'`);
         }
@@ -121,7 +120,34 @@ function compare(pose) {
   return failures === 0 && exercised;
 }
 
-const passed = ['recorded', 'command'].map(compare).every(Boolean);
+// The page's state (Session.state) shows every field of the core's Output table, read here from
+// include/sharc/controller.hpp, that the binding does not exclude with a reason.
+function stateShowsEveryOutputField() {
+  const header = readFileSync(new URL('../../include/sharc/controller.hpp', import.meta.url), 'utf8');
+  const table = header.slice(header.indexOf('#define SHARC_OUTPUT_FIELDS(F)'));
+  const names = [...table.slice(0, table.indexOf('\n\n')).matchAll(/\bF\((\w+),/g)].map((m) => m[1]);
+  const fields = new Map(sharc.outputFields().map((f) => [f.name, f]));
+  const session = new sharc.Session();
+  session.advance(10);
+  const state = session.state();
+  session.delete();
+  const missing = [];
+  for (const name of names) {
+    const f = fields.get(name);
+    if (!f) missing.push(`${name} (not visited)`);
+    else if (f.excluded === null && (f.keys.length === 0 || f.keys.some((k) => !(k in state)))) missing.push(name);
+    else if (f.excluded !== null && !f.excluded) missing.push(`${name} (excluded without a reason)`);
+  }
+  if (names.length < 20 || missing.length) {
+    console.error(`FAILED: the page's state misses Output fields: ${missing.join(', ')} (${names.length} in the table)`);
+    return false;
+  }
+  console.log(`the page's state shows all ${names.length} Output fields but ` +
+              `${[...fields.values()].filter((f) => f.excluded !== null).map((f) => f.name).join(', ')} (excluded)`);
+  return true;
+}
+
+const passed = ['recorded', 'command'].map(compare).every(Boolean) && stateShowsEveryOutputField();
 if (!passed) {
   console.log('replay equivalence FAILED');
   process.exit(1);

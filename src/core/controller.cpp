@@ -258,13 +258,7 @@ void Controller::book(double dt, const Vec3& velocity_before, const Vec3& force_
 }
 
 void Controller::note_decision_events() noexcept {
-  const DecisionCounters& d = decision_.counters();
-  counters_.targets_selected = d.targets_selected;
-  counters_.targets_reached = d.targets_reached;
-  counters_.decision_restarts = d.decision_restarts;
-  counters_.target_switches = d.target_switches;
-  counters_.targets_released = d.targets_released;
-  counters_.overrides = d.overrides;
+  static_cast<DecisionCounters&>(counters_) = decision_.counters();
 }
 
 bool Controller::envelope(const Request& request, double dt, bool ok) noexcept {

@@ -33,6 +33,14 @@ struct CvCommand {
   double memory_impulse = 0.0, memory_hold = -1.0;
   bool json = false, quiet = false;
 
+  // The pooled figures of every fold, in block order and spliced, and each fold's own.
+  struct Pooled {
+    learn::StreamReport block, spliced;
+    std::vector<double> accuracy;  // per-sample accuracy of each fold, block order
+    nlohmann::json folds = nlohmann::json::array();
+    double mean = 0.0, std_dev = 0.0;  // of `accuracy`
+  };
+
   int run() {
     learn::apply_arch(parse_arch(arch), train);
     if (!hidden.empty()) train.hidden = parse_hidden(hidden);
@@ -56,10 +64,18 @@ struct CvCommand {
     if (d.size() < 2 * k) throw io::InputError(data, 0, 0, "too few rows for " + std::to_string(k) + " folds");
     const learn::Folds f = split == "blocks" ? learn::contiguous_folds(d.size(), k)
                                              : learn::class_block_folds(d.y, d.class_names.size(), k);
+    const Pooled p = run_folds(d, f, so, sp);
+    if (json) print_json(d, p, sp);
+    else print_tables(d, f, p, sp);
+    return 0;
+  }
 
-    learn::StreamReport pooled(d.class_names), pooled_spliced(d.class_names);
-    std::vector<double> accuracy;
-    nlohmann::json fold_json = nlohmann::json::array();
+  // Fold j: train on the other folds with seed + j, stream the held-out fold in block order and in
+  // `splice_repeats` spliced orders.
+  Pooled run_folds(const learn::Dataset& d, const learn::Folds& f, const learn::StreamOptions& so,
+                   const learn::SpliceOptions& sp) const {
+    const std::size_t k = f.size();
+    Pooled p{learn::StreamReport(d.class_names), learn::StreamReport(d.class_names), {}, nlohmann::json::array()};
     learn::ProgressBar bar("cv", k, !quiet && !json);
     for (std::size_t j = 0; j < k; ++j) {
       const learn::Split s = learn::fold_split(f, j);
@@ -75,56 +91,60 @@ struct CvCommand {
         one.seed = derive_seed(sp.seed, j * 1000 + static_cast<std::size_t>(r));
         spliced.add(learn::evaluate_stream(result.model, learn::splice(test_part, one, so), so));
       }
-      pooled.add(block);
-      pooled_spliced.add(spliced);
-      accuracy.push_back(block.per_sample.accuracy());
-      fold_json.push_back({{"fold", j},
-                           {"test_rows", s.test.size()},
-                           {"train_rows", s.train.size()},
-                           {"accuracy", block.per_sample.accuracy()},
-                           {"balanced_accuracy", block.per_sample.balanced_accuracy()},
-                           {"streamed_accuracy", block.streamed.accuracy()},
-                           {"spliced_streamed_accuracy", spliced.streamed.accuracy()},
-                           {"epochs", result.epochs_run}});
+      p.block.add(block);
+      p.spliced.add(spliced);
+      p.accuracy.push_back(block.per_sample.accuracy());
+      p.folds.push_back({{"fold", j},
+                         {"test_rows", s.test.size()},
+                         {"train_rows", s.train.size()},
+                         {"accuracy", block.per_sample.accuracy()},
+                         {"balanced_accuracy", block.per_sample.balanced_accuracy()},
+                         {"streamed_accuracy", block.streamed.accuracy()},
+                         {"spliced_streamed_accuracy", spliced.streamed.accuracy()},
+                         {"epochs", result.epochs_run}});
       bar.update(j + 1, "fold " + std::to_string(j + 1) + " acc " + std::to_string(100.0 * block.per_sample.accuracy()).substr(0, 5) + "%");
     }
     bar.finish();
-    double mean = 0.0, var = 0.0;
-    for (double a : accuracy) mean += a / static_cast<double>(k);
-    for (double a : accuracy) var += (a - mean) * (a - mean) / static_cast<double>(k > 1 ? k - 1 : 1);
+    double var = 0.0;
+    for (double a : p.accuracy) p.mean += a / static_cast<double>(k);
+    for (double a : p.accuracy) var += (a - p.mean) * (a - p.mean) / static_cast<double>(k > 1 ? k - 1 : 1);
+    p.std_dev = std::sqrt(var);
+    return p;
+  }
 
-    if (json) {
-      nlohmann::json j = pooled.to_json();
-      j["data"] = data;
-      j["samples"] = d.size();
-      j["folds"] = fold_json;
-      j["split"] = split;
-      j["arch"] = arch;
-      j["labels"] = d.class_names;
-      j["mean_accuracy"] = mean;
-      j["std_accuracy"] = std::sqrt(var);
-      j["spliced"] = pooled_spliced.to_json();
-      j["spliced"]["chunk_seconds"] = {sp.min_s, sp.max_s};
-      j["spliced"]["seed"] = sp.seed;
-      j["spliced"]["repeats"] = splice_repeats;
-      j["spliced_streamed_accuracy"] = pooled_spliced.streamed.accuracy();
-      std::cout << j.dump(1) << "\n";
-      return 0;
-    }
+  void print_json(const learn::Dataset& d, const Pooled& p, const learn::SpliceOptions& sp) const {
+    nlohmann::json j = p.block.to_json();
+    j["data"] = data;
+    j["samples"] = d.size();
+    j["folds"] = p.folds;
+    j["split"] = split;
+    j["arch"] = arch;
+    j["labels"] = d.class_names;
+    j["mean_accuracy"] = p.mean;
+    j["std_accuracy"] = p.std_dev;
+    j["spliced"] = p.spliced.to_json();
+    j["spliced"]["chunk_seconds"] = {sp.min_s, sp.max_s};
+    j["spliced"]["seed"] = sp.seed;
+    j["spliced"]["repeats"] = splice_repeats;
+    j["spliced_streamed_accuracy"] = p.spliced.streamed.accuracy();
+    std::cout << j.dump(1) << "\n";
+  }
+
+  void print_tables(const learn::Dataset& d, const learn::Folds& f, const Pooled& p,
+                    const learn::SpliceOptions& sp) const {
     std::printf("%d-fold cross-validation by %s on %s (%zu rows), arch %s, seed %llu\n", folds,
                 split == "blocks" ? "contiguous blocks of the file" : "contiguous blocks of each class", data.c_str(),
                 d.size(), arch.c_str(), static_cast<unsigned long long>(train.seed));
-    for (std::size_t j = 0; j < k; ++j)
+    for (std::size_t j = 0; j < f.size(); ++j)
       std::printf("  fold %zu: %6zu test rows, per-sample accuracy %.2f%%, streamed %.2f%%, spliced %.2f%%\n", j + 1,
-                  f[j].size(), 100.0 * accuracy[j], 100.0 * fold_json[j]["streamed_accuracy"].get<double>(),
-                  100.0 * fold_json[j]["spliced_streamed_accuracy"].get<double>());
-    std::printf("mean fold accuracy %.2f%% (std %.2f); pooled:\n\n", 100.0 * mean, 100.0 * std::sqrt(var));
-    print_stream_report("streamed in block order", pooled, true);
+                  f[j].size(), 100.0 * p.accuracy[j], 100.0 * p.folds[j]["streamed_accuracy"].get<double>(),
+                  100.0 * p.folds[j]["spliced_streamed_accuracy"].get<double>());
+    std::printf("mean fold accuracy %.2f%% (std %.2f); pooled:\n\n", 100.0 * p.mean, 100.0 * p.std_dev);
+    print_stream_report("streamed in block order", p.block, true);
     char title[200];
     std::snprintf(title, sizeof title, "\nstreamed spliced (chunks of %g-%g s per class, shuffled; %d orders per fold, seed %llu)",
                   sp.min_s, sp.max_s, splice_repeats, static_cast<unsigned long long>(sp.seed));
-    print_stream_report(title, pooled_spliced, false);
-    return 0;
+    print_stream_report(title, p.spliced, false);
   }
 };
 

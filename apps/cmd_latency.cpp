@@ -100,17 +100,163 @@ std::int64_t machine_stalls(double seconds) {
   return stalls;
 }
 
+struct LatencyOptions {
+  std::string config, model;
+  int targets = 8;
+  long steps = 1000000;
+  long warmup = 1000;
+  bool json = false;
+  int rt_priority = 0;
+  int cpu = -1;
+};
+
+// The model to time: the one given, the bundled one, or (neither present) builtin_random_model().
+struct TimedModel {
+  MlpModel model;
+  std::string label;
+  bool builtin = false;
+};
+
+TimedModel timed_model(const LatencyOptions& opt) {
+  const std::filesystem::path model_path = or_default(opt.model, "models/default.json");
+  if (!opt.model.empty() || std::filesystem::exists(model_path)) return {io::load_model(model_path).model, model_path.string(), false};
+  return {builtin_random_model(), "built-in 3-25-4 random-weight model (" + model_path.string() + " not found)", true};
+}
+
+// Pins the process to --cpu and makes it a real-time thread for --rt-priority; returns what failed.
+std::string apply_scheduling(const LatencyOptions& opt) {
+  std::string rt_note;
+  if (opt.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(opt.cpu, &set);
+    if (sched_setaffinity(0, sizeof set, &set) != 0) rt_note += " (pinning to CPU failed: " + std::string(std::strerror(errno)) + ")";
+  }
+  if (opt.rt_priority > 0) {
+    // What a real-time control thread does: no page faults, no preemption by ordinary processes.
+    sched_param p{};
+    p.sched_priority = opt.rt_priority;
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) rt_note += " (mlockall failed: " + std::string(std::strerror(errno)) + ")";
+    if (sched_setscheduler(0, SCHED_FIFO, &p) != 0)
+      rt_note += " (SCHED_FIFO failed: " + std::string(std::strerror(errno)) + ")";
+  }
+  return rt_note;
+}
+
+// The timed cycles: their update() times, sorted [ns], how many returned Ok, and the last output.
+struct Timings {
+  std::vector<std::int64_t> ns;
+  std::uint64_t ok = 0;
+  Output out;
+};
+
+Timings time_updates(Controller& controller, const ControllerConfig& config, const LatencyOptions& opt) {
+  sim::SyntheticForce op(config.targets.candidates, 1);
+  Input in;
+  in.dt = config.period;
+  in.pose_measured.position = 0.5 * (config.safety.workspace_min + config.safety.workspace_max);
+  Timings r;
+  r.ns.resize(static_cast<std::size_t>(opt.steps));
+  const long total = opt.warmup + opt.steps;
+  for (long i = 0; i < total; ++i) {
+    in.wrench_sensor.force = op(static_cast<double>(i) * config.period, in.pose_measured.position);
+    const auto t0 = Clock::now();
+    const Status s = controller.update(in, r.out);
+    const auto t1 = Clock::now();
+    in.pose_measured = r.out.pose_command;  // ideal robot
+    if (i < opt.warmup) continue;
+    r.ns[static_cast<std::size_t>(i - opt.warmup)] = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
+    r.ok += s == Status::Ok;
+  }
+  return r;
+}
+
+// The figures of --json, which the table prints too, and the machine's stalls. Measures the clock's
+// overhead and the stalls after the timed cycles, as references.
+struct LatencyReport {
+  nlohmann::json json;
+  std::int64_t machine_stalls = 0;  // in as long as the timed updates took (at least 0.1 s)
+};
+
+LatencyReport latency_report(Timings& r, const LatencyOptions& opt, const TimedModel& model, const std::string& rt_note) {
+  double sum = 0.0;
+  std::uint64_t over_10us = 0;
+  for (const auto v : r.ns) {
+    sum += static_cast<double>(v);
+    over_10us += v > 10000;
+  }
+  std::sort(r.ns.begin(), r.ns.end());
+  const std::vector<std::int64_t>& ns = r.ns;
+  nlohmann::json j;
+  j["p50_ns"] = percentile(ns, 0.50);
+  j["p90_ns"] = percentile(ns, 0.90);
+  j["p99_ns"] = percentile(ns, 0.99);
+  j["p999_ns"] = percentile(ns, 0.999);
+  j["p9999_ns"] = percentile(ns, 0.9999);
+  j["max_ns"] = ns.back();
+  j["samples_over_10us"] = over_10us;
+  j["timed_seconds"] = sum * 1e-9;
+  j["min_ns"] = ns.front();
+  j["mean_ns"] = sum / static_cast<double>(ns.size());
+  j["clock_overhead_ns"] = clock_overhead_ns();
+  const double reference_seconds = std::max(0.1, sum * 1e-9);
+  const std::int64_t stalls = machine_stalls(reference_seconds);
+  j["machine_stalls_per_s"] = static_cast<double>(stalls) / reference_seconds;
+  j["machine_stalls_expected_in_samples"] = static_cast<double>(stalls) / reference_seconds * sum * 1e-9;
+  j["steps"] = opt.steps;
+  j["warmup_steps"] = opt.warmup;
+  j["targets"] = opt.targets;
+  j["ok_fraction"] = static_cast<double>(r.ok) / static_cast<double>(ns.size());
+  j["targets_selected"] = r.out.counters.targets_selected;
+  j["targets_reached"] = r.out.counters.targets_reached;
+  j["model"] = model.label;
+  j["model_builtin_random"] = model.builtin;
+  j["rt_priority"] = opt.rt_priority;
+  j["cpu"] = opt.cpu;
+  if (!rt_note.empty()) j["rt_note"] = rt_note;
+  return {j, stalls};
+}
+
+void print_latency_table(const LatencyReport& report, const LatencyOptions& opt, const ControllerConfig& config,
+                         const TimedModel& model, const std::string& rt_note) {
+  const nlohmann::json& j = report.json;
+  const double timed_seconds = j["timed_seconds"].get<double>();
+  std::cout << "sharc latency: Controller::update() with " << opt.targets << " candidate targets, " << opt.steps
+            << " timed cycles at " << 1.0 / config.period << " Hz (closed loop, ideal robot, varying force)\n"
+            << "model: " << model.label << "\n";
+  if (model.builtin) std::cout << "       timing is representative (same size); the controller's decisions are not\n";
+  if (opt.rt_priority > 0 || opt.cpu >= 0)
+    std::cout << "scheduling: SCHED_FIFO priority " << opt.rt_priority << ", cpu " << opt.cpu << rt_note << "\n";
+  std::cout << std::fixed << std::setprecision(0) << "  p50    " << std::setw(9) << j["p50_ns"].get<double>()
+            << " ns\n  p99    " << std::setw(9) << j["p99_ns"].get<double>() << " ns\n  p99.9  " << std::setw(9)
+            << j["p999_ns"].get<double>() << " ns\n  max    " << std::setw(9) << j["max_ns"].get<double>()
+            << " ns\n  mean   " << std::setw(9) << j["mean_ns"].get<double>() << " ns\n"
+            << "samples above 10 us: " << j["samples_over_10us"].get<std::uint64_t>() << " in " << std::setprecision(3)
+            << timed_seconds << " s of timed updates; the clock alone, read back to back for as long, jumped by more than 10 us "
+            << report.machine_stalls << " times (" << std::setprecision(0) << j["machine_stalls_per_s"].get<double>()
+            << " per s, the machine's share of the samples above 10 us)\n"
+            << "clock read overhead included in each sample: ~" << j["clock_overhead_ns"].get<double>()
+            << " ns; cycles in normal operation (status ok): " << std::setprecision(1)
+            << 100.0 * j["ok_fraction"].get<double>() << " %; targets selected " << j["targets_selected"].get<std::uint64_t>()
+            << ", reached " << j["targets_reached"].get<std::uint64_t>() << "\n";
+}
+
+int run_latency(const LatencyOptions& opt) {
+  const auto doc = io::load_yaml(or_default(opt.config, "config/default.yaml"));
+  ControllerConfig config = io::controller_config(doc);
+  config.targets.candidates = spread_targets(opt.targets);
+  TimedModel model = timed_model(opt);
+  Controller controller(config, std::move(model.model));
+  const std::string rt_note = apply_scheduling(opt);
+  Timings timings = time_updates(controller, config, opt);
+  const LatencyReport report = latency_report(timings, opt, model, rt_note);
+  if (opt.json) std::cout << report.json.dump() << "\n";
+  else print_latency_table(report, opt, config, model, rt_note);
+  return 0;
+}
+
 void add_latency(CLI::App& app, Run& run) {
-  struct Options {
-    std::string config, model;
-    int targets = 8;
-    long steps = 1000000;
-    long warmup = 1000;
-    bool json = false;
-    int rt_priority = 0;
-    int cpu = -1;
-  };
-  auto opt = std::make_shared<Options>();
+  auto opt = std::make_shared<LatencyOptions>();
   CLI::App* cmd = app.add_subcommand("latency", "time Controller::update() in a closed loop; print p50/p99/p99.9/max");
   cmd->add_option("--config", opt->config, "YAML configuration (default: config/default.yaml)");
   cmd->add_option("--model", opt->model,
@@ -125,121 +271,7 @@ void add_latency(CLI::App& app, Run& run) {
                   "run as a real-time thread would: SCHED_FIFO at this priority, memory locked (needs privileges)")
       ->check(in_range(1, 99));
   cmd->add_option("--cpu", opt->cpu, "pin the loop to this CPU")->check(in_range(0, 1023));
-  cmd->callback([&run, opt] {
-    run = [opt] {
-      const auto doc = io::load_yaml(or_default(opt->config, "config/default.yaml"));
-      ControllerConfig config = io::controller_config(doc);
-      config.targets.candidates = spread_targets(opt->targets);
-
-      const std::filesystem::path model_path = or_default(opt->model, "models/default.json");
-      MlpModel model;
-      std::string model_label;
-      bool builtin = false;
-      if (!opt->model.empty() || std::filesystem::exists(model_path)) {
-        model = io::load_model(model_path).model;
-        model_label = model_path.string();
-      } else {
-        model = builtin_random_model();
-        model_label = "built-in 3-25-4 random-weight model (" + model_path.string() + " not found)";
-        builtin = true;
-      }
-      Controller controller(config, std::move(model));
-
-      std::string rt_note;
-      if (opt->cpu >= 0) {
-        cpu_set_t set;
-        CPU_ZERO(&set);
-        CPU_SET(opt->cpu, &set);
-        if (sched_setaffinity(0, sizeof set, &set) != 0) rt_note += " (pinning to CPU failed: " + std::string(std::strerror(errno)) + ")";
-      }
-      if (opt->rt_priority > 0) {
-        // What a real-time control thread does: no page faults, no preemption by ordinary processes.
-        sched_param p{};
-        p.sched_priority = opt->rt_priority;
-        if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) rt_note += " (mlockall failed: " + std::string(std::strerror(errno)) + ")";
-        if (sched_setscheduler(0, SCHED_FIFO, &p) != 0)
-          rt_note += " (SCHED_FIFO failed: " + std::string(std::strerror(errno)) + ")";
-      }
-
-      sim::SyntheticForce op(config.targets.candidates, 1);
-      Input in;
-      in.dt = config.period;
-      in.pose_measured.position = 0.5 * (config.safety.workspace_min + config.safety.workspace_max);
-      Output out;
-      std::vector<std::int64_t> ns(static_cast<std::size_t>(opt->steps));
-      std::uint64_t ok = 0;
-      const long total = opt->warmup + opt->steps;
-      for (long i = 0; i < total; ++i) {
-        in.wrench_sensor.force = op(static_cast<double>(i) * config.period, in.pose_measured.position);
-        const auto t0 = Clock::now();
-        const Status s = controller.update(in, out);
-        const auto t1 = Clock::now();
-        in.pose_measured = out.pose_command;  // ideal robot
-        if (i < opt->warmup) continue;
-        ns[static_cast<std::size_t>(i - opt->warmup)] = std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
-        ok += s == Status::Ok;
-      }
-      double sum = 0.0;
-      std::uint64_t over_10us = 0;
-      for (const auto v : ns) {
-        sum += static_cast<double>(v);
-        over_10us += v > 10000;
-      }
-      std::sort(ns.begin(), ns.end());
-      const double ok_fraction = static_cast<double>(ok) / static_cast<double>(ns.size());
-
-      nlohmann::json j;
-      j["p50_ns"] = percentile(ns, 0.50);
-      j["p90_ns"] = percentile(ns, 0.90);
-      j["p99_ns"] = percentile(ns, 0.99);
-      j["p999_ns"] = percentile(ns, 0.999);
-      j["p9999_ns"] = percentile(ns, 0.9999);
-      j["max_ns"] = ns.back();
-      j["samples_over_10us"] = over_10us;
-      j["timed_seconds"] = sum * 1e-9;
-      j["min_ns"] = ns.front();
-      j["mean_ns"] = sum / static_cast<double>(ns.size());
-      j["clock_overhead_ns"] = clock_overhead_ns();
-      const double reference_seconds = std::max(0.1, sum * 1e-9);
-      const std::int64_t stalls = machine_stalls(reference_seconds);
-      j["machine_stalls_per_s"] = static_cast<double>(stalls) / reference_seconds;
-      j["machine_stalls_expected_in_samples"] = static_cast<double>(stalls) / reference_seconds * sum * 1e-9;
-      j["steps"] = opt->steps;
-      j["warmup_steps"] = opt->warmup;
-      j["targets"] = opt->targets;
-      j["ok_fraction"] = ok_fraction;
-      j["targets_selected"] = out.counters.targets_selected;
-      j["targets_reached"] = out.counters.targets_reached;
-      j["model"] = model_label;
-      j["model_builtin_random"] = builtin;
-      j["rt_priority"] = opt->rt_priority;
-      j["cpu"] = opt->cpu;
-      if (!rt_note.empty()) j["rt_note"] = rt_note;
-      if (opt->json) {
-        std::cout << j.dump() << "\n";
-        return 0;
-      }
-      std::cout << "sharc latency: Controller::update() with " << opt->targets << " candidate targets, " << opt->steps
-                << " timed cycles at " << 1.0 / config.period << " Hz (closed loop, ideal robot, varying force)\n"
-                << "model: " << model_label << "\n";
-      if (builtin) std::cout << "       timing is representative (same size); the controller's decisions are not\n";
-      if (opt->rt_priority > 0 || opt->cpu >= 0)
-        std::cout << "scheduling: SCHED_FIFO priority " << opt->rt_priority << ", cpu " << opt->cpu << rt_note << "\n";
-      std::cout << std::fixed << std::setprecision(0) << "  p50    " << std::setw(9) << j["p50_ns"].get<double>()
-                << " ns\n  p99    " << std::setw(9) << j["p99_ns"].get<double>() << " ns\n  p99.9  " << std::setw(9)
-                << j["p999_ns"].get<double>() << " ns\n  max    " << std::setw(9) << j["max_ns"].get<double>()
-                << " ns\n  mean   " << std::setw(9) << j["mean_ns"].get<double>() << " ns\n"
-                << "samples above 10 us: " << over_10us << " in " << std::setprecision(3) << sum * 1e-9
-                << " s of timed updates; the clock alone, read back to back for as long, jumped by more than 10 us "
-                << stalls << " times (" << std::setprecision(0) << j["machine_stalls_per_s"].get<double>()
-                << " per s, the machine's share of the samples above 10 us)\n"
-                << "clock read overhead included in each sample: ~" << j["clock_overhead_ns"].get<double>()
-                << " ns; cycles in normal operation (status ok): " << std::setprecision(1) << 100.0 * ok_fraction
-                << " %; targets selected " << out.counters.targets_selected << ", reached "
-                << out.counters.targets_reached << "\n";
-      return 0;
-    };
-  });
+  cmd->callback([&run, opt] { run = [opt] { return run_latency(*opt); }; });
 }
 
 const Registrar registrar(60, add_latency);

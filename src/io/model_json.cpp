@@ -53,12 +53,10 @@ struct Reader {
 constexpr std::size_t kMaxWidth = 4096;
 constexpr std::size_t kMaxLayers = 64;
 
-}  // namespace
-
-ModelFile parse_model(const std::string& text, const std::string& name) {
-  json j;
+// The document, or an InputError with the line and column of a syntax error.
+json parse_document(const std::string& text, const std::string& name) {
   try {
-    j = json::parse(text);
+    return json::parse(text);
   } catch (const json::parse_error& e) {
     // Turn the byte offset into line and column.
     long line = 1, col = 1;
@@ -71,58 +69,52 @@ ModelFile parse_model(const std::string& text, const std::string& name) {
   } catch (const json::exception& e) {  // e.g. a number too large for a double
     throw InputError(name, 0, 0, std::string("JSON: ") + e.what());
   }
-  const Reader r{name};
-  if (!j.is_object()) r.fail("(root)", "expected a JSON object");
-  if (j.contains("format") && j["format"] != "sharc-mlp") r.fail("format", "expected \"sharc-mlp\"");
-  // Version 1: the paper's three inputs. Version 2: also the inputs with the direction memory, and its
-  // parameters.
-  int version = 1;
-  if (j.contains("version")) {
-    if (!j["version"].is_number_integer() || j["version"].get<long long>() < 1 ||
-        j["version"].get<long long>() > kModelVersion)
-      r.fail("version", "unsupported version (this build reads versions 1 to " + std::to_string(kModelVersion) + ")");
-    version = j["version"].get<int>();
-  }
+}
 
-  ModelFile out;
-  MlpModel& m = out.model;
-  m.class_names = r.strings(r.member(j, "", "class_names"), "class_names");
-  m.input_mean = r.vector(r.member(j, "", "input_mean"), "input_mean", kMaxWidth);
-  m.input_std = r.vector(r.member(j, "", "input_std"), "input_std", kMaxWidth);
+// Version 1: the paper's three inputs. Version 2: also the inputs with the direction memory, and its
+// parameters.
+int read_version(const Reader& r, const json& j) {
+  if (!j.contains("version")) return 1;
+  if (!j["version"].is_number_integer() || j["version"].get<long long>() < 1 ||
+      j["version"].get<long long>() > kModelVersion)
+    r.fail("version", "unsupported version (this build reads versions 1 to " + std::to_string(kModelVersion) + ")");
+  return j["version"].get<int>();
+}
+
+// layers[l]: its activation, a rectangular weight matrix and a bias.
+DenseLayer read_layer(const Reader& r, const json& lj, const std::string& path) {
+  if (!lj.is_object()) r.fail(path, "expected an object");
+  DenseLayer layer;
+  const json& act = r.member(lj, path, "activation");
+  if (!act.is_string() || !activation_from_string(act.get<std::string>(), layer.activation))
+    r.fail(path + ".activation", "expected one of tanh, relu, sigmoid, linear");
+  const json& w = r.member(lj, path, "weights");
+  if (!w.is_array() || w.empty() || w.size() > kMaxWidth) r.fail(path + ".weights", "expected 1 to 4096 rows");
+  const std::size_t cols = w[0].is_array() ? w[0].size() : 0;
+  if (cols == 0 || cols > kMaxWidth) r.fail(path + ".weights[0]", "expected 1 to 4096 numbers");
+  layer.weights.resize(static_cast<Eigen::Index>(w.size()), static_cast<Eigen::Index>(cols));
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    const std::string rp = path + ".weights[" + std::to_string(i) + "]";
+    const Eigen::VectorXd row = r.vector(w[i], rp, kMaxWidth);
+    if (static_cast<std::size_t>(row.size()) != cols)
+      r.fail(rp, "has " + std::to_string(row.size()) + " numbers, row 0 has " + std::to_string(cols));
+    layer.weights.row(static_cast<Eigen::Index>(i)) = row.transpose();
+  }
+  layer.bias = r.vector(r.member(lj, path, "bias"), path + ".bias", kMaxWidth);
+  return layer;
+}
+
+std::vector<DenseLayer> read_layers(const Reader& r, const json& j) {
   const json& layers = r.member(j, "", "layers");
   if (!layers.is_array() || layers.empty()) r.fail("layers", "expected a non-empty array");
   if (layers.size() > kMaxLayers) r.fail("layers", "more than " + std::to_string(kMaxLayers) + " layers");
-  for (std::size_t l = 0; l < layers.size(); ++l) {
-    const std::string path = "layers[" + std::to_string(l) + "]";
-    const json& lj = layers[l];
-    if (!lj.is_object()) r.fail(path, "expected an object");
-    DenseLayer layer;
-    const json& act = r.member(lj, path, "activation");
-    if (!act.is_string() || !activation_from_string(act.get<std::string>(), layer.activation))
-      r.fail(path + ".activation", "expected one of tanh, relu, sigmoid, linear");
-    const json& w = r.member(lj, path, "weights");
-    if (!w.is_array() || w.empty() || w.size() > kMaxWidth) r.fail(path + ".weights", "expected 1 to 4096 rows");
-    const std::size_t cols = w[0].is_array() ? w[0].size() : 0;
-    if (cols == 0 || cols > kMaxWidth) r.fail(path + ".weights[0]", "expected 1 to 4096 numbers");
-    layer.weights.resize(static_cast<Eigen::Index>(w.size()), static_cast<Eigen::Index>(cols));
-    for (std::size_t i = 0; i < w.size(); ++i) {
-      const std::string rp = path + ".weights[" + std::to_string(i) + "]";
-      const Eigen::VectorXd row = r.vector(w[i], rp, kMaxWidth);
-      if (static_cast<std::size_t>(row.size()) != cols)
-        r.fail(rp, "has " + std::to_string(row.size()) + " numbers, row 0 has " + std::to_string(cols));
-      layer.weights.row(static_cast<Eigen::Index>(i)) = row.transpose();
-    }
-    layer.bias = r.vector(r.member(lj, path, "bias"), path + ".bias", kMaxWidth);
-    m.layers.push_back(std::move(layer));
-  }
-  if (j.contains("direction_memory")) {
-    if (version < 2) r.fail("direction_memory", "needs \"version\": 2");
-    const json& dm = j["direction_memory"];
-    if (!dm.is_object()) r.fail("direction_memory", "expected an object");
-    m.memory.impulse = r.number(r.member(dm, "direction_memory", "impulse"), "direction_memory.impulse");
-    m.memory.hold_time = r.number(r.member(dm, "direction_memory", "hold_time"), "direction_memory.hold_time");
-  }
-  if (j.contains("provenance")) out.provenance = j["provenance"];
+  std::vector<DenseLayer> out;
+  for (std::size_t l = 0; l < layers.size(); ++l) out.push_back(read_layer(r, layers[l], "layers[" + std::to_string(l) + "]"));
+  return out;
+}
+
+// MlpModel::validate()'s error, located in the file.
+void validate(const Reader& r, const MlpModel& m) {
   try {
     m.validate();
   } catch (const ConfigError& e) {
@@ -131,9 +123,12 @@ ModelFile parse_model(const std::string& text, const std::string& name) {
     const std::string what = e.what();
     r.fail(field, what.substr(what.find(": ") + 2));
   }
-  // The inputs by name, in order: a model trained on another order would otherwise be fed swapped inputs.
-  // Every consumer feeds the model to the controller, which computes exactly these; saying so here names
-  // the file (the controller's own check cannot).
+}
+
+// The inputs by name, in order: a model trained on another order would otherwise be fed swapped inputs.
+// Every consumer feeds the model to the controller, which computes exactly these; saying so here names
+// the file (the controller's own check cannot).
+void read_feature_names(const Reader& r, const json& j, int version, MlpModel& m) {
   if (m.num_inputs() != kNumFeatures && m.num_inputs() != kNumMemoryInputs)
     r.fail("layers[0].weights", "the model reads " + std::to_string(m.num_inputs()) + " inputs; sharc models read " +
                                     std::to_string(kNumFeatures) + " (" + feature_list() + ") or " +
@@ -152,6 +147,33 @@ ModelFile parse_model(const std::string& text, const std::string& name) {
                                     std::to_string(m.feature_names.size()));
   if (!memory && j.contains("direction_memory"))
     r.fail("direction_memory", "given, but the model does not read the direction memory");
+}
+
+}  // namespace
+
+ModelFile parse_model(const std::string& text, const std::string& name) {
+  const json j = parse_document(text, name);
+  const Reader r{name};
+  if (!j.is_object()) r.fail("(root)", "expected a JSON object");
+  if (j.contains("format") && j["format"] != "sharc-mlp") r.fail("format", "expected \"sharc-mlp\"");
+  const int version = read_version(r, j);
+
+  ModelFile out;
+  MlpModel& m = out.model;
+  m.class_names = r.strings(r.member(j, "", "class_names"), "class_names");
+  m.input_mean = r.vector(r.member(j, "", "input_mean"), "input_mean", kMaxWidth);
+  m.input_std = r.vector(r.member(j, "", "input_std"), "input_std", kMaxWidth);
+  m.layers = read_layers(r, j);
+  if (j.contains("direction_memory")) {
+    if (version < 2) r.fail("direction_memory", "needs \"version\": 2");
+    const json& dm = j["direction_memory"];
+    if (!dm.is_object()) r.fail("direction_memory", "expected an object");
+    m.memory.impulse = r.number(r.member(dm, "direction_memory", "impulse"), "direction_memory.impulse");
+    m.memory.hold_time = r.number(r.member(dm, "direction_memory", "hold_time"), "direction_memory.hold_time");
+  }
+  if (j.contains("provenance")) out.provenance = j["provenance"];
+  validate(r, m);
+  read_feature_names(r, j, version, m);
   return out;
 }
 

@@ -243,60 +243,48 @@ std::size_t since_change_bin(double seconds) {
   return b;
 }
 
-}  // namespace
-
-StreamReport evaluate_stream(const MlpModel& model, const Dataset& data, const StreamOptions& options) {
-  // Only the filter matters here, not which behaviour a class drives: classes the configuration does not
-  // map are given Behaviour::None so any model can be streamed.
-  IntentionConfig config = options.intention;
+// Only the filter matters when streaming, not which behaviour a class drives: classes the configuration
+// does not map are given Behaviour::None so any model can be streamed.
+IntentionConfig streaming_config(IntentionConfig config, const MlpModel& model) {
   for (const auto& name : model.class_names) {
     const bool mapped = std::any_of(config.behaviours.begin(), config.behaviours.end(),
                                     [&](const auto& kv) { return kv.first == name; });
     if (!mapped) config.behaviours.emplace_back(name, Behaviour::None);
   }
-  const IntentionEstimator estimator(config, model);
-  MlpWorkspace workspace = estimator.workspace();
-  if (data.class_names != model.class_names)
-    throw std::invalid_argument("evaluate_stream: the data's classes must be the model's (read it with them)");
-  const std::size_t n_classes = model.num_classes();
-  const StreamSteps steps = stream_steps(data, options);
-  StreamReport report(data.class_names);
-  ClassificationState state{};
-  double input[kMaxModelInputs];
-  Posteriors raw{};
-  double t = 0.0, change_time = 0.0, since_origin = 0.0;  // since_origin: the last change or restart
+  return config;
+}
+
+// The per-sample decision (argmax of the raw posteriors) and the streamed one: the controller's, the
+// argmax of the filtered posteriors or the class the hysteresis holds.
+struct Decisions {
+  std::size_t sample = 0, streamed = 0;
+};
+
+Decisions decide(const Posteriors& raw, const ClassificationState& state, std::size_t n_classes) {
+  Decisions d;
+  for (std::size_t c = 1; c < n_classes; ++c) {
+    if (raw[c] > raw[d.sample]) d.sample = c;
+    if (state.posteriors[c] > state.posteriors[d.streamed]) d.streamed = c;
+  }
+  if (state.decided >= 0) d.streamed = static_cast<std::size_t>(state.decided);
+  return d;
+}
+
+// The reliability diagram's bins of the expected calibration error.
+void add_calibration(double confidence, bool right, StreamReport& report) {
+  const int bin = std::clamp(static_cast<int>(confidence * StreamReport::kEceBins), 0, StreamReport::kEceBins - 1);
+  report.bin_count[static_cast<std::size_t>(bin)] += 1.0;
+  report.bin_confidence[static_cast<std::size_t>(bin)] += confidence;
+  report.bin_correct[static_cast<std::size_t>(bin)] += right ? 1.0 : 0.0;
+}
+
+// Decision latency: from a change of the true class to the first row whose streamed decision is right.
+// A further change before that row counts the pending one as missed, with the time up to it as latency.
+struct ChangeLatency {
+  double change_time = 0.0;
   bool waiting = false;
-  Mode previous_mode = Mode::Idle, previous_true_mode = Mode::Idle;
-  for (std::size_t i = 0; i < data.size(); ++i) {
-    if (steps.restart[i]) state = ClassificationState{};
-    const double dt = steps.dt[i];
-    if (i > 0) t += dt;
-    const Features f = features_of(data, i);
-    // The controller's three steps for one path (TargetPredictor::update does them for all candidates).
-    estimator.prepare_inputs(dt, f, state, input);
-    estimator.raw_posteriors(1, input, raw.data(), workspace);
-    estimator.update_state(dt, f, raw.data(), state);
-    std::size_t sample = 0, best = 0;
-    for (std::size_t c = 1; c < n_classes; ++c) {
-      if (raw[c] > raw[sample]) sample = c;
-      if (state.posteriors[c] > state.posteriors[best]) best = c;
-    }
-    // The streamed decision is the controller's: the argmax, or the class the hysteresis holds.
-    if (state.decided >= 0) best = static_cast<std::size_t>(state.decided);
-    const int y = data.y[i];
-    const bool right = static_cast<int>(best) == y;
-    const bool class_changed = i > 0 && y != data.y[i - 1];
-    report.per_sample.add(y, static_cast<int>(sample));
-    report.streamed.add(y, static_cast<int>(best));
-    const double confidence = state.posteriors[best];
-    const int bin = std::clamp(static_cast<int>(confidence * StreamReport::kEceBins), 0, StreamReport::kEceBins - 1);
-    report.bin_count[static_cast<std::size_t>(bin)] += 1.0;
-    report.bin_confidence[static_cast<std::size_t>(bin)] += confidence;
-    report.bin_correct[static_cast<std::size_t>(bin)] += right ? 1.0 : 0.0;
-    if (steps.restart[i] || class_changed) since_origin = t;
-    const std::size_t since_bin = since_change_bin(t - since_origin);
-    report.since_change_rows[since_bin] += 1.0;
-    report.since_change_right[since_bin] += right ? 1.0 : 0.0;
+
+  void add(double t, bool class_changed, bool right, StreamReport& report) {
     if (class_changed) {
       if (waiting) {
         report.latencies.push_back(t - change_time);
@@ -309,20 +297,71 @@ StreamReport evaluate_stream(const MlpModel& model, const Dataset& data, const S
       report.latencies.push_back(t - change_time);
       waiting = false;
     }
-    // Modes: what the controller would do with this behaviour on an executed path.
-    const Mode mode = mode_of(state.behaviour);
-    const Mode true_mode = mode_of(estimator.behaviour_of(static_cast<std::size_t>(y)));
-    if (i > 0 && !steps.restart[i]) {
-      report.mode_switches += mode != previous_mode ? 1 : 0;
-      report.true_mode_switches += true_mode != previous_true_mode ? 1 : 0;
-    }
-    previous_mode = mode;
-    previous_true_mode = true_mode;
   }
-  if (waiting) {
-    report.latencies.push_back(t + (data.size() > 0 ? steps.dt.back() : 0.0) - change_time);
+  // A change not recognised by the end of the stream (which lasts one step past its last row).
+  void finish(double t_end, StreamReport& report) const {
+    if (!waiting) return;
+    report.latencies.push_back(t_end - change_time);
     ++report.missed;
   }
+};
+
+// Switches of the mode the controller would run with the streamed behaviour on an executed path, and
+// with the true one; a restart is no switch.
+struct ModeSwitches {
+  Mode previous = Mode::Idle, previous_true = Mode::Idle;
+
+  void add(bool continues, Mode mode, Mode true_mode, StreamReport& report) {
+    if (continues) {
+      report.mode_switches += mode != previous ? 1 : 0;
+      report.true_mode_switches += true_mode != previous_true ? 1 : 0;
+    }
+    previous = mode;
+    previous_true = true_mode;
+  }
+};
+
+}  // namespace
+
+StreamReport evaluate_stream(const MlpModel& model, const Dataset& data, const StreamOptions& options) {
+  const IntentionEstimator estimator(streaming_config(options.intention, model), model);
+  MlpWorkspace workspace = estimator.workspace();
+  if (data.class_names != model.class_names)
+    throw std::invalid_argument("evaluate_stream: the data's classes must be the model's (read it with them)");
+  const std::size_t n_classes = model.num_classes();
+  const StreamSteps steps = stream_steps(data, options);
+  StreamReport report(data.class_names);
+  ClassificationState state{};
+  double input[kMaxModelInputs];
+  Posteriors raw{};
+  double t = 0.0, since_origin = 0.0;  // since_origin: the last change or restart
+  ChangeLatency latency;
+  ModeSwitches switches;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    if (steps.restart[i]) state = ClassificationState{};
+    const double dt = steps.dt[i];
+    if (i > 0) t += dt;
+    const Features f = features_of(data, i);
+    // The controller's three steps for one path (TargetPredictor::update does them for all candidates).
+    estimator.prepare_inputs(dt, f, state, input);
+    estimator.raw_posteriors(1, input, raw.data(), workspace);
+    estimator.update_state(dt, f, raw.data(), state);
+    const Decisions d = decide(raw, state, n_classes);
+    const int y = data.y[i];
+    const bool right = static_cast<int>(d.streamed) == y;
+    const bool class_changed = i > 0 && y != data.y[i - 1];
+    report.per_sample.add(y, static_cast<int>(d.sample));
+    report.streamed.add(y, static_cast<int>(d.streamed));
+    add_calibration(state.posteriors[d.streamed], right, report);
+    if (steps.restart[i] || class_changed) since_origin = t;
+    const std::size_t since_bin = since_change_bin(t - since_origin);
+    report.since_change_rows[since_bin] += 1.0;
+    report.since_change_right[since_bin] += right ? 1.0 : 0.0;
+    latency.add(t, class_changed, right, report);
+    switches.add(i > 0 && !steps.restart[i], mode_of(state.behaviour),
+                 mode_of(estimator.behaviour_of(static_cast<std::size_t>(y))), report);
+  }
+  latency.finish(t + (data.size() > 0 ? steps.dt.back() : 0.0), report);
   // Duration: every row stands for one step.
   for (double dt : steps.dt) report.seconds += dt;
   return report;

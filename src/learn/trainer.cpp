@@ -13,6 +13,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace sharc::learn {
 
@@ -24,7 +25,7 @@ constexpr int kKernelWidth = 2;
 
 void activate(Activation a, Eigen::MatrixXd& m) {
   switch (a) {
-    // The controller's own vectorised tanh: std::tanh per element was a third of the training time.
+    // The controller's own vectorised tanh: std::tanh per element would take a third of the training time.
     case Activation::Tanh: sharc::tanh_in_place(m.data(), static_cast<std::size_t>(m.size()), kKernelWidth); break;
     case Activation::Relu: m = m.array().max(0.0); break;
     case Activation::Sigmoid:
@@ -200,7 +201,7 @@ struct Adam {
 };
 
 // In chunks of at most 2 048 columns, so that the workspace of the mini-batches serves here too: the
-// whole training set at once meant fresh megabytes, whose page faults cost more than the arithmetic.
+// whole training set at once would mean fresh megabytes, whose page faults cost more than the arithmetic.
 double accuracy_of(const std::vector<DenseLayer>& layers, const Eigen::MatrixXd& inputs, const std::vector<int>& labels,
                    double& loss_out, Workspace& w) {
   constexpr Eigen::Index kChunk = 2048;
@@ -229,18 +230,9 @@ void apply_arch(Arch arch, TrainOptions& options) {
   options.memory = DirectionMemoryConfig{};
 }
 
-TrainResult train_mlp(const Dataset& raw_data, const TrainOptions& o,
-                      const std::function<void(const EpochReport&)>& on_epoch) {
-  // The direction memory is computed once, in row order, as the controller computes it online.
-  Dataset derived;
-  if (o.direction_memory) {
-    derived.file = raw_data.file;
-    derived.y = raw_data.y;
-    derived.class_names = raw_data.class_names;
-    derived.line = raw_data.line;
-    derived.x = model_inputs(raw_data, true, o.memory, o.stream);
-  }
-  const Dataset& data = o.direction_memory ? derived : raw_data;
+namespace {
+
+void check_options(const TrainOptions& o) {
   check(!o.hidden.empty() && o.hidden.size() <= 8, "hidden: 1 to 8 hidden layers");
   for (int h : o.hidden) check(h >= 1 && h <= 4096, "hidden: layer widths must be in [1, 4096]");
   check(o.max_epochs >= 1 && o.max_epochs <= 100000, "epochs must be in [1, 100000]");
@@ -249,33 +241,50 @@ TrainResult train_mlp(const Dataset& raw_data, const TrainOptions& o,
   check(std::isfinite(o.weight_decay) && o.weight_decay >= 0.0, "weight decay must be >= 0");
   check(o.validation_fraction >= 0.0 && o.validation_fraction <= 0.5, "validation fraction must be in [0, 0.5]");
   check(o.patience >= 1, "patience must be >= 1");
-  const auto counts = data.class_counts();
-  const auto present = std::count_if(counts.begin(), counts.end(), [](std::size_t c) { return c > 0; });
-  check(present >= 2, "the data must have at least two classes");
+}
 
-  const std::size_t n_classes = data.class_names.size();
+// The rows with the direction memory's inputs, computed once in row order as the controller computes
+// them online.
+Dataset with_direction_memory(const Dataset& raw_data, const TrainOptions& o) {
+  Dataset derived;
+  derived.file = raw_data.file;
+  derived.y = raw_data.y;
+  derived.class_names = raw_data.class_names;
+  derived.line = raw_data.line;
+  derived.x = model_inputs(raw_data, true, o.memory, o.stream);
+  return derived;
+}
+
+// The tail of each class for validation (early stopping), or every row for training.
+Split training_split(const Dataset& data, double validation_fraction) {
   Split split;
-  if (o.validation_fraction > 0.0) split = tail_split(data.y, n_classes, o.validation_fraction);
+  if (validation_fraction > 0.0) split = tail_split(data.y, data.class_names.size(), validation_fraction);
   else {
     split.train.resize(data.size());
     std::iota(split.train.begin(), split.train.end(), std::size_t{0});
   }
-  const bool validate = !split.test.empty();
+  return split;
+}
 
-  // Standardisation from the training rows only.
-  const Eigen::Index n_in = data.x.cols();
-  Eigen::VectorXd mean = Eigen::VectorXd::Zero(n_in);
-  Eigen::VectorXd std_dev = Eigen::VectorXd::Zero(n_in);
-  for (auto i : split.train) mean += data.x.row(static_cast<Eigen::Index>(i)).transpose();
-  mean /= static_cast<double>(split.train.size());
-  for (auto i : split.train)
-    std_dev += (data.x.row(static_cast<Eigen::Index>(i)).transpose() - mean).cwiseAbs2();
-  std_dev = (std_dev / static_cast<double>(split.train.size())).cwiseSqrt();
-  for (Eigen::Index k = 0; k < n_in; ++k)
-    if (!(std_dev[k] > 1e-12)) std_dev[k] = 1.0;  // a constant input carries no information
+// Per-input mean and standard deviation of the training rows only.
+struct Standardisation {
+  Eigen::VectorXd mean, std_dev;
 
-  const auto standardised = [&](const std::vector<std::size_t>& rows, std::vector<int>& labels) {
-    Eigen::MatrixXd m(n_in, static_cast<Eigen::Index>(rows.size()));
+  Standardisation(const Eigen::MatrixXd& x, const std::vector<std::size_t>& train) {
+    const Eigen::Index n_in = x.cols();
+    mean = Eigen::VectorXd::Zero(n_in);
+    std_dev = Eigen::VectorXd::Zero(n_in);
+    for (auto i : train) mean += x.row(static_cast<Eigen::Index>(i)).transpose();
+    mean /= static_cast<double>(train.size());
+    for (auto i : train) std_dev += (x.row(static_cast<Eigen::Index>(i)).transpose() - mean).cwiseAbs2();
+    std_dev = (std_dev / static_cast<double>(train.size())).cwiseSqrt();
+    for (Eigen::Index k = 0; k < n_in; ++k)
+      if (!(std_dev[k] > 1e-12)) std_dev[k] = 1.0;  // a constant input carries no information
+  }
+
+  // The rows as standardised columns, and their labels.
+  Eigen::MatrixXd columns(const Dataset& data, const std::vector<std::size_t>& rows, std::vector<int>& labels) const {
+    Eigen::MatrixXd m(mean.size(), static_cast<Eigen::Index>(rows.size()));
     labels.resize(rows.size());
     for (std::size_t k = 0; k < rows.size(); ++k) {
       m.col(static_cast<Eigen::Index>(k)) =
@@ -283,67 +292,133 @@ TrainResult train_mlp(const Dataset& raw_data, const TrainOptions& o,
       labels[k] = data.y[rows[k]];
     }
     return m;
-  };
-  std::vector<int> y_train, y_val;
-  const Eigen::MatrixXd x_train = standardised(split.train, y_train);
-  const Eigen::MatrixXd x_val = standardised(split.test, y_val);
+  }
+};
 
+// Inverse class frequencies of the training rows (all 1 without balancing), so that each present class
+// weighs the same in the loss.
+std::vector<double> class_weights(const std::vector<int>& y_train, std::size_t n_classes, bool balance) {
   std::vector<double> class_weight(n_classes, 1.0);
-  if (o.balance_classes) {
-    std::vector<std::size_t> train_counts(n_classes, 0);
-    for (int y : y_train) ++train_counts[static_cast<std::size_t>(y)];
-    const auto present_train = std::count_if(train_counts.begin(), train_counts.end(), [](auto c) { return c > 0; });
-    for (std::size_t c = 0; c < n_classes; ++c)
-      if (train_counts[c] > 0)
-        class_weight[c] = static_cast<double>(y_train.size()) /
-                          (static_cast<double>(present_train) * static_cast<double>(train_counts[c]));
+  if (!balance) return class_weight;
+  std::vector<std::size_t> train_counts(n_classes, 0);
+  for (int y : y_train) ++train_counts[static_cast<std::size_t>(y)];
+  const auto present_train = std::count_if(train_counts.begin(), train_counts.end(), [](auto c) { return c > 0; });
+  for (std::size_t c = 0; c < n_classes; ++c)
+    if (train_counts[c] > 0)
+      class_weight[c] = static_cast<double>(y_train.size()) /
+                        (static_cast<double>(present_train) * static_cast<double>(train_counts[c]));
+  return class_weight;
+}
+
+// Mini-batch Adam over the standardised training columns, one shuffled epoch per call.
+class EpochRunner {
+ public:
+  EpochRunner(const Eigen::MatrixXd& x_train, const std::vector<int>& y_train, std::vector<double> class_weight,
+              const TrainOptions& o)
+      : x_train_(x_train), y_train_(y_train), class_weight_(std::move(class_weight)), o_(o),
+        order_(y_train.size()), rng_(derive_seed(o.seed, 1)) {
+    std::iota(order_.begin(), order_.end(), std::size_t{0});
   }
 
-  Rng rng(derive_seed(o.seed, 1));
-  std::vector<DenseLayer> layers =
-      init_layers(static_cast<int>(n_in), o.hidden, static_cast<int>(n_classes), o.activation, derive_seed(o.seed, 0));
+  // Returns the epoch's mean training loss.
+  double run(std::vector<DenseLayer>& layers, Adam& adam) {
+    shuffle(order_.begin(), order_.end(), rng_);
+    const auto batch = static_cast<std::size_t>(o_.batch_size);
+    double train_loss = 0.0;
+    for (std::size_t start = 0; start < order_.size(); start += batch) {
+      const std::size_t end = std::min(order_.size(), start + batch);
+      gather(start, end);
+      train_loss += loss_and_gradient(layers, xb_, yb_, wb_, o_.weight_decay, grad_, ws_) *
+                    static_cast<double>(end - start);
+      adam.update(layers, grad_, o_.learning_rate);
+    }
+    return train_loss / static_cast<double>(std::max<std::size_t>(1, order_.size()));
+  }
+
+  Workspace& workspace() { return ws_; }
+
+ private:
+  // The batch order_[start, end) into xb_, yb_ and (when balancing) wb_.
+  void gather(std::size_t start, std::size_t end) {
+    const std::size_t rows = end - start;
+    yb_.resize(rows);
+    wb_.resize(o_.balance_classes ? rows : 0);
+    for (std::size_t k = start; k < end; ++k) {
+      yb_[k - start] = y_train_[order_[k]];
+      if (o_.balance_classes) wb_[k - start] = class_weight_[static_cast<std::size_t>(yb_[k - start])];
+    }
+    xb_.resize(x_train_.rows(), static_cast<Eigen::Index>(rows));
+    for (std::size_t k = start; k < end; ++k)
+      xb_.col(static_cast<Eigen::Index>(k - start)) = x_train_.col(static_cast<Eigen::Index>(order_[k]));
+  }
+
+  const Eigen::MatrixXd& x_train_;
+  const std::vector<int>& y_train_;
+  std::vector<double> class_weight_;
+  const TrainOptions& o_;
+  std::vector<std::size_t> order_;
+  Rng rng_;
+  Eigen::MatrixXd xb_;
+  std::vector<int> yb_;
+  std::vector<double> wb_;
+  std::vector<DenseLayer> grad_;
+  Workspace ws_;
+};
+
+MlpModel assemble_model(std::vector<DenseLayer> layers, const Standardisation& standardisation,
+                     const Dataset& data, const TrainOptions& o) {
+  MlpModel model;
+  model.layers = std::move(layers);
+  model.input_mean = standardisation.mean;
+  model.input_std = standardisation.std_dev;
+  model.class_names = data.class_names;
+  if (o.direction_memory) model.feature_names.assign(kMemoryInputNames.begin(), kMemoryInputNames.end());
+  else model.feature_names.assign(kFeatureNames.begin(), kFeatureNames.end());
+  model.memory = o.memory;
+  model.validate();
+  return model;
+}
+
+}  // namespace
+
+TrainResult train_mlp(const Dataset& raw_data, const TrainOptions& o,
+                      const std::function<void(const EpochReport&)>& on_epoch) {
+  const Dataset derived = o.direction_memory ? with_direction_memory(raw_data, o) : Dataset{};
+  const Dataset& data = o.direction_memory ? derived : raw_data;
+  check_options(o);
+  const auto counts = data.class_counts();
+  const auto present = std::count_if(counts.begin(), counts.end(), [](std::size_t c) { return c > 0; });
+  check(present >= 2, "the data must have at least two classes");
+
+  const std::size_t n_classes = data.class_names.size();
+  const Split split = training_split(data, o.validation_fraction);
+  const bool validate = !split.test.empty();
+  const Standardisation standardisation(data.x, split.train);
+  std::vector<int> y_train, y_val;
+  const Eigen::MatrixXd x_train = standardisation.columns(data, split.train, y_train);
+  const Eigen::MatrixXd x_val = standardisation.columns(data, split.test, y_val);
+
+  EpochRunner epochs(x_train, y_train, class_weights(y_train, n_classes, o.balance_classes), o);
+  std::vector<DenseLayer> layers = init_layers(static_cast<int>(data.x.cols()), o.hidden, static_cast<int>(n_classes),
+                                               o.activation, derive_seed(o.seed, 0));
   Adam adam(layers);
   std::vector<DenseLayer> best = layers;
-  std::vector<DenseLayer> grad;
   TrainResult result;
   result.train_rows = split.train.size();
   result.validation_rows = split.test.size();
   double best_loss = std::numeric_limits<double>::infinity();
   int since_best = 0;
-
-  std::vector<std::size_t> order(split.train.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  const auto batch = static_cast<std::size_t>(o.batch_size);
-  Eigen::MatrixXd xb;
-  std::vector<int> yb;
-  std::vector<double> wb;
-  Workspace batch_ws, validation_ws;
+  Workspace validation_ws;
+  // Early stopping on the validation loss (the training loss without validation rows).
   for (int epoch = 1; epoch <= o.max_epochs; ++epoch) {
-    shuffle(order.begin(), order.end(), rng);
-    double train_loss = 0.0;
-    for (std::size_t start = 0; start < order.size(); start += batch) {
-      const std::size_t end = std::min(order.size(), start + batch);
-      yb.resize(end - start);
-      wb.resize(o.balance_classes ? end - start : 0);
-      const std::size_t rows = end - start;
-      for (std::size_t k = start; k < end; ++k) {
-        yb[k - start] = y_train[order[k]];
-        if (o.balance_classes) wb[k - start] = class_weight[static_cast<std::size_t>(yb[k - start])];
-      }
-      xb.resize(n_in, static_cast<Eigen::Index>(rows));
-      for (std::size_t k = start; k < end; ++k)
-        xb.col(static_cast<Eigen::Index>(k - start)) = x_train.col(static_cast<Eigen::Index>(order[k]));
-      train_loss += loss_and_gradient(layers, xb, yb, wb, o.weight_decay, grad, batch_ws) * static_cast<double>(rows);
-      adam.update(layers, grad, o.learning_rate);
-    }
     EpochReport report;
     report.epoch = epoch;
-    report.train_loss = train_loss / static_cast<double>(std::max<std::size_t>(1, order.size()));
+    report.train_loss = epochs.run(layers, adam);
     report.validation_loss = std::numeric_limits<double>::quiet_NaN();
     report.validation_accuracy = std::numeric_limits<double>::quiet_NaN();
-    const double monitored = validate ? (report.validation_accuracy = accuracy_of(layers, x_val, y_val, report.validation_loss, validation_ws),
-                                         report.validation_loss)
-                                      : report.train_loss;
+    if (validate)
+      report.validation_accuracy = accuracy_of(layers, x_val, y_val, report.validation_loss, validation_ws);
+    const double monitored = validate ? report.validation_loss : report.train_loss;
     result.history.push_back(report);
     result.epochs_run = epoch;
     if (on_epoch) on_epoch(report);
@@ -357,16 +432,9 @@ TrainResult train_mlp(const Dataset& raw_data, const TrainOptions& o,
     }
   }
 
-  result.model.layers = best;
-  result.model.input_mean = mean;
-  result.model.input_std = std_dev;
-  result.model.class_names = data.class_names;
-  if (o.direction_memory) result.model.feature_names.assign(kMemoryInputNames.begin(), kMemoryInputNames.end());
-  else result.model.feature_names.assign(kFeatureNames.begin(), kFeatureNames.end());
-  result.model.memory = o.memory;
-  result.model.validate();
+  result.model = assemble_model(best, standardisation, data, o);
   double unused = 0.0;
-  result.train_accuracy = accuracy_of(best, x_train, y_train, unused, batch_ws);
+  result.train_accuracy = accuracy_of(best, x_train, y_train, unused, epochs.workspace());
   if (validate) result.validation_accuracy = accuracy_of(best, x_val, y_val, result.validation_loss, validation_ws);
   else {
     result.validation_loss = std::numeric_limits<double>::quiet_NaN();

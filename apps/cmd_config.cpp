@@ -53,7 +53,7 @@ std::string parameters_markdown() {
   io::parameters_markdown(out, sim::kCaseStudySection, sim::CaseStudyConfig{});
   out << "\n## The simulated operator\n\n"
          "The optional `operator:` section sets the simulated users' population (`sharc generate`, `sharc\n"
-         "case-study`; docs/LEARNING.md 1): every parameter is log-normal across users around its median\n"
+         "case-study`; docs/LEARNING.md 5): every parameter is log-normal across users around its median\n"
          "(`operator.median.KEY`) with a log-standard deviation (`operator.spread.KEY`, dimensionless; 0: every\n"
          "user has the median). Both must be >= 0.\n\n"
          "| key | median | spread | unit (of the median) | description |\n|---|---|---|---|---|\n";

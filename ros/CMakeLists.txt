@@ -108,7 +108,7 @@ if(SHARC_BUILD_TESTS)
   # Alone: it measures the command rate and the watchdog latency, which other tests' load would blur.
   set_tests_properties(ros_integration PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 
-  # sharc_node alone against a scripted robot (issue 18): invalid first poses, frames, stamps, a NaN
+  # sharc_node alone against a scripted robot: invalid first poses, frames, stamps, a NaN
   # flood, tares and holds, 10 kHz bursts; the bursts come from a small roscpp publisher.
   add_executable(sharc_ros_state_burst ${PROJECT_SOURCE_DIR}/tests/ros_state_burst.cpp)
   target_link_libraries(sharc_ros_state_burst PRIVATE sharc_ros sharc_warnings)

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Cuts a labelled recording with one block of rows per class (the lab's intention_train.csv) into the
-halves the simulator's calibration is judged by (docs/LEARNING.md, 1b and 5):
+halves the simulator's calibration is judged by (docs/LEARNING.md, sections 3 and 5):
 
   first.csv             the first half of each class's rows (the calibration half)
   second.csv            the second half (the transfer half)

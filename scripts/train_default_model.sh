@@ -14,7 +14,7 @@
 #   train:   the paper's 3-25-4 on both rounds (--arch paper). Not `sharc train`'s default (--arch memory,
 #            the best on the lab recordings): trained on these simulated users, the memory recogniser made
 #            the case study worse in closed loop (30 of 36 tasks, mean force -35 % instead of -84 %;
-#            docs/LEARNING.md, Sec. 7), so the bundled model stays on the paper's network until that is solved.
+#            research/NOTES.md), so the bundled model stays on the paper's network until that is solved.
 ARCH="${ARCH:-paper}"
 #   test:    users 1000-1009, once without and once with the final classifier in the loop
 set -euo pipefail

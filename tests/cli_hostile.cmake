@@ -1,4 +1,4 @@
-# `sharc replay` on hostile files (issue 6): every malformed configuration, model or stream must end
+# `sharc replay` on hostile files: every malformed configuration, model or stream must end
 # with exit code 2, a message naming the file and the place, and no output file (nor its temporary)
 # left behind; an existing output file must survive untouched.
 #   cmake -DSHARC=<sharc binary> -DSRC=<source dir> -DWORK=<scratch dir> -P cli_hostile.cmake

@@ -1,5 +1,5 @@
 # sharc replay end to end: the sample stream replays; a recorded pose that jumps away from the command
-# (issue 11: it used to change nothing) holds with tracking_error; a bad stream gets exit code 2, a
+# holds with tracking_error; a bad stream gets exit code 2, a
 # located message, and no output file.
 file(REMOVE_RECURSE ${WORK})
 file(MAKE_DIRECTORY ${WORK})

@@ -20,7 +20,7 @@ foreach(key class_names feature_names input_mean input_std layers)
   if(NOT a STREQUAL b)
     message(FATAL_ERROR "models/default.json is not what scripts/train_default_model.sh gives now ('${key}' "
                         "differs): the generator, the controller or the trainer changed. Retrain it "
-                        "(scripts/train_default_model.sh) and re-measure its figures (docs/LEARNING.md, section 5).")
+                        "(scripts/train_default_model.sh) and re-measure its figures (docs/LEARNING.md, section 4).")
   endif()
 endforeach()
 string(JSON fa GET "${shipped}" provenance data_fnv1a64)

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Hostile-integrator scenarios for sharc_node alone (issue 18), on a private roscore started by
+"""Hostile-integrator scenarios for sharc_node alone, on a private roscore started by
 tests/ros_hardening.sh. A scripted robot (this file, rospy at 100 Hz; tests/ros_state_burst.cpp for the
 10 kHz bursts) publishes the iiwa_stack state topics; a fresh sharc_node is started per scenario. Each
 scenario asserts what is commanded and logged:

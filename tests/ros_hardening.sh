@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Hostile-integrator scenarios for sharc_node alone (issue 18): a private roscore on a free local port,
+# Hostile-integrator scenarios for sharc_node alone: a private roscore on a free local port,
 # then tests/ros_hardening.py, which starts a fresh sharc_node per scenario and plays a scripted robot
 # against it. Every process started here is stopped on exit; the run takes about a minute.
 #   usage: ros_hardening.sh <sharc_node> <sharc_ros_state_burst> <source dir> [scenario,...]

@@ -1,4 +1,4 @@
-// The decision layer (issue 11): the target belief against hand-computed values, recovery from a wrong
+// The decision layer: the target belief against hand-computed values, recovery from a wrong
 // prediction without a special gesture (the live-lock of the 30-user case study), and the safety
 // latch's tracking hold.
 #include "closed_loop.hpp"
@@ -95,7 +95,7 @@ TEST(TargetBelief, EvidenceIsForgottenOverTheMemoryTime) {
 }
 
 namespace {
-// The live-lock of issue 11: the controller executes candidate `wrong`; the operator's hand pulls
+// The live-lock: the controller executes candidate `wrong`; the operator's hand pulls
 // toward `goal` like a spring saturating at `max_force`, whatever the robot does. Returns the time
 // to reach the goal [s] (or -1) and the time spent pushing more than 20 N while the controller still
 // assists toward the wrong candidate.

@@ -1,4 +1,4 @@
-// The direction memory (issue 13): its update by hand, its independence of the sampling rate, models
+// The direction memory: its update by hand, its independence of the sampling rate, models
 // that read it by name, and the no-contact gate.
 #include "rule_model.hpp"
 

@@ -1,4 +1,4 @@
-// Safety behaviour of the controller (issue 6): non-finite input, stale sensor data, overload, the
+// Safety behaviour of the controller: non-finite input, stale sensor data, overload, the
 // start-up check, the speed/acceleration/workspace envelope, saturation without chatter, and a
 // randomised property test over a million cycles. Every check is on what leaves update(): that is
 // what a robot would execute.
@@ -63,8 +63,8 @@ bool output_finite(const Output& o) {
 // Time that elapsed over a cycle, which every limit is checked against: the input's dt whenever it is
 // a time (finite, > 0), also when the cycle was refused for another field or for a dt above max_dt;
 // only a dt that is not a time at all (NaN, infinite, <= 0) leaves the nominal period as the best
-// estimate. (Checking a refused cycle against the nominal period hid hold steps braking at twice the
-// limit when cycles came early: issue 18.)
+// estimate. (Checking a refused cycle against the nominal period would hide hold steps braking at
+// twice the limit when cycles come early.)
 double elapsed_dt(const ControllerConfig& c, const Input& in) {
   return std::isfinite(in.dt) && in.dt > 0.0 ? in.dt : c.period;
 }
@@ -338,8 +338,8 @@ TEST(CoreSafetyNonFinite, HugeFiniteTorqueWithRotationEnabledKeepsTheEnvelope) {
   // |tau|^2 overflows: the torque deadband then computes inf / inf.
   rig.input.wrench_sensor.torque = Vec3(1e200, 0.0, 0.0);
   for (int i = 0; i < 10; ++i) rig.step(Vec3(50.0, 0.0, 0.0));
-  // Regression (docs/SAFETY.md): |tau|^2 overflowed, the rotational admittance went NaN and the
-  // NonFiniteRecovered path zeroed the linear velocity in one cycle (196 m/s^2).
+  // (docs/SAFETY.md) |tau|^2 may overflow; the rotational admittance must not go NaN, or the
+  // NonFiniteRecovered path would zero the linear velocity in one cycle (196 m/s^2).
   EXPECT_EQ(rig.monitor.counts().total(), 0) << "huge finite torque -> " << rig.monitor.first();
 }
 
@@ -352,8 +352,8 @@ TEST(CoreSafetyNonFinite, AbsurdCandidatePositionIsRefusedOrKeepsTheEnvelope) {
   if (rig.controller.set_candidates(absurd)) {
     ASSERT_TRUE(rig.controller.select_target(0));
     for (int i = 0; i < 10; ++i) rig.step(Vec3(50.0, 0.0, 0.0));
-    // Regression: e_p overflowed to inf in the motion generator, clamp_norm computed inf * 0 = NaN and
-    // the NonFiniteRecovered path zeroed the velocity in one cycle.
+    // e_p may overflow to inf in the motion generator; clamp_norm must not compute inf * 0 = NaN, or
+    // the NonFiniteRecovered path would zero the velocity in one cycle.
     EXPECT_EQ(rig.monitor.counts().total(), 0) << "absurd candidate -> " << rig.monitor.first();
     return;
   }
@@ -375,8 +375,8 @@ TEST(CoreSafetyNonFinite, ModelWithExtremeFiniteParametersNeverEmitsNonFinitePos
   const Vec3 targets[] = {Vec3(0.3, 0.0, 0.5), Vec3(-0.3, 0.0, 0.5)};
   ASSERT_TRUE(rig.controller.set_candidates(targets));
   rig.push(Vec3(10.0, 0.0, 0.0), 0.1);
-  // Regression: the softmax computed exp(logit - max_logit) with both infinite, inf - inf = NaN, and
-  // the posterior low-pass then kept the NaN.
+  // With both infinite, exp(logit - max_logit) in the softmax would be exp(inf - inf) = NaN, and the
+  // posterior low-pass would keep the NaN.
   EXPECT_TRUE(output_finite(rig.output)) << "posteriors " << rig.output.posteriors[0] << ", "
                                          << rig.output.posteriors[1];
   EXPECT_EQ(rig.monitor.counts().nonfinite, 0) << rig.monitor.first();
@@ -489,7 +489,7 @@ TEST(CoreSafetyOverload, ForceAboveTheLimitStopsAndIsCounted) {
   expect_no_violations(rig.monitor);
 }
 
-// Issue 18: during a hold the force the controller acts on is zero, but the force the operator still
+// During a hold the force the controller acts on is zero, but the force the operator still
 // applies is reported, with the latch and the release progress, so a hold that does not end says why.
 TEST(CoreSafetyOverload, HoldsReportTheMeasuredForceTheLatchAndTheReleaseProgress) {
   Rig rig(base_config());
@@ -546,8 +546,8 @@ TEST(CoreSafetyOverload, NearlyUnitMeasuredOrientationDoesNotWeakenTheForceLimit
         return in;
       }(),
       rig.output);
-  // Regression: the orientation reached WrenchPreprocessor::update() unnormalised, and
-  // toRotationMatrix() of a non-unit quaternion is not a rotation (160 N read as 138 N).
+  // The orientation reaches WrenchPreprocessor::update() normalised: toRotationMatrix() of a
+  // non-unit quaternion is not a rotation (160 N would read as 138 N).
   EXPECT_EQ(s, Status::ProtectiveStop) << "160 N read as " << rig.output.force_base.norm()
                                        << " N through a quaternion of norm 0.92 (status " << to_string(s) << ")";
 }
@@ -602,7 +602,7 @@ TEST(CoreSafetyStartup, RequestTareHoldsUntilTheNewBiasIsKnownThenChecksTheRelea
     EXPECT_EQ(rig.output.force_measured_base.norm(), 0.0);  // no bias known meanwhile
   }
   EXPECT_EQ(rig.v().norm(), 0.0);  // decelerated to rest while taring
-  // Issue 18: the end of a tare is the start-up check again, not `ok` at once (it went straight to ok).
+  // The end of a tare is the start-up check again, not `ok` at once.
   ASSERT_EQ(rig.step(drift_N), Status::AwaitingRelease);
   EXPECT_EQ(rig.output.latch, Latch::AwaitingRelease);
   for (int i = 0; i < 198; ++i) ASSERT_EQ(rig.step(drift_N), Status::AwaitingRelease) << i;
@@ -617,8 +617,8 @@ TEST(CoreSafetyStartup, TareIsRefusedWhileTheOperatorPushes) {
   Rig rig(c);
   rig.settle();
   rig.push(Vec3(0.0, 10.0, 0.0), 0.3);
-  // Regression (issue 18): a tare taken under 10 N made the push the zero; letting go then read
-  // -10 N and the robot drifted at 10 / 255 m/s with status ok.
+  // A tare under 10 N is refused: it would make the push the zero, and letting go would read -10 N
+  // and drift the robot at 10 / 255 m/s with status ok.
   EXPECT_FALSE(rig.controller.request_tare());
   EXPECT_EQ(rig.step(Vec3(0.0, 10.0, 0.0)), Status::Ok);  // nothing changed: no tare, no hold
   // Let go: the robot comes to rest, nothing drifts, and now the tare is accepted.
@@ -779,8 +779,8 @@ TEST(CoreSafetyLimits, BrakingForAWallKeepsTheAccelerationLimitWhenDtShrinks) {
   rig.input.dt = 0.0005;
   for (int i = 0; i < 400; ++i) rig.step(Vec3(120.0, 0.0, 0.0));
   EXPECT_EQ(rig.v().norm(), 0.0);
-  // Regression: the braking curve depended on the current dt, and limit_translation() takes the
-  // braking it demands as mandatory; a smaller dt than the previous cycle's demanded more than a_max dt.
+  // limit_translation() takes the braking the curve demands as mandatory, so the curve must not depend
+  // on the current dt: a smaller dt than the previous cycle's would demand more than a_max dt.
   EXPECT_EQ(rig.monitor.counts().acceleration, 0)
       << "max |a| = " << rig.monitor.max_accel() << " m/s^2; " << rig.monitor.first();
 }
@@ -982,11 +982,11 @@ TEST(CoreSafetyProperty, MillionCyclesWithTheVariableLawsAndTheTankNeverBreakThe
   run_property(3000, 50, opt);
 }
 
-// Issue 18: hold steps brake within max_acceleration over the time that elapsed, for any spacing of
+// Hold steps brake within max_acceleration over the time that elapsed, for any spacing of
 // cycles. Each trial moves at a random speed, then holds for one of the reasons a hold has (a refused
 // field with a usable dt, a stale sample, an overload, a tare) over cycles whose dt is drawn log-uniformly
-// from 1e-5 s to 2 max_dt, with late-then-early pairs. Regression: a refused cycle was integrated over
-// the nominal period, so a cycle coming 5 ms after a late one braked at 2x the limit at 100 Hz.
+// from 1e-5 s to 2 max_dt, with late-then-early pairs: a refused cycle integrated over the nominal
+// period would make a cycle coming 5 ms after a late one brake at 2x the limit at 100 Hz.
 TEST(CoreSafetyProperty, HoldStepsBrakeWithinTheLimitForAnySpacingOfCycles) {
   Rng rng(18);
   auto u01 = [&rng] { return rng.uniform(); };

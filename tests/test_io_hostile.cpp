@@ -1,4 +1,4 @@
-// Hostile files (issue 6): malformed YAML configurations, model JSON and CSV streams. Every one must
+// Hostile files: malformed YAML configurations, model JSON and CSV streams. Every one must
 // be refused with io::InputError reading "file:line:column: message" (line/column where the format
 // has them, the JSON path for model contents), never another exception, a crash or a silent default;
 // and a failed write must leave no file behind.

@@ -1,6 +1,6 @@
 // What sharc_node checks on each state message (ros/src/input_checks.hpp): frames, header stamps under
 // both policies, and values (non-finite, not a unit quaternion, out of reach such as millimetres).
-// Issue 18, defect 4: all of these were accepted silently.
+// Each is refused, with a reason that names it.
 #include "input_checks.hpp"
 
 #include <gtest/gtest.h>

@@ -120,9 +120,9 @@ TEST(RosCycle, NothingIsCommandedBeforeAPoseAndAWrenchHaveArrived) {
   EXPECT_TRUE(rig.step().commanding);
 }
 
-// Issue 18, defect 1: poses with an all-zero orientation (what `rostopic pub` sends when only the
-// position is given) made the node command the base origin for as long as they lasted, then jump
-// 0.67 m and flip 180 degrees at the first valid one.
+// Poses with an all-zero orientation (what `rostopic pub` sends when only the position is given) are
+// never commanded: no command toward the base origin while they last, and no jump or flip at the
+// first valid one.
 TEST(RosCycle, InvalidFirstPosesAreNeverCommandedAndTheStartDoesNotJump) {
   Rig rig;
   Pose invalid = rig.pose;
@@ -175,8 +175,8 @@ TEST(RosCycle, ARefusedSampleHoldsTheControllerAndSaysWhy) {
   EXPECT_FALSE(fresh.step().commanding);
 }
 
-// Issue 18, defect 2: the loop read the clock before taking the newest samples, so one arriving in
-// between had a negative age; the core refuses that (InvalidInput) and held for ~100 ms. Two threads
+// The loop reads the clock after taking the newest samples: one arriving in between would have a
+// negative age, which the core refuses (InvalidInput), holding for ~100 ms. Two threads
 // as in the node: a producer writing samples stamped with the monotonic clock as fast as it can, and
 // the loop stepping with the real clock.
 TEST(RosCycle, SamplesArrivingDuringTheCycleNeverGetANegativeAge) {
@@ -284,8 +284,8 @@ TEST(RosCycle, SensorStampsAgeASampleByItsStamp) {
   EXPECT_EQ(t.negative_ages, 1U);
 }
 
-// Issue 18, defect 7: a hold step was integrated over the nominal period; a cycle coming 5 ms after a
-// late one then braked at twice max_acceleration. Irregular spacing, alternating refused cycles.
+// A hold step is integrated over the time that elapsed, not the nominal period, so a cycle coming
+// 5 ms after a late one brakes within max_acceleration. Irregular spacing, alternating refused cycles.
 TEST(RosCycle, HoldStepsBrakeWithinTheLimitForAnySpacingOfCycles) {
   ControllerConfig config = cycle_config();
   config.safety.max_dt = 0.05;
@@ -370,8 +370,8 @@ TEST(RosCycle, RequestsReachTheControllerOnTheNextCycleAndRefusalsSayWhy) {
   EXPECT_EQ(far.num_candidates, 3U);  // the old set stays
 }
 
-// Issue 18, defect 6: a tare taken while pushing 10 N went straight back to `ok`, with the push as
-// the new zero: letting go then drove the robot at 10 / 255 m/s.
+// A tare requested while pushing 10 N is refused: with the push as the new zero, letting go would
+// drive the robot at 10 / 255 m/s.
 TEST(RosCycle, TareWhilePushingIsRefusedAndNothingDriftsAfterwards) {
   ControllerConfig config = cycle_config();
   config.wrench.tare_samples = 20;

@@ -1,5 +1,5 @@
-// Log throttling of sharc_node (ros/src/flood_gate.hpp). Issue 18, defect 3: a sensor alternating NaN
-// and valid every 10 ms gave 100 log lines per second; 100 service toggles gave 101.
+// Log throttling of sharc_node (ros/src/flood_gate.hpp): a sensor alternating NaN and valid every
+// 10 ms, or 100 service toggles, must not give a log line each.
 #include "flood_gate.hpp"
 
 #include <gtest/gtest.h>

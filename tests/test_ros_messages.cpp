@@ -139,7 +139,7 @@ TEST(RosMessages, StatusJsonParsesAndSaysWhatHappened) {
   EXPECT_TRUE(j["waiting_for"].is_null());
 }
 
-// Issue 18, defect 5: holds showed a force of 0 and said nothing about what would end them.
+// A hold reports the force still applied and what would end it.
 TEST(RosMessages, AHoldSaysWhyWhatReleasesItAndTheForceStillApplied) {
   CycleSnapshot s = example_snapshot();
   s.status = Status::ProtectiveStop;
@@ -172,7 +172,7 @@ TEST(RosMessages, AHoldSaysWhyWhatReleasesItAndTheForceStillApplied) {
   EXPECT_TRUE(nlohmann::json::parse(out)["hold"].is_null());
 }
 
-// Issue 18, defects 1 and 5: before any data the status said "ok" (and "commanding" once a pose came).
+// Before any data the status says what the node waits for, never "ok" or "commanding".
 TEST(RosMessages, BeforeTheStartTheStatusSaysWhatTheNodeWaitsFor) {
   CycleSnapshot s;  // nothing has arrived, the controller has not run
   std::string out;

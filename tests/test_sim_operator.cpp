@@ -441,7 +441,7 @@ TEST(SimOperator, PassiveSessionNearTheRealSession) {
   EXPECT_GT(s.force.max, 40.0);
   EXPECT_LT(s.force.max, 130.0);
   EXPECT_NEAR(s.motion.dwell_fraction, 0.112, 0.25 * 0.112);
-  // Against drift only: 10 users spread -3 to +12 % over seeds 1-4, so the old 0.3 s dwell passes too.
+  // Against drift only: 10 users spread -3 to +12 % over seeds 1-4, so a 0.3 s gripper dwell passes too.
   EXPECT_NEAR(s.motion.dwell_per_stop, 0.74, 0.2 * 0.74);
   EXPECT_NEAR(s.motion.path_ratio_median, 1.054, 0.05);
   EXPECT_GT(s.motion.path_ratio_median, 1.0);

@@ -35,7 +35,7 @@ namespace sharc {
 // name, type, default, unit, bounds, description
 #define SHARC_TANK_PARAMETERS(P)                                                                             \
   P(enabled, bool, true, "", finite(),                                                                      \
-    "fade the autonomy to passive when the tank is empty; false: only measured (on: it cost the case study nothing, docs/SAFETY.md)") \
+    "fade the autonomy to passive when the tank is empty; false: only measured (docs/SAFETY.md)") \
   P(capacity, double, 6.25, "J", above(0.0),                                                                \
     "largest level; 6.25 = 1 s of the strongest guidance push (shared.yield_full 25 N) at the 0.25 m/s speed limit") \
   P(initial, double, 6.25, "J", at_least(0.0), "level at start and after reset()")                          \

@@ -1,7 +1,7 @@
 #pragma once
 //! The classifier's vectorised exp and tanh (src/core/mlp.cpp) over whole arrays, on the widest vectors
 //! the CPU has. The trainer uses them so that training and the controller compute the same activation,
-//! and because std::tanh, one opaque library call per element, was a third of training time.
+//! and because std::tanh, one opaque library call per element, would take a third of training time.
 
 #include <cstddef>
 

@@ -55,8 +55,8 @@ class ControlCycle {
 
   // ---- loop side ---------------------------------------------------------------------------------
   //! Runs one cycle. `now()` returns the CycleTime and is called *after* the newest samples are taken,
-  //! so an arrival is never later than the time its age is measured at (reading the clock first let a
-  //! sample arriving in between have a negative age, which the core refuses: issue 18). `loop` carries
+  //! so an arrival is never later than the time its age is measured at (reading the clock first would let a
+  //! sample arriving in between have a negative age, which the core refuses). `loop` carries
   //! the clock's statistics into the snapshot.
   //!
   //! Start-up gate: the controller runs only once both a pose and a wrench have arrived, and nothing is

@@ -1,4 +1,4 @@
-# libFuzzer targets for the three file parsers (issue 6). Built only with SHARC_BUILD_FUZZERS=ON and
+# libFuzzer targets for the three file parsers. Built only with SHARC_BUILD_FUZZERS=ON and
 # clang; scripts/fuzz.sh configures a separate build-fuzz directory and runs them.
 #
 # The parsers and the core are compiled again here, instrumented for coverage and the sanitizers, so

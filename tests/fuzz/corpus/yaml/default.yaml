@@ -82,7 +82,7 @@ shared:  # the shared controller, Sec. 5 / Algorithm 1
   override_time: 1           # guidance yielding this long (net of the time it does not) is an override: the selection is dropped, the decision restarts [s]
 
 tank:  # passivity guard: an energy tank on the autonomous motion
-  enabled: true      # fade the autonomy to passive when the tank is empty; false: only measured (on: it cost the case study nothing, docs/SAFETY.md)
+  enabled: true      # fade the autonomy to passive when the tank is empty; false: only measured (docs/SAFETY.md)
   capacity: 6.25     # largest level; 6.25 = 1 s of the strongest guidance push (shared.yield_full 25 N) at the 0.25 m/s speed limit [J]
   initial: 6.25      # level at start and after reset() [J]
   fade_level: 1.25   # at or below: depleted, the autonomy fades to passive; 1.25 = that push over one Eq. 7 fade (0.2 s) [J]

@@ -1,6 +1,6 @@
 """Sanity check: sharc's paper network 3-25-4 (tanh, softmax CE, Adam lr 0.003, batch 64, L2 1e-5 on weights,
 Glorot-uniform, <= 200 epochs, early stopping patience 20 on the last 15 % of each class's training rows,
-inputs standardised on the training rows), per src/learn/trainer.* and docs/LEARNING.md section 3.
+inputs standardised on the training rows), per src/learn/trainer.* and docs/LEARNING.md section 1 (the trainer).
 usage: python3 mlp.py base|memory SEED [SEED...]"""
 import sys
 import numpy as np

@@ -14,7 +14,7 @@ import os
 import numpy as np
 
 # The lab recording (development only, never shipped): $SHARC_RECORDING, or ../shared beside the checkout.
-DATA = os.environ.get("SHARC_RECORDING", os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "..",
+DATA = os.environ.get("SHARC_RECORDING", os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..",
                                                       "shared", "data", "prisma-iiwa", "intention_train.csv"))
 CLASSES = ["opposite", "coinciding", "coinciding_deviation", "opposite_deviation"]  # sharc's canonical order
 DT = 0.01

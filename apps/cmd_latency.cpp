@@ -53,6 +53,7 @@ MlpModel builtin_random_model() {
   m.input_mean = Vec3(5.0, 1.5, 0.03);
   m.input_std = Vec3(4.0, 1.0, 0.04);
   m.class_names = {"accompany", "opposite", "coinciding", "coinciding_deviation"};
+  m.feature_names.assign(kFeatureNames.begin(), kFeatureNames.end());  // the paper's three inputs
   return m;
 }
 

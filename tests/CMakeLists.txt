@@ -61,6 +61,9 @@ if(SHARC_BUILD_TOOLS)
   # sharc latency --json: the percentile keys exist, are positive and ordered (shape only, not speed).
   add_test(NAME cli_latency COMMAND ${CMAKE_COMMAND} -DSHARC=$<TARGET_FILE:sharc>
            -P ${PROJECT_SOURCE_DIR}/bench/check_latency_json.cmake)
+  # Without models/default.json: the built-in model of the same size, and the table says so.
+  add_test(NAME cli_latency_builtin COMMAND ${CMAKE_COMMAND} -DSHARC=$<TARGET_FILE:sharc> -DSRC=${PROJECT_SOURCE_DIR}
+           -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_latency_builtin -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_latency_builtin.cmake)
 endif()
 
 # config/default.yaml and docs/PARAMETERS.md against the parameter tables; a partial file gives the defaults.
@@ -75,7 +78,7 @@ if(SHARC_BUILD_TOOLS)
            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_conventions -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_conventions.cmake)
 endif()
 
-# Hostile files through the CLI: exit code 2, a located message, no output left behind (issue 6).
+# Hostile files through the CLI: exit code 2, a located message, no output left behind.
 if(SHARC_BUILD_TOOLS)
   add_test(NAME cli_hostile COMMAND ${CMAKE_COMMAND} -DSHARC=$<TARGET_FILE:sharc> -DSRC=${PROJECT_SOURCE_DIR}
            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/cli_hostile -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_hostile.cmake)

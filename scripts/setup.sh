@@ -27,6 +27,7 @@ extra_pkgs=(
   libstd-srvs-dev librosbag-dev python3-roslaunch rosout python3-rosnode python3-rostopic
   python3-rospy python3-std-msgs python3-geometry-msgs python3-std-srvs python3-visualization-msgs  # ROS test
   clang libfuzzer-14-dev libclang-rt-14-dev
+  clang-tidy-14            # the function-size check (scripts/check_function_size.sh, ctest -L lint)
   python3-matplotlib       # the figure of examples/python/quickstart.py (it prints a table without)
 )
 

@@ -111,3 +111,21 @@ if(SHARC_BUILD_TOOLS)
     endforeach()
   endif()
 endif()
+
+# No function in src/ or apps/ longer than 80 lines (clang-tidy's readability-function-size, over this
+# build's compile_commands.json), except those scripts/function_size_allowlist.txt names. Also a target:
+# `cmake --build build --target check_function_size`. Label `lint`: it runs clang-tidy on every file
+# (minutes on two cores), `ctest -LE lint` leaves it out.
+find_program(SHARC_CLANG_TIDY clang-tidy-14)
+if(SHARC_CLANG_TIDY)
+  add_test(NAME function_size COMMAND ${CMAKE_COMMAND} -E env CLANG_TIDY=${SHARC_CLANG_TIDY}
+           ${PROJECT_SOURCE_DIR}/scripts/check_function_size.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(function_size PROPERTIES LABELS lint TIMEOUT 1800)
+  add_custom_target(check_function_size
+    COMMAND ${CMAKE_COMMAND} -E env CLANG_TIDY=${SHARC_CLANG_TIDY}
+            ${PROJECT_SOURCE_DIR}/scripts/check_function_size.sh ${PROJECT_BINARY_DIR}
+    USES_TERMINAL COMMENT "clang-tidy readability-function-size over src/ and apps/")
+else()
+  add_test(NAME function_size COMMAND ${CMAKE_COMMAND} -E echo "SKIPPED: clang-tidy-14 not found (scripts/setup.sh installs it)")
+  set_tests_properties(function_size PROPERTIES LABELS lint SKIP_REGULAR_EXPRESSION "SKIPPED")
+endif()

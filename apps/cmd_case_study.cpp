@@ -31,7 +31,7 @@ std::filesystem::path default_out_dir(const std::vector<std::string>& changed) {
 
 void add_case_study(CLI::App& app, Run& run) {
   struct Options {
-    std::string config, model, out, plant = "mujoco";
+    std::string config, model, out, plant = "mujoco", interface;
     sim::CaseStudyConfig defaults{};
     int trials = defaults.trials, users = defaults.users;
     unsigned seed = defaults.seed;
@@ -52,6 +52,10 @@ void add_case_study(CLI::App& app, Run& run) {
       ->check(in_range(0, 4294967295.0));
   cmd->add_option("--plant", opt->plant, "mujoco (the simulated iiwa) or ideal (robot = command)")
       ->check(CLI::IsMember({"mujoco", "ideal"}));
+  cmd->add_option("--interface", opt->interface,
+                  "the robot's interface between command and measured pose: none or iiwa_stack (the real lab arm's "
+                  "delay and ripple; overrides interface.profile)")
+      ->check(CLI::IsMember(sim::interface_profiles()));
   cmd->add_option("--out", opt->out,
                   "directory for logs, summary.json and figures (default: out/case_study, or a folder named after "
                   "the options that differ from the defaults)");
@@ -90,6 +94,8 @@ void add_case_study(CLI::App& app, Run& run) {
       if (opt->plant != "mujoco") changed.push_back("plant_" + opt->plant);
       sim::CaseStudyOverrides overrides;
       overrides.plant = opt->plant;
+      overrides.interface = opt->interface;
+      if (!opt->interface.empty()) changed.push_back("interface_" + opt->interface);
       if (given_users) {
         overrides.users = opt->users;
         changed.push_back("users_" + std::to_string(opt->users));

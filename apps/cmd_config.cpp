@@ -5,6 +5,7 @@
 
 #include "io/config_json.hpp"
 #include "sim/case_study.hpp"
+#include "sim/interface_config.hpp"
 #include "sim/operator.hpp"
 
 #include <iostream>
@@ -24,11 +25,12 @@ constexpr const char* kYamlHeader =
     "# The `ros` section is read by the ROS node only (docs/ROS.md, ros/config/*.yaml).\n";
 
 std::string document_yaml(const ControllerConfig& controller, const sim::CaseStudyConfig& case_study,
-                          const std::string& header) {
+                          const sim::InterfaceConfig& interface, const std::string& header) {
   std::ostringstream out;
   out << header << '\n';
   io::dump_yaml(out, controller, true);
   io::dump_yaml_section(out, sim::kCaseStudySection, case_study, true);
+  io::dump_yaml_section(out, sim::kInterfaceSection, interface, true);
   return out.str();
 }
 
@@ -37,7 +39,8 @@ std::string parameters_markdown() {
   out << "# Parameters\n\n"
          "Every key of the YAML configuration (`config/default.yaml`), with its type, default, unit, bounds and\n"
          "meaning. This file is written by `build/bin/sharc config --markdown` from the parameter tables in the\n"
-         "code (`include/sharc/*.hpp`, `src/sim/case_study.hpp`, `src/sim/operator.hpp`); a test checks that it,\n"
+         "code (`include/sharc/*.hpp`, `src/sim/case_study.hpp`, `src/sim/interface.hpp`, `src/sim/operator.hpp`);\n"
+         "a test checks that it, "
          "`config/default.yaml` and the tables agree. An omitted key has its default. `sharc config --dump\n"
          "--config FILE` prints the configuration a file gives, every key included. The ROS node's own `ros:`\n"
          "section is in [ROS.md](ROS.md), generated the same way from its table (`ros/src/ros_config.hpp`).\n\n"
@@ -51,6 +54,9 @@ std::string parameters_markdown() {
   io::parameters_markdown(out, controller);
   out << "\n## The simulator\n";
   io::parameters_markdown(out, sim::kCaseStudySection, sim::CaseStudyConfig{});
+  out << "\nThe robot's interface (docs/SIMULATION.md): a named `profile` gives every value below (a key that\n"
+         "contradicts it is an error); `profile: custom` takes the keys.\n";
+  io::parameters_markdown(out, sim::kInterfaceSection, sim::InterfaceConfig{});
   out << "\n## The simulated operator\n\n"
          "The optional `operator:` section sets the simulated users' population (`sharc generate`, `sharc\n"
          "case-study`; docs/LEARNING.md 1): every parameter is log-normal across users around its median\n"
@@ -91,7 +97,7 @@ void add_config(CLI::App& app, Run& run) {
         return 0;
       }
       if (opt->defaults) {
-        std::cout << document_yaml(ControllerConfig{}, sim::CaseStudyConfig{}, kYamlHeader);
+        std::cout << document_yaml(ControllerConfig{}, sim::CaseStudyConfig{}, sim::InterfaceConfig{}, kYamlHeader);
         return 0;
       }
       const auto path = or_default(opt->config, "config/default.yaml");
@@ -102,7 +108,7 @@ void add_config(CLI::App& app, Run& run) {
         return 0;
       }
       const sim::CaseStudyConfig case_study = sim::case_study_config(doc);
-      std::cout << document_yaml(controller, case_study,
+      std::cout << document_yaml(controller, case_study, sim::interface_config(doc),
                                  "# sharc: the effective configuration of " + path.string() +
                                      " (its keys, and the defaults of the keys it omits)\n");
       return 0;

@@ -102,7 +102,8 @@ safety:  # the safety envelope, enforced inside the loop
   release_force: 2                  # a hold is released only below this force ... [N]
   release_time: 0.2                 # ... sustained this long [s]
   max_dt: 0.1                       # a time step above this is invalid input [s]
-  tracking_error_limit: 0.05        # a measured position this far from the last command holds and re-synchronises to the robot; 0 = off [m]
+  tracking_error_limit: 0.05        # a measured position this far from the command's trail holds and re-synchronises to the robot; 0 = off [m]
+  tracking_lag: 0.35                # the trail: where the command was over this long (the robot's driver may lag it so much); 0 = the last command [s]
 
 case_study:  # the simulated case study of Sec. 7 (sharc case-study)
   objects:                  # positions of the objects to pick (1 to 8) [m]
@@ -137,3 +138,11 @@ case_study:  # the simulated case study of Sec. 7 (sharc case-study)
     drift_rate: 0.05       # bias drift episodes [1/s]
     drift_speed: 1         # of the force bias during an episode [N/s]
     drift_duration: 2      # of an episode [s]
+
+interface:  # the simulated robot's interface between the command and the measured pose (sim only)
+  profile: none                # none (a direct connection), iiwa_stack (the real lab arm's figures) or custom (the keys below)
+  delay: 0                     # the arm receives each command this much later [s]
+  ripple_amplitude: [0, 0, 0]  # peak of the arm's ripple while it moves, per base axis [m]
+  ripple_frequency: 2.9        # of the ripple [Hz]
+  moving_speed: 0.005          # the ripple runs while the arm's command is faster than this [m/s]
+  ripple_ramp_time: 0.1        # the ripple fades in and out over this long [s]

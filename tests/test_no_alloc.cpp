@@ -172,6 +172,41 @@ TEST(RealTime, UpdateWithTheVariableLawsAndTheTankNeverAllocates) {
   }
 }
 
+TEST(RealTime, UpdateOnALaggingArmNeverAllocates) {
+  // The measured pose is the command of 0.28 s ago (a driver's delay): the tracking check's trail of
+  // safety.tracking_lag fills, wraps and is searched every cycle; now and then the arm stops (the
+  // measured pose freezes) until the tracking hold comes, and is re-synchronised.
+  ControllerConfig cfg = test::test_config();
+  cfg.safety.release_force = 2.0;
+  cfg.safety.release_time = 0.05;
+  std::vector<Vec3> targets{Vec3(0.4, 0.2, 0.0), Vec3(0.4, -0.2, 0.0), Vec3(-0.3, 0.0, 0.1)};
+  cfg.targets.candidates = targets;
+  Controller controller(cfg, test::rule_model());
+  Rng rng(7);
+  const auto n = [&rng] { return rng.normal(0.0, 20.0); };
+  constexpr int kDelay = 280;
+  std::vector<Pose> sent(kDelay + 1, Pose{});  // the driver's queue, allocated before the loop
+  Input in;
+  Output out;
+  in.dt = cfg.period;
+  Vec3 push = Vec3::Zero();
+  g_news = 0;
+  g_mallocs = 0;
+  g_counting = true;
+  for (int i = 0; i < 60000; ++i) {
+    if (i % 1500 == 0) push = i % 3000 == 0 ? Vec3::Zero() : Vec3(n(), n(), 0.0);
+    in.wrench_sensor.force = push;
+    const bool stopped = i % 15000 > 12000;
+    if (!stopped) in.pose_measured = sent[static_cast<std::size_t>(i % (kDelay + 1))];
+    controller.update(in, out);
+    sent[static_cast<std::size_t>(i % (kDelay + 1))] = out.pose_command;
+  }
+  g_counting = false;
+  EXPECT_EQ(g_news.load(), 0) << "operator new called inside update()";
+  EXPECT_EQ(g_mallocs.load(), 0) << "malloc called inside update()";
+  EXPECT_GT(out.counters.tracking_holds, 0u) << "the stopped arm should be caught";
+}
+
 TEST(RealTime, UpdateWithTheDirectionMemoryNeverAllocates) {
   // A model reading the direction memory: every candidate's memory lives in its classification state.
   ControllerConfig cfg = test::test_config();

@@ -106,7 +106,7 @@ struct Output {
   int reached_target = -1;        //!< index of the candidate reached this cycle, else -1
   int features_target = -1;       //!< candidate whose path `features` refer to, -1: none
   double guidance = 1.0;          //!< share of the guidance kept (1: none yielded to the operator)
-  double tracking_error = 0.0;    //!< |measured - last commanded position| [m]
+  double tracking_error = 0.0;    //!< distance of the measured position from the command's trail [m] (safety.tracking_lag)
   Vec3 desired_velocity{Vec3::Zero()};  //!< X_d' the admittance followed this cycle (blended, tank-scaled) [m/s]
   Vec3 damping{Vec3::Zero()};     //!< D of Eq. 6 this cycle, per base axis [N s/m] (the law's)
   Vec3 mass{Vec3::Zero()};        //!< M of Eq. 6 this cycle, per base axis [kg]
@@ -182,6 +182,7 @@ class Controller {
   MotionGenerator motion_;
   SwitchBlender blender_;
   SafetyLatch latch_;
+  CommandTrail trail_;  //!< the tracking check's reference (safety.tracking_lag)
   VariableAdmittance variable_;
   EnergyTank tank_;
 

@@ -7,6 +7,9 @@
 #include "sharc/safety.hpp"
 #include "sharc/status.hpp"
 
+#include <array>
+#include <cstddef>
+
 namespace sharc {
 
 //! What the checks before it found this cycle.
@@ -15,7 +18,32 @@ struct Findings {
   bool stale = false;           //!< the wrench sample is older than safety.stale_timeout
   bool taring = false;          //!< the preprocessor is estimating the sensor bias
   double force = 0.0;           //!< the measured force (filtered, before the deadband) [N]; fresh samples only
-  double tracking_error = 0.0;  //!< |measured - last commanded position| [m]
+  double tracking_error = 0.0;  //!< distance of the measured position from the command's trail [m]
+};
+
+//! The tracking check's reference: the path the command X_c took over the last safety.tracking_lag
+//! seconds. A robot whose driver delays the command by up to that lag is somewhere on it (plus its
+//! ripple); one that stopped following (blocked, in collision, its driver dead) falls off it once the
+//! command has moved on. Fixed-size: points a lag/(kPoints - 2) apart, joined by segments.
+class CommandTrail {
+ public:
+  static constexpr std::size_t kPoints = 64;
+
+  explicit CommandTrail(double lag) noexcept : lag_(lag), spacing_(lag / static_cast<double>(kPoints - 2)) {}
+  //! Forgets the trail: the command is at `x_c` [m].
+  void reset(const Vec3& x_c) noexcept;
+  //! Advances by `dt` [s] with `x_c` the command the robot was last sent; returns the distance [m] of
+  //! `x_measured` from the trail (with lag 0: from `x_c`).
+  [[nodiscard]] double update(double dt, const Vec3& x_measured, const Vec3& x_c) noexcept;
+
+ private:
+  [[nodiscard]] std::size_t index(std::size_t k) const noexcept { return (first_ + k) % kPoints; }
+
+  double lag_, spacing_;
+  double clock_ = 0.0;  //!< [s] since reset
+  std::array<Vec3, kPoints> points_{};
+  std::array<double, kPoints> stamps_{};  //!< clock_ when each point was recorded [s]
+  std::size_t first_ = 0, count_ = 0;     //!< the oldest point, and how many are held
 };
 
 class SafetyLatch {

@@ -22,7 +22,9 @@ namespace sharc {
   P(release_time, double, 0.2, "s", at_least(0.0), "... sustained this long")                               \
   P(max_dt, double, 0.1, "s", above(0.0), "a time step above this is invalid input")                      \
   P(tracking_error_limit, double, 0.05, "m", at_least(0.0),                                                 \
-    "a measured position this far from the last command holds and re-synchronises to the robot; 0 = off")
+    "a measured position this far from the command's trail holds and re-synchronises to the robot; 0 = off") \
+  P(tracking_lag, double, 0.35, "s", in(0.0, 2.0),                                                         \
+    "the trail: where the command was over this long (the robot's driver may lag it so much); 0 = the last command")
 
 struct SafetyConfig {
   SHARC_PARAMETERS(SHARC_SAFETY_PARAMETERS)

@@ -35,6 +35,7 @@ Controller::Controller(const ControllerConfig& config, std::optional<MlpModel> m
       motion_(config_.motion),
       blender_(config_.shared.transition_time),
       latch_(config_.safety),
+      trail_(config_.safety.tracking_lag),
       variable_(config_.admittance.law, config_.admittance.duchaine, config_.admittance.lecours,
                 config_.admittance.mass, config_.admittance.damping),
       tank_(config_.tank),
@@ -51,6 +52,7 @@ void Controller::initialise(const Pose& pose) noexcept {
   operator_wrench_base_ = Wrench{};
   mode_ = Mode::Idle;
   tracking_error_ = 0.0;
+  trail_.reset(pose.position);
   latch_.reset();
   wrench_.reset();
   variable_.reset();
@@ -130,9 +132,9 @@ Status Controller::update(const Input& input, Output& output) noexcept {
     w_op = wrench_.update(dt, input.wrench_sensor, input.pose_measured.orientation.normalized());
     findings.taring = wrench_.taring();
     findings.force = wrench_.force_filtered_base().norm();
-    // The robot is commanded X_c; one that does not follow (a joint limit, a collision, a slow inner
-    // loop) must not diverge from the command unseen.
-    tracking_error_ = (input.pose_measured.position - state_.position).norm();
+    // The robot is commanded X_c; one that does not follow (a joint limit, a collision, a dead driver)
+    // must not diverge from the command unseen, while one whose driver lags is where X_c was.
+    tracking_error_ = trail_.update(dt, input.pose_measured.position, state_.position);
     findings.tracking_error = tracking_error_;
   }
 

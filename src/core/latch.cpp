@@ -1,5 +1,7 @@
 #include "sharc/latch.hpp"
 
+#include <algorithm>
+
 namespace sharc {
 
 namespace {
@@ -45,6 +47,45 @@ Status SafetyLatch::supervise(double dt, const Findings& f, Latch& tripped, bool
     return Status::Ok;
   }
   return status_of(latch_);
+}
+
+void CommandTrail::reset(const Vec3& x_c) noexcept {
+  clock_ = 0.0;
+  first_ = 0;
+  count_ = 1;
+  points_[0] = x_c;
+  stamps_[0] = 0.0;
+}
+
+double CommandTrail::update(double dt, const Vec3& x_measured, const Vec3& x_c) noexcept {
+  if (!(lag_ > 0.0)) return (x_measured - x_c).norm();
+  clock_ += dt;
+  if (count_ == 0) reset(x_c);
+  if (clock_ - stamps_[index(count_ - 1)] >= spacing_) {
+    if (count_ == kPoints) {
+      first_ = index(1);
+      --count_;
+    }
+    points_[index(count_)] = x_c;
+    stamps_[index(count_)] = clock_;
+    ++count_;
+  }
+  // One point at or before the trail's start is kept, so the segments cover the whole lag.
+  while (count_ >= 2 && stamps_[index(1)] <= clock_ - lag_) {
+    first_ = index(1);
+    --count_;
+  }
+  // The nearest point of the segments oldest -> ... -> newest -> x_c.
+  double nearest = (x_measured - x_c).norm();
+  for (std::size_t k = 0; k < count_; ++k) {
+    const Vec3& a = points_[index(k)];
+    const Vec3& b = k + 1 < count_ ? points_[index(k + 1)] : x_c;
+    const Vec3 ab = b - a;
+    const double len2 = ab.squaredNorm();
+    const double s = len2 > 0.0 ? std::clamp((x_measured - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    nearest = std::min(nearest, (x_measured - (a + s * ab)).norm());
+  }
+  return nearest;
 }
 
 }  // namespace sharc

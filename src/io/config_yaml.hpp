@@ -33,7 +33,7 @@ struct ConfigDocument {
 [[nodiscard]] ControllerConfig controller_config(const ConfigDocument& doc);
 
 //! Top-level sections that belong to layers above the core and are ignored by controller_config().
-inline constexpr std::string_view kOtherSections[] = {"operator", "case_study", "ros"};
+inline constexpr std::string_view kOtherSections[] = {"operator", "case_study", "interface", "ros"};
 
 //! Helpers for reading values with the same error reporting.
 [[nodiscard]] double get_double(const ConfigDocument& doc, const YAML::Node& node, const std::string& path);

@@ -4,6 +4,7 @@
 //! shared mode (the paper's system, S) and the passive mode (H-L control disabled: pure admittance,
 //! P), by several held-out simulated users, several trials each.
 
+#include "sim/interface.hpp"
 #include "sim/plant.hpp"
 #include "sharc/controller.hpp"
 
@@ -46,6 +47,8 @@ using PlantFactory = std::function<std::unique_ptr<Plant>(unsigned seed)>;
 //! The simulated robot of every front end: the MuJoCo iiwa (`mujoco`) or the ideal plant (robot =
 //! command), each with the F/T sensor model seeded by the trial's seed.
 [[nodiscard]] PlantFactory plant_factory(bool mujoco);
+//! The same behind `interface` (sim/interface.hpp), whose delay counts steps of `period` [s].
+[[nodiscard]] PlantFactory plant_factory(bool mujoco, const InterfaceConfig& interface, double period);
 
 //! Sensor faults injected between the simulated sensor and the controller (`sharc case-study --faults`).
 //! Events arrive as Poisson processes; rates are per second of simulated time.
@@ -197,6 +200,7 @@ struct CaseStudyRun {
   std::optional<MlpModel> model;
   CaseStudyConfig config;
   PlantFactory plant;
+  InterfaceConfig interface{};  //!< what `plant` puts between the command and the measured pose (for the record)
   OperatorFactory make_operator;
   std::vector<std::string> modes{"shared", "passive"};  //!< names from case_study_modes()
   //! Worker threads over the trials; 0: one per core. The result does not depend on it: every trial

@@ -2,6 +2,7 @@
 
 #include "io/config_yaml.hpp"
 #include "sim/case_study_operator.hpp"
+#include "sim/interface_config.hpp"
 #include "sim/mujoco_plant.hpp"
 #include "sim/population_config.hpp"
 
@@ -9,16 +10,22 @@
 
 namespace sharc::sim {
 
-PlantFactory plant_factory(bool mujoco) {
-  return [mujoco](unsigned seed) -> std::unique_ptr<Plant> {
+PlantFactory plant_factory(bool mujoco) { return plant_factory(mujoco, InterfaceConfig{}, 0.001); }
+
+PlantFactory plant_factory(bool mujoco, const InterfaceConfig& interface, double period) {
+  interface.validate();
+  return [mujoco, interface, period](unsigned seed) -> std::unique_ptr<Plant> {
     SensorModel sensor;
     sensor.seed = seed;
+    std::unique_ptr<Plant> robot;
     if (mujoco) {
       MujocoIiwaConfig mc;
       mc.sensor = sensor;
-      return std::make_unique<MujocoIiwaPlant>(mc);
+      robot = std::make_unique<MujocoIiwaPlant>(mc);
+    } else {
+      robot = std::make_unique<IdealPlant>(sensor);
     }
-    return std::make_unique<IdealPlant>(sensor);
+    return behind_interface(std::move(robot), interface, period);
   };
 }
 
@@ -33,6 +40,8 @@ CaseStudyRun case_study_run(const io::ConfigDocument& doc, std::optional<MlpMode
   if (!overrides.tank.empty() && overrides.tank != "on" && overrides.tank != "off")
     throw std::invalid_argument("tank: '" + overrides.tank + "' is not one of on, off");
   if (overrides.threads < 0) throw std::invalid_argument("threads: must be >= 0");
+  InterfaceConfig interface = interface_config(doc);
+  if (!overrides.interface.empty()) interface = interface_profile(overrides.interface);  // names the known ones
   CaseStudyRun cs;
   cs.controller = io::controller_config(doc);
   cs.config = case_study_config(doc);
@@ -58,7 +67,8 @@ CaseStudyRun case_study_run(const io::ConfigDocument& doc, std::optional<MlpMode
   if (!overrides.tank.empty()) cs.controller.tank.enabled = overrides.tank == "on";
   cs.threads = overrides.threads;
   cs.model = std::move(model);
-  cs.plant = plant_factory(overrides.plant == "mujoco");
+  cs.interface = interface;
+  cs.plant = plant_factory(overrides.plant == "mujoco", interface, cs.controller.period);
   // Held-out users: not those the default model was trained or tested on; the population of the
   // document's `operator` section.
   cs.make_operator = case_study_operators(cs.config, cs.controller, 1, population_config(doc));
@@ -70,6 +80,7 @@ nlohmann::json case_study_options(const CaseStudyRun& cs, const std::string& con
   return {{"config", config},
           {"model", model.empty() ? nlohmann::json(nullptr) : nlohmann::json(model)},
           {"plant", plant},
+          {"interface", cs.interface.profile},
           {"users", cs.config.users},
           {"trials", cs.config.trials},
           {"seed", cs.config.seed},

@@ -21,6 +21,7 @@ struct CaseStudyOverrides {
   std::optional<unsigned> seed;
   bool faults = false;           //!< inject sensor faults (case_study.faults.enabled)
   std::string plant = "mujoco";  //!< "mujoco" (the simulated iiwa) or "ideal" (robot = command)
+  std::string interface;         //!< "" (the document's `interface` section) or a profile name (none, iiwa_stack)
   std::vector<std::string> modes{"shared", "passive"};  //!< names from case_study_modes()
   //! The shared mode's prediction rule: "" (targets.prediction), "paper", "belief", or "both"
   //! (shared_paper and shared_belief in place of shared).
@@ -31,12 +32,12 @@ struct CaseStudyOverrides {
 
 //! The run for `doc`, `model` and `overrides` (progress, out_dir unset). Throws io::InputError for a bad
 //! document (at the offending key), ConfigError for an override out of range (`case_study.users`) and
-//! std::invalid_argument for an unknown plant, mode or prediction rule.
+//! std::invalid_argument for an unknown plant, interface profile, mode or prediction rule.
 [[nodiscard]] CaseStudyRun case_study_run(const io::ConfigDocument& doc, std::optional<MlpModel> model,
                                           const CaseStudyOverrides& overrides);
 
 //! What ran, as summary.json's `config` and run.json: the configuration and model (as named by the front
-//! end), plant, users, trials, seed, faults, modes, prediction, tank.
+//! end), plant, interface profile, users, trials, seed, faults, modes, prediction, tank.
 [[nodiscard]] nlohmann::json case_study_options(const CaseStudyRun& run, const std::string& config,
                                                 const std::string& model, const std::string& plant);
 

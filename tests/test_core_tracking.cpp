@@ -72,7 +72,7 @@ TEST(CommandTrail, IrregularStepsKeepTheWholeLagCovered) {
 }
 
 namespace {
-// The closed loop of the measurement: no candidates, a steady push, the measured pose the
+// The closed loop of the lab's measurement: no candidates, a steady push, the measured pose the
 // command of `lag` seconds ago; after `block_at` [s] of the push the arm stops (blocked, or its
 // driver dead: the measured pose freezes). Returns when the tracking hold came [s after the push
 // starts], -1 if never.

@@ -210,3 +210,32 @@ TEST(WebSession, TheBeliefGoesToTheCandidateTheHandPullsToward) {
     }
   }
 }
+
+TEST(WebSession, TheIiwaStackInterfaceDelaysTheHandleAndRipplesIt) {
+  Session s(bundled_config(), bundled_model());
+  EXPECT_EQ(s.options().interface, "none");
+  EXPECT_NE(s.set_interface("fri").find("is not one of none, iiwa_stack"), std::string::npos);
+  EXPECT_EQ(s.options().interface, "none");  // a refused profile leaves the session as it was
+  ASSERT_EQ(s.set_interface("iiwa_stack"), "");
+  EXPECT_EQ(s.handle(), Vec3(0.35, 0.0, 0.30));  // restarted at the start pose
+  s.set_shared(false);
+  settle(s);
+  const Vec3 start = s.handle();
+  s.grab(start.x() + 0.10, start.y());
+  // The command moves from the first step of the pull; the handle only 0.28 s later.
+  run(s, 0.25);
+  EXPECT_LT((s.handle() - start).norm(), 1e-3);
+  EXPECT_GT((s.output().pose_command.position - start).x(), 0.005);
+  run(s, 0.75);
+  EXPECT_GT((s.handle() - start).x(), 0.02);
+  // While it moves the arm ripples across the pull (the profile's y amplitude, 1.8 mm peak).
+  double y_peak = 0.0;
+  for (int i = 0; i < 500; ++i) {
+    s.advance(1);
+    y_peak = std::max(y_peak, std::abs(s.handle().y() - start.y()));
+  }
+  EXPECT_GT(y_peak, 0.001);
+  EXPECT_LT(y_peak, 0.0025);
+  ASSERT_EQ(s.set_interface("none"), "");
+  EXPECT_EQ(s.options().interface, "none");
+}

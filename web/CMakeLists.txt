@@ -40,6 +40,7 @@ add_library(sharc_web_objects STATIC
   ${SHARC_ROOT}/src/io/config_json.cpp
   ${SHARC_ROOT}/src/io/error.cpp
   ${SHARC_ROOT}/src/io/model_json.cpp
+  ${SHARC_ROOT}/src/sim/interface.cpp
   ${SHARC_ROOT}/src/sim/operator.cpp
   ${SHARC_ROOT}/src/sim/plant.cpp
   ${SHARC_ROOT}/src/web/session.cpp)

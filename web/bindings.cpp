@@ -123,6 +123,14 @@ class WebSession {
       return e.what();
     }
   }
+  std::string set_interface(const std::string& profile) {
+    if (!session_) return error_;
+    try {
+      return session_->set_interface(profile);
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+  }
   //! `xyz`: a flat array [x0, y0, z0, x1, ...] of numbers.
   std::string set_candidates(const val& xyz) {
     if (!session_) return error_;
@@ -196,6 +204,7 @@ class WebSession {
     cfg.set("mass", c.admittance.mass.x());
     cfg.set("damping", c.admittance.damping.x());
     cfg.set("prediction", std::string(to_string(c.targets.prediction)));
+    cfg.set("interface", s.options().interface);
     cfg.set("belief_select", c.targets.belief_select);
     cfg.set("belief_release", c.targets.belief_release);
     cfg.set("yield_onset", c.shared.yield_onset);
@@ -305,6 +314,7 @@ EMSCRIPTEN_BINDINGS(sharc_web) {
       .function("setShared", &WebSession::set_shared)
       .function("setAdmittance", &WebSession::set_admittance)
       .function("setPrediction", &WebSession::set_prediction)
+      .function("setInterface", &WebSession::set_interface)
       .function("setCandidates", &WebSession::set_candidates)
       .function("reset", &WebSession::reset)
       .function("advance", &WebSession::advance)

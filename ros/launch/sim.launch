@@ -2,6 +2,9 @@
      iiwa_stack's topics, and sharc_node controlling it. docs/ROS.md explains the arguments. -->
 <launch>
   <arg name="plant" default="mujoco"/>                  <!-- mujoco | ideal -->
+  <!-- The robot's interface: none | iiwa_stack (the real arm's delay and ripple); "": the
+       configuration's interface section. -->
+  <arg name="interface" default=""/>
   <!-- Where the simulated operator heads: an index into targets.candidates, or [x, y, z] [m]. -->
   <arg name="operator_target" default="0"/>
   <!-- Seconds after the first command before the hand grabs the handle; < 0: only on the
@@ -19,6 +22,7 @@
     <param name="config" value="$(arg config)"/>
     <param name="overlay" value="$(arg overlay)"/>
     <param name="plant" value="$(arg plant)"/>
+    <param name="interface" value="$(arg interface)"/>
     <!-- rosparam, not param: the value is YAML (an integer or a list). -->
     <rosparam param="operator_target" subst_value="true">$(arg operator_target)</rosparam>
     <param name="operator_start_delay" value="$(arg operator_start_delay)"/>

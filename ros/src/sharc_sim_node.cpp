@@ -7,13 +7,16 @@
 //!   services    ~pause_wrench (SetBool: true stops the wrench stream, to exercise the watchdog)
 //!               ~operator_enabled (SetBool: the hand grabs / lets go of the handle)
 //! The physics runs at ~physics_rate on absolute deadlines (wall-clock paced); the hand is the
-//! goal-directed operator heading for ~operator_target: src/sim/operator.hpp's Operator::reach.
+//! goal-directed operator heading for ~operator_target: src/sim/operator.hpp's Operator::reach. The
+//! robot's interface (~interface, else the document's `interface` section) delays the commands and
+//! adds the arm's ripple, as the real iiwa_stack arm does (docs/SIMULATION.md).
 
 #include "io/config_yaml.hpp"
 #include "io/error.hpp"
 #include "messages.hpp"
 #include "ros_config.hpp"
 #include "rt_loop.hpp"
+#include "sim/interface_config.hpp"
 #include "sim/mujoco_plant.hpp"
 #include "sim/operator.hpp"
 #include "sim/plant.hpp"
@@ -72,7 +75,8 @@ bool list_param(const ros::NodeHandle& pnh, const std::string& name, int n, Eige
 
 class SimNode {
  public:
-  SimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const RosConfig& ros_cfg, const ControllerConfig& config)
+  SimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const RosConfig& ros_cfg, const ControllerConfig& config,
+          sim::InterfaceConfig interface)
       : frame_id_(ros_cfg.frame_id) {
     std::string plant_name;
     pnh.param<std::string>("plant", plant_name, "mujoco");
@@ -121,16 +125,28 @@ class SimNode {
 
     sim::SensorModel sensor;
     sensor.force_noise_std = pnh.param("sensor_noise", sensor.force_noise_std);
+    std::unique_ptr<sim::Plant> robot;
     if (plant_name == "ideal") {
-      plant_ = std::make_unique<sim::IdealPlant>(sensor);
+      robot = std::make_unique<sim::IdealPlant>(sensor);
     } else if (plant_name == "mujoco") {
       sim::MujocoIiwaConfig mj;
       mj.sensor = sensor;
       mj.sensor_sees_handle_load = false;  // an ideally compensated sensor: the node's config has no tool mass
-      plant_ = std::make_unique<sim::MujocoIiwaPlant>(mj);
+      robot = std::make_unique<sim::MujocoIiwaPlant>(mj);
     } else {
       throw std::invalid_argument("~plant: expected 'mujoco' or 'ideal', got '" + plant_name + "'");
     }
+    std::string interface_name;
+    if (pnh.getParam("interface", interface_name) && !interface_name.empty()) {
+      try {
+        interface = sim::interface_profile(interface_name);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(std::string("~interface: ") + e.what());
+      }
+    }
+    interface_name_ = interface.profile;
+    // The delay counts physics steps: commands arrive between them and are held (sample and hold).
+    plant_ = sim::behind_interface(std::move(robot), interface, 1.0 / physics_rate_);
     plant_name_ = plant_name;
     plant_->reset(start);
 
@@ -150,8 +166,9 @@ class SimNode {
     hand_msg_.header.frame_id = frame_id_;
     wrench_paused_.store(pnh.param("pause_wrench", false));
 
-    ROS_INFO("sharc_sim_node: %s plant at %.0f Hz, state at %.0f Hz; the operator heads for [%.3f %.3f %.3f]%s, %s",
-             plant_name_.c_str(), physics_rate_, physics_rate_ / state_every_, goal_base_.x(), goal_base_.y(),
+    ROS_INFO("sharc_sim_node: %s plant (interface %s) at %.0f Hz, state at %.0f Hz; the operator heads for "
+             "[%.3f %.3f %.3f]%s, %s",
+             plant_name_.c_str(), interface_name_.c_str(), physics_rate_, physics_rate_ / state_every_, goal_base_.x(), goal_base_.y(),
              goal_base_.z(), goal_index_ >= 0 ? (" (candidate " + std::to_string(goal_index_) + ")").c_str() : "",
              start_delay_s_ >= 0.0 ? ("starting " + std::to_string(start_delay_s_) + " s after the first command").c_str()
                                    : "starting on ~operator_enabled");
@@ -274,6 +291,7 @@ class SimNode {
     const auto vec3 = [](const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
     const nlohmann::json status = {{"t", st.t},
                                    {"plant", plant_name_},
+                                   {"interface", interface_name_},
                                    {"hand_enabled", st.hand_on},
                                    {"wrench_paused", wrench_paused_.load()},
                                    {"goal", vec3(goal_base_)},
@@ -287,6 +305,7 @@ class SimNode {
 
   std::string frame_id_;
   std::string plant_name_;
+  std::string interface_name_;
   std::unique_ptr<sim::Plant> plant_;
   std::unique_ptr<sim::Operator> operator_;
   double operator_give_up_s_ = 60.0;
@@ -331,7 +350,7 @@ int main(int argc, char** argv) {
     if (!overlay_path.empty()) doc = ros1::merge_overlay(doc, io::load_yaml(overlay_path));
     const ros1::RosConfig ros_cfg = ros1::ros_config(doc);
     const ControllerConfig config = io::controller_config(doc);
-    node = std::make_unique<ros1::SimNode>(nh, pnh, ros_cfg, config);
+    node = std::make_unique<ros1::SimNode>(nh, pnh, ros_cfg, config, sim::interface_config(doc));
   } catch (const std::exception& e) {
     ROS_FATAL("sharc_sim_node: %s", e.what());
     return 2;

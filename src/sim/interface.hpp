@@ -60,7 +60,6 @@ class InterfacePlant final : public Plant {
 
   [[nodiscard]] const InterfaceConfig& config() const noexcept { return config_; }
   [[nodiscard]] int delay_steps() const noexcept { return static_cast<int>(ring_.size()) - 1; }
-  [[nodiscard]] Plant& robot() noexcept { return *robot_; }
 
  private:
   struct Sample {

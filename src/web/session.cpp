@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
+#include <stdexcept>
 
 namespace sharc::web {
 
@@ -18,6 +20,11 @@ Pose start_pose(const Vec3& position) {
   p.position = position;
   return p;
 }
+// The ideal robot behind the interface: the delay counts control periods (the page's step).
+sim::InterfacePlant robot(std::uint64_t seed, const std::string& interface, double period) {
+  return sim::InterfacePlant(std::make_unique<sim::IdealPlant>(sensor_model(seed)), sim::interface_profile(interface),
+                             period);
+}
 // The watch mode's operator: the population's median user, who reaches at 0.12 m/s.
 sim::Operator median_operator(std::uint64_t seed) { return sim::Operator(sim::UserParams{}, seed); }
 }  // namespace
@@ -26,7 +33,7 @@ Session::Session(const ControllerConfig& config, std::optional<MlpModel> model, 
     : options_(options),
       model_(std::move(model)),
       controller_(config, model_),
-      plant_(sensor_model(options.seed)),
+      plant_(robot(options.seed, options.interface, config.period)),
       operator_(median_operator(options.seed)),
       rng_(options.seed),
       candidates_(config.targets.candidates) {
@@ -66,6 +73,17 @@ std::string Session::set_prediction(std::string_view rule) {
   if (!prediction_rule_from_string(rule, next.targets.prediction))
     return "targets.prediction: '" + std::string(rule) + "' is not one of paper, belief";
   return reconfigure(std::move(next));
+}
+
+std::string Session::set_interface(std::string_view profile) {
+  try {
+    plant_ = robot(options_.seed, std::string(profile), controller_.config().period);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  options_.interface = std::string(profile);
+  reset();
+  return "";
 }
 
 std::string Session::reconfigure(ControllerConfig next) {

@@ -1,6 +1,7 @@
 #pragma once
 //! One interactive session of the browser page (web/): the core's Controller on the ideal plant
-//! (sim::IdealPlant: the robot is where it is commanded, the wrist sensor adds its noise and drift),
+//! (sim::IdealPlant: the robot is where it is commanded, the wrist sensor adds its noise and drift)
+//! behind the robot's interface (sim::InterfacePlant: profile none, or iiwa_stack's delay and ripple),
 //! driven either by the user's mouse or by the simulated operator (sim::Operator) in "watch" mode.
 //! Plain C++ above the core, so it is built and tested natively as well as compiled to WebAssembly.
 //!
@@ -12,6 +13,7 @@
 
 #include "sharc/controller.hpp"
 #include "sharc/random.hpp"
+#include "sim/interface.hpp"
 #include "sim/operator.hpp"
 #include "sim/plant.hpp"
 
@@ -28,6 +30,7 @@ struct SessionOptions {
   double spring_stiffness = 300.0; //!< k of the mouse spring [N/m]: 10 cm of stretch = 30 N
   double watch_dwell = 0.8;        //!< the simulated operator's hands-off time at a reached goal [s]
   std::uint64_t seed = 1;          //!< sensor noise and the simulated operator's choices
+  std::string interface = "none";  //!< the robot's interface profile (sim::interface_profiles())
 };
 
 //! What happened during one advance() call (one animation frame).
@@ -62,6 +65,9 @@ class Session {
   //! The target prediction rule by name ("paper" or "belief", targets.prediction). Returns "" when the
   //! core knows it (the controller then restarts as for set_admittance), else why not.
   std::string set_prediction(std::string_view rule);
+  //! The robot's interface by profile name ("none", "iiwa_stack"). Returns "" when known (the session
+  //! then restarts at the start pose, as reset()), else why not, leaving everything as it was.
+  std::string set_interface(std::string_view profile);
   //! Replaces the candidates; returns "" or why they were refused (leaving the old ones).
   std::string set_candidates(std::span<const Vec3> positions);
   //! Back to the start pose, with the current candidates, settings and mode.
@@ -98,7 +104,7 @@ class Session {
   SessionOptions options_;
   std::optional<MlpModel> model_;
   Controller controller_;
-  sim::IdealPlant plant_;
+  sim::InterfacePlant plant_;
   sim::Operator operator_;
   Rng rng_;
   std::vector<Vec3> candidates_;

@@ -105,9 +105,18 @@ function applyPrediction(rule) {
   syncParams();
   return err;
 }
+function applyInterface(profile) {
+  // The session restarts at the start pose behind the new interface.
+  const err = session.setInterface(profile);
+  showError(err);
+  if (err === '') clearHistory();
+  syncParams();
+  return err;
+}
 function syncParams() {
   const s = session.state();
   $('prediction').value = s.config.prediction;
+  $('interface').value = s.config.interface;
   $('mass').value = s.config.mass;
   $('damping').value = s.config.damping;
   $('mass-text').value = s.config.mass;
@@ -155,6 +164,7 @@ function wireControls() {
   $('mass').addEventListener('input', () => { $('mass-text').value = $('mass').value; });
   $('damping').addEventListener('input', () => { $('damping-text').value = $('damping').value; });
   $('prediction').addEventListener('change', () => applyPrediction($('prediction').value));
+  $('interface').addEventListener('change', () => applyInterface($('interface').value));
   $('mass-text').addEventListener('change', () => applyAdmittance(parseField($('mass-text').value), st.config.damping));
   $('damping-text').addEventListener('change', () => applyAdmittance(st.config.mass, parseField($('damping-text').value)));
 

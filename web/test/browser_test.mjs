@@ -341,6 +341,23 @@ try {
   s = await state();
   check(s.config.prediction === 'belief', '... and switched back to belief', `rule ${s.config.prediction}`);
 
+  // The robot's interface: the real arm's delay and ripple, chosen from the selector; the session
+  // refuses a profile it does not know with the simulator's message.
+  await page.select('#interface', 'iiwa_stack');
+  s = await state();
+  check(s.config.interface === 'iiwa_stack', 'the arm can be put behind the iiwa_stack interface',
+        `interface ${s.config.interface}`);
+  await page.$eval('#interface option[value=none]', (o) => { o.value = 'fri'; });
+  await page.select('#interface', 'fri');
+  const friMessage = await page.$eval('#config-error', (e) => e.textContent);
+  s = await state();
+  check(friMessage.includes("'fri' is not one of none, iiwa_stack") && s.config.interface === 'iiwa_stack',
+        'an unknown interface profile is refused', `${friMessage}; interface ${s.config.interface}`);
+  await page.$eval('#interface option[value=fri]', (o) => { o.value = 'none'; });
+  await page.select('#interface', 'none');
+  s = await state();
+  check(s.config.interface === 'none', '... and switched back to none', `interface ${s.config.interface}`);
+
   // 7. Candidates: a click adds one, a drag moves it, a double-click removes it.
   await resetPage();
   const [cx, cy] = await screen(0.7, 0.0);

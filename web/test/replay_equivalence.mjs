@@ -1,16 +1,17 @@
 // The page runs the same core as the command line: one input stream through the WebAssembly build
 // (under Node, the SINGLE_FILE build sharc_node.js, row by row through CoreController.update) and
 // through `sharc replay`, every output column compared: numbers to 1e-9, names exactly. Twice: with the
-// stream's recorded poses (`--pose recorded`; the sample stream was recorded under pure admittance, so
-// the controller finds that the robot did not follow it: a tracking hold) and with the previous command
-// as the pose (`--pose command`, an ideal robot: it selects and reaches a target).
+// stream's recorded poses (`--pose recorded`; the sample stream was recorded under pure admittance, and
+// for its last fifth the test knocks the recorded arm 8 cm up, off its path, so the controller finds that
+// the robot did not follow it: a tracking hold) and with the previous command as the pose (`--pose
+// command`, an ideal robot: it selects and reaches a target).
 //
 //   node web/test/replay_equivalence.mjs --wasm BUILD/web-wasm/sharc_node.js --sharc BUILD/bin/sharc
 //        --stream data/sample_stream.csv --config config/default.yaml --model models/default.json --work DIR
 //
 // Exit 0: equal; 1: different; 77: skipped (emscripten absent, so there is no WebAssembly build).
 import { execFileSync } from 'node:child_process';
-import { existsSync, mkdirSync, readFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { join, resolve } from 'node:path';
 
@@ -36,17 +37,27 @@ function readCsv(text) {
 
 const createSharc = createRequire(import.meta.url)(resolve(args.wasm));
 const sharc = await createSharc();
-const stream = readCsv(readFileSync(args.stream, 'utf8'));
-const col = (name) => stream.header.indexOf(name);
+const original = readCsv(readFileSync(args.stream, 'utf8'));
+const col = (name) => original.header.indexOf(name);
 const num = (row, name, fallback) => (col(name) >= 0 ? Number(row[col(name)]) : fallback);
 mkdirSync(args.work, { recursive: true });
+// The recorded arm knocked 8 cm up for the last fifth of the rows (the poses the controller reads).
+const knocked = {
+  header: original.header,
+  rows: original.rows.map((r, i) => (i < 0.8 * original.rows.length ? r
+    : r.map((v, c) => (c === col('z') ? (Number(v) + 0.08).toFixed(6) : v)))),
+};
+const knockedPath = join(args.work, 'knocked_stream.csv');
+writeFileSync(knockedPath, [knocked.header.join(','), ...knocked.rows.map((r) => r.join(','))].join('\n') + '\n');
 const textColumns = new Set(['behaviour', 'mode', 'status']);
 
 function compare(pose) {
+  const stream = pose === 'recorded' ? knocked : original;
   // 1. The command line.
   const nativeOut = join(args.work, `native_${pose}.csv`);
-  execFileSync(args.sharc, ['replay', '--config', args.config, '--model', args.model, '--input', args.stream,
-                            '--out', nativeOut, '--pose', pose], { stdio: 'inherit' });
+  execFileSync(args.sharc, ['replay', '--config', args.config, '--model', args.model, '--input',
+                            pose === 'recorded' ? knockedPath : args.stream, '--out', nativeOut, '--pose', pose],
+               { stdio: 'inherit' });
   const native = readCsv(readFileSync(nativeOut, 'utf8'));
 
   // 2. The WebAssembly build, fed the same rows the way io::replay() feeds them.

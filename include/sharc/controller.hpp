@@ -104,7 +104,7 @@ struct Counters : DecisionCounters {
   F(selected_target, int, -1, "", "index into the candidates, -1: none")                                          \
   F(features_target, int, -1, "", "candidate whose path `features` refer to, -1: none")                           \
   F(guidance, double, 1.0, "", "share of the guidance kept (1: none yielded to the operator)")                    \
-  F(tracking_error, double, 0.0, "m", "|measured - last commanded position|")                                     \
+  F(tracking_error, double, 0.0, "m", "distance of the measured position from the command's trail (safety.tracking_lag)")                                     \
   F(candidates, std::span<const CandidateState>, {}, "", "the candidates with their classification and belief")  \
   F(status, Status, Status::Ok, "", "of the cycle; anything but Ok: holding")                                      \
   F(acceleration_command, Vec3, Vec3::Zero(), "m/s^2", "X_c''")                                                   \
@@ -179,8 +179,8 @@ class Controller {
   // The stages of update(), in order.
   [[nodiscard]] bool check(const Input& input, double& dt) const noexcept;
   [[nodiscard]] Findings preprocess(const Input& input, bool valid, double dt, Wrench& w_op) noexcept;
-  //! |measured - commanded position| [m]: whether the robot follows X_c.
-  double measure_tracking_error(const Pose& measured) noexcept;
+  //! Distance of the measured position from the command's trail [m]: whether the robot follows X_c.
+  double measure_tracking_error(double dt, const Pose& measured) noexcept;
   [[nodiscard]] Status supervise(const Input& input, bool valid, double dt, const Findings& findings) noexcept;
   //! A TrackingError hold: the command follows the robot while it is not at rest or not near it.
   void resync_to_robot(const Pose& measured, double tracking_error) noexcept;
@@ -205,6 +205,7 @@ class Controller {
   MotionGenerator motion_;
   SwitchBlender blender_;
   SafetyLatch latch_;
+  CommandTrail trail_;  //!< the tracking check's reference (safety.tracking_lag)
   VariableAdmittance variable_;
   PassivityGuard guard_;
 

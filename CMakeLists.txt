@@ -40,6 +40,7 @@ add_library(sharc_core
   src/core/features.cpp
   src/core/intention.cpp
   src/core/latch.cpp
+  src/core/learned_targets.cpp
   src/core/mlp.cpp
   src/core/motion.cpp
   src/core/parameters.cpp
@@ -95,6 +96,7 @@ if(SHARC_BUILD_TOOLS)
     src/io/atomic_file.cpp
     src/io/error.cpp
     src/io/gnuplot.cpp
+    src/io/learned_targets_file.cpp
     src/io/replay.cpp)
   add_library(sharc::io ALIAS sharc_io)
   target_include_directories(sharc_io PUBLIC ${PROJECT_SOURCE_DIR}/src)

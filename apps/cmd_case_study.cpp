@@ -37,7 +37,7 @@ void add_case_study(CLI::App& app, Run& run) {
     unsigned seed = defaults.seed;
     bool json = false, faults = false, force = false;
     std::vector<std::string> modes{"shared", "passive"};
-    std::string prediction, tank;
+    std::string prediction, tank, targets;
     int threads = 0;
   };
   auto opt = std::make_shared<Options>();
@@ -73,6 +73,10 @@ void add_case_study(CLI::App& app, Run& run) {
                   "target prediction rule of the shared mode: paper (Sec. 6), belief, or both (shared_paper and "
                   "shared_belief in place of shared); default: targets.prediction")
       ->check(CLI::IsMember({"paper", "belief", "both"}));
+  cmd->add_option("--targets", opt->targets,
+                  "candidate targets: given (task-aware: the objects left or the places free), all (every object and "
+                  "place at every action) or learned (none typed: learned from the dwells, each user's over its trials)")
+      ->check(CLI::IsMember({"given", "all", "learned"}));
   cmd->add_option("--tank", opt->tank, "energy tank on the autonomy: on or off (overrides tank.enabled)")
       ->check(CLI::IsMember({"on", "off"}));
   cmd->add_option("--threads", opt->threads, "worker threads (0: one per core); the results do not depend on it")
@@ -116,6 +120,8 @@ void add_case_study(CLI::App& app, Run& run) {
       if (!opt->prediction.empty()) changed.push_back("prediction_" + opt->prediction);
       if (!opt->tank.empty()) changed.push_back("tank_" + opt->tank);
       overrides.tank = opt->tank;
+      if (!opt->targets.empty() && opt->targets != "given") changed.push_back("targets_" + opt->targets);
+      overrides.targets = opt->targets;
       overrides.threads = opt->threads;
       sim::CaseStudyRun cs =
           sim::case_study_run(doc, io::load_model(or_default(opt->model, "models/default.json")).model, overrides);

@@ -61,6 +61,8 @@ targets:  # target prediction, Sec. 6
     - [0.55, -0.25, 0.3]
     - [0.4, 0.35, 0.3]
     - [0.4, -0.35, 0.3]
+  source: given               # given: the candidates above; learned: the places the operator dwells at; both: given first, then learned
+  learned: []                 # learned places the session starts with (sharc targets writes them), base frame (at most 32) [m]
   predict: true               # select the target the operator heads for (Sec. 6); false = only by request
   prediction: belief          # paper: the unique Coinciding candidate (Sec. 6); belief: a posterior over the candidates, computed only with this rule (docs/ARCHITECTURE.md)
   decision_time: 0.1          # paper rule: a unique Coinciding (to select) must persist this long; both: an Opposite (to restart) [s]
@@ -72,6 +74,18 @@ targets:  # target prediction, Sec. 6
   belief_select: 0.8          # belief: a candidate this probable is selected
   belief_switch: 0.9          # belief: another candidate this probable replaces the selected one
   belief_release: 0.15        # belief: a selected candidate less probable than this is given up
+
+target_learning:  # targets from demonstration: dwells become candidate places
+  dwell_speed: 0.03        # a dwell: the measured speed (low-passed) stays below this (4.5 mm in dwell_time) ... [m/s]
+  dwell_time: 0.15         # ... for at least this long [s]
+  move_speed: 0.05         # a stop counts once: the next dwell needs the speed above this first (at least dwell_speed) [m/s]
+  speed_filter_time: 0.05  # time constant of the low-pass on the measured speed [s]
+  dwell_force: 20          # a push above this while the robot stands is a stall against a limit, not a dwell [N]
+  merge_radius: 0.05       # a dwell this close to a place in the horizontal plane is a visit to it; two places this close merge [m]
+  merge_height: 0.1        # ... and at most this far above or below it (the hand lowers to grasp; a shelf above is another place) [m]
+  promote_visits: 2        # a place visited this often is a selectable candidate
+  position_memory: 8       # a place's position is the mean of its last visits, about this many (a moved fixture is followed)
+  forget_time: 900         # a place unvisited for this much operating time (cycles that are Ok) is forgotten [s]
 
 shared:  # the shared controller, Sec. 5 / Algorithm 1
   enabled: true              # false = H-L control disabled: pure admittance, the paper's passive mode P

@@ -102,6 +102,6 @@ TEST(Config, AnyOneKeyAloneGivesExactlyTheShippedConfiguration) {
 
 TEST(Config, UnknownSectionsAndKeysListTheValidNames) {
   expect_error("wobble: 1\n", 1, "wobble: unknown section (expected one of: period, wrench, admittance, motion, "
-                                 "intention, targets, shared, tank, safety, operator, case_study, ros)");
+                                 "intention, targets, target_learning, shared, tank, safety, operator, case_study, ros)");
   expect_error("motion:\n  omga: 1\n", 2, "motion.omga: unknown key (expected one of: omega, zeta, max_velocity, max_acceleration)");
 }

@@ -132,7 +132,7 @@ TEST(HostileYaml, WrongTypesAreRefused) {
   yaml_error("wrench:\n  tare_samples: 1.5\n", 2, "is not an integer");
   yaml_error("wrench:\n  tare_samples: 99999999999999\n", 2, "is not an integer");  // overflows int
   yaml_error("wrench:\n  tare_samples: -1\n", 2, "wrench.tare_samples: must be in [0, 1000000]");
-  yaml_error("targets:\n  max_candidates: 16\n", 2, "unknown key (expected one of: candidates, predict");
+  yaml_error("targets:\n  max_candidates: 16\n", 2, "unknown key (expected one of: candidates, source, learned, predict");
   yaml_error("targets:\n  candidates: [0.5, 0.2, 0.3]\n", 2, "targets.candidates[0]");
   yaml_error("targets:\n  candidates: {a: 1}\n", 2, "expected a list");
   yaml_error("admittance:\n  rotation_enabled: [true, false]\n", 2, "expected a list of 3 booleans");

@@ -234,3 +234,58 @@ TEST(RealTime, CopiedControllerStillNeverAllocates) {
   EXPECT_EQ(g_mallocs.load(), 0);
   EXPECT_EQ(out.candidates.size(), 16u);
 }
+
+TEST(RealTime, UpdateWhileLearningTargetsNeverAllocates) {
+  // targets.source both: dwells detected, places recorded, merged, promoted, forgotten, the full store
+  // replacing places, the candidates refreshed, teaching and forgetting on request, all inside the loop.
+  ControllerConfig cfg = test::test_config();
+  cfg.targets.source = TargetSource::Both;
+  cfg.targets.candidates = {Vec3(0.3, 0.0, 0.0), Vec3(-0.3, 0.0, 0.0)};
+  cfg.target_learning.forget_time = 100.0;
+  cfg.admittance.damping = Vec3(60.0, 60.0, 60.0);  // quick moves: many dwells in the run
+  Controller controller(cfg, test::rule_model());
+  // Passive: the robot rests where the hand leaves it, so every rest is a dwell (the candidates are still
+  // classified every cycle).
+  controller.set_shared_enabled(false);
+  Rng rng(5);
+  Input in;
+  Output out;
+  std::size_t most_candidates = 0, most_places = 0;
+  Vec3 goal = Vec3::Zero();
+  int resting = 0;
+  g_news = 0;
+  g_mallocs = 0;
+  g_counting = true;
+  for (int i = 0; i < 300000; ++i) {
+    // The operator pushes with 15 N toward a goal, lets go within 1 cm and rests 1 s there (a dwell),
+    // then picks the next: one of four places (they recur and are promoted) or, two times in three, a
+    // random one (the store fills and replaces, and forgets).
+    const Vec3 to_goal = goal - out.pose_command.position;
+    if (resting > 0) {
+      in.wrench_sensor.force = Vec3::Zero();
+      if (--resting == 0) {
+        const int k = static_cast<int>(rng.below(12));
+        goal = k < 4 ? Vec3(0.4 * std::cos(k * 1.5708), 0.4 * std::sin(k * 1.5708), 0.0)
+                     : Vec3(rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6), 0.0);
+      }
+    } else if (to_goal.norm() < 0.01 || (i % 3000) == 2999) {
+      resting = 1000;
+      in.wrench_sensor.force = Vec3::Zero();
+    } else {
+      in.wrench_sensor.force = 15.0 * to_goal.normalized();
+    }
+    if (i % 50021 == 0) controller.teach_target();
+    if (i % 147003 == 0) controller.forget_learned_targets();
+    if (i % 9973 == 0) in.sample_age = 1.0;  // a stale sample: a hold, which ends any stop
+    controller.update(in, out);
+    in.sample_age = 0.0;
+    in.pose_measured = out.pose_command;
+    most_candidates = std::max(most_candidates, out.candidates.size());
+    most_places = std::max(most_places, controller.learned_targets().size());
+  }
+  g_counting = false;
+  EXPECT_EQ(g_news.load(), 0) << "operator new called inside update() while learning targets";
+  EXPECT_EQ(g_mallocs.load(), 0) << "malloc called inside update() while learning targets";
+  EXPECT_GE(most_candidates, 6u) << "the four places should be promoted beside the given two";
+  EXPECT_EQ(most_places, kMaxCandidates) << "the random goals should fill the store";
+}

@@ -253,3 +253,30 @@ TEST(CaseStudy, TheTankOnTheSharedModeIsMeasuredAndCounted) {
   EXPECT_EQ(summary_json(r)["shared"]["tank_depletions"].get<std::uint64_t>(), at(r, "shared").tank_depletions);
   EXPECT_EQ(at(r, "shared").limit_violations, 0u);
 }
+
+TEST(CaseStudy, LearnedTargetsStartEmptyAndAreLearnedOverAUsersTrials) {
+  // One user, three trials on the same layout: trial 0 has no candidates (shared mode can predict
+  // nothing), and by the end of the session every object and place is a learned candidate near its
+  // true position (each is visited once per trial). The passive mode learns too but cannot use them.
+  CaseStudyRun run = small_run(false);
+  run.config.trials = 3;
+  run.targets = CaseStudyTargets::Learned;
+  const CaseStudyResult r = run_case_study(run);
+  const ModeResult& shared = at(r, "shared");
+  EXPECT_EQ(shared.tasks_completed, 18);
+  ASSERT_EQ(shared.force_mean_by_trial.size(), 3u);
+  EXPECT_TRUE(shared.learned);
+  EXPECT_GE(shared.learned_candidates, 6.0);
+  EXPECT_LE(shared.learned_position_error_p90, 0.02);
+  EXPECT_EQ(shared.false_candidates, 0);
+  const nlohmann::json j = summary_json(r);
+  EXPECT_EQ(j["shared"]["force_mean_by_trial"].size(), 3u);
+  EXPECT_TRUE(j["shared"].contains("learned_position_error_p90"));
+  EXPECT_NE(format_table(r).find("learned from the operator's dwells"), std::string::npos);
+  // Every object and every place at every action: no learning fields, a force by trial.
+  run.targets = CaseStudyTargets::All;
+  const CaseStudyResult all = run_case_study(run);
+  EXPECT_EQ(at(all, "shared").tasks_completed, 18);
+  EXPECT_FALSE(at(all, "shared").learned);
+  EXPECT_EQ(at(all, "shared").force_mean_by_trial.size(), 3u);
+}

@@ -13,6 +13,7 @@
 #include "sharc/energy_tank.hpp"
 #include "sharc/intention.hpp"
 #include "sharc/latch.hpp"
+#include "sharc/learned_targets.hpp"
 #include "sharc/motion.hpp"
 #include "sharc/safety.hpp"
 #include "sharc/status.hpp"
@@ -38,6 +39,7 @@ struct ControllerConfig {
   MotionConfig motion;
   IntentionConfig intention;
   TargetConfig targets;
+  TargetLearningConfig target_learning;
   SharedConfig shared;
   TankConfig tank;
   SafetyConfig safety;
@@ -50,6 +52,8 @@ struct ControllerConfig {
     visitor.section(SectionInfo{"motion", "the autonomous motion generator, Eq. 3-5"}, self.motion);
     visitor.section(SectionInfo{"intention", "operator intention estimation, Sec. 4"}, self.intention);
     visitor.section(SectionInfo{"targets", "target prediction, Sec. 6"}, self.targets);
+    visitor.section(SectionInfo{"target_learning", "targets from demonstration: dwells become candidate places"},
+                    self.target_learning);
     visitor.section(SectionInfo{"shared", "the shared controller, Sec. 5 / Algorithm 1"}, self.shared);
     visitor.section(SectionInfo{"tank", "passivity guard: an energy tank on the autonomous motion"}, self.tank);
     visitor.section(SectionInfo{"safety", "the safety envelope, enforced inside the loop"}, self.safety);
@@ -136,8 +140,16 @@ class Controller {
 
   //! Restarts at `pose`: clears motion, selection, latches, counters; begins taring if configured.
   void reset(const Pose& pose) noexcept;
-  //! Replaces the candidate targets (at most kMaxCandidates); false if refused.
+  //! Replaces the given candidate targets (at most kMaxCandidates); false if refused. With
+  //! targets.source learned they are kept but not used; with both, the learned ones follow them.
   bool set_candidates(std::span<const Vec3> positions) noexcept;
+  //! The learned places come from `store` from now on (nullptr: the controller's own, seeded from
+  //! targets.learned). The store must outlive its use here; it keeps its own target_learning settings.
+  void attach_target_store(LearnedTargetStore* store) noexcept;
+  //! The last measured position becomes a learned candidate at once; false before any valid input.
+  bool teach_target() noexcept;
+  //! Forgets every learned place.
+  void forget_learned_targets() noexcept;
   //! Selects a target explicitly (index into the candidates); false if out of range.
   bool select_target(int index) noexcept;
   //! Drops the current target and starts a new decision.
@@ -156,6 +168,9 @@ class Controller {
   [[nodiscard]] const EnergyTank& tank() const noexcept { return tank_; }
   [[nodiscard]] bool shared_enabled() const noexcept { return decision_.shared_enabled(); }
   [[nodiscard]] std::span<const CandidateState> candidates() const noexcept { return decision_.candidates().states(); }
+  //! The learned places (the attached store's, or the controller's own).
+  [[nodiscard]] const LearnedTargetStore& learned_targets() const noexcept { return store(); }
+  [[nodiscard]] const DwellDetector& dwell_detector() const noexcept { return dwell_; }
 
  private:
   void initialise(const Pose& pose) noexcept;
@@ -174,6 +189,15 @@ class Controller {
   [[nodiscard]] EnergyTank::Flows step_flows(const Vec3& v_before, const Vec3& v_after, const Vec3& a,
                                              const Vec3& force_base, const Vec3& autonomy_force) const noexcept;
   void fill_output(Output& output, Status status) noexcept;
+  //! Targets from demonstration, once per cycle: the dwell detector sees the measured motion, a dwell
+  //! goes to the store, operating time passes, and the candidates are refreshed when the store changed.
+  void learn_targets(double dt, const Vec3& position_measured, double force_measured, bool ok) noexcept;
+  //! The one place the decision layer's candidates are rebuilt: given, learned or both (targets.source).
+  void refresh_candidates() noexcept;
+  [[nodiscard]] LearnedTargetStore& store() noexcept { return attached_store_ ? *attached_store_ : own_store_; }
+  [[nodiscard]] const LearnedTargetStore& store() const noexcept {
+    return attached_store_ ? *attached_store_ : own_store_;
+  }
 
   ControllerConfig config_;
   WrenchPreprocessor wrench_;
@@ -184,6 +208,17 @@ class Controller {
   SafetyLatch latch_;
   VariableAdmittance variable_;
   EnergyTank tank_;
+
+  // Targets from demonstration (targets.source learned or both).
+  DwellDetector dwell_;
+  LearnedTargetStore own_store_;
+  LearnedTargetStore* attached_store_ = nullptr;
+  std::uint64_t store_revision_ = 0;  //!< of the store when the candidates were last refreshed
+  std::array<Vec3, kMaxCandidates> given_{};  //!< targets.candidates or set_candidates()'s
+  std::size_t given_count_ = 0;
+  std::array<Vec3, kMaxCandidates> merged_{};  //!< scratch: given then learned
+  Vec3 last_measured_{Vec3::Zero()};
+  bool has_measured_ = false;
 
   bool initialised_ = false;
   CompliantState state_{};

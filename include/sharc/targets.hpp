@@ -28,11 +28,33 @@ enum class PredictionRule : std::uint8_t {
 [[nodiscard]] std::string_view to_string(PredictionRule r) noexcept;
 [[nodiscard]] bool prediction_rule_from_string(std::string_view name, PredictionRule& out) noexcept;
 
+//! Where the candidate targets come from.
+enum class TargetSource : std::uint8_t {
+  Given,    //!< targets.candidates, or set_candidates(): typed in
+  Learned,  //!< the places the operator keeps dwelling at (sharc/learned_targets.hpp)
+  Both,     //!< the given ones first, then the learned ones, up to kMaxCandidates in all
+};
+[[nodiscard]] std::string_view to_string(TargetSource s) noexcept;
+[[nodiscard]] bool target_source_from_string(std::string_view name, TargetSource& out) noexcept;
+
+//! A learned place as it is stored in the `targets:` block: where, how often visited, and how long ago
+//! (operating time since the last visit).
+struct LearnedPlace {
+  Vec3 position{Vec3::Zero()};  //!< base frame [m]
+  unsigned visits = 1;
+  double idle = 0.0;            //!< [s]
+};
+using LearnedPlaces = std::vector<LearnedPlace>;
+
 // name, type, default, unit, bounds, description
 #define SHARC_TARGET_PARAMETERS(P)                                                                           \
   P(candidates, Points,                                                                                     \
     (Points{Vec3(0.55, 0.25, 0.30), Vec3(0.55, -0.25, 0.30), Vec3(0.40, 0.35, 0.30), Vec3(0.40, -0.35, 0.30)}), \
     "m", in(-kMaxCandidateCoordinate, kMaxCandidateCoordinate), "known candidate targets, base frame (at most 32)") \
+  P(source, TargetSource, TargetSource::Given, "", finite(),                                                \
+    "given: the candidates above; learned: the places the operator dwells at; both: given first, then learned") \
+  P(learned, LearnedPlaces, LearnedPlaces{}, "m", in(-kMaxCandidateCoordinate, kMaxCandidateCoordinate),    \
+    "learned places the session starts with (sharc targets writes them), base frame (at most 32)")           \
   P(predict, bool, true, "", finite(), "select the target the operator heads for (Sec. 6); false = only by request") \
   P(prediction, PredictionRule, PredictionRule::Belief, "", finite(),                                        \
     "paper: the unique Coinciding candidate (Sec. 6); belief: a posterior over the candidates, computed only with this rule (docs/ARCHITECTURE.md)") \

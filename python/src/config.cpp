@@ -32,6 +32,18 @@ py::object value(const BehaviourMap& map) {
 }
 py::object value(PredictionRule r) { return py::str(std::string(to_string(r))); }
 py::object value(AdmittanceLaw law) { return py::str(std::string(to_string(law))); }
+py::object value(TargetSource source) { return py::str(std::string(to_string(source))); }
+py::object value(const LearnedPlaces& places) {
+  py::list l;
+  for (const LearnedPlace& p : places) {
+    py::dict d;
+    d["position"] = value(p.position);
+    d["visits"] = py::int_(p.visits);
+    d["idle"] = py::float_(p.idle);
+    l.append(d);
+  }
+  return l;
+}
 
 // The tables as nested dicts.
 struct DictWriter {

@@ -15,6 +15,7 @@ void ControllerConfig::validate() const {
   motion.validate();
   intention.validate();
   targets.validate();
+  target_learning.validate();
   shared.validate();
   tank.validate();
   safety.validate(period);
@@ -38,7 +39,14 @@ Controller::Controller(const ControllerConfig& config, std::optional<MlpModel> m
       variable_(config_.admittance.law, config_.admittance.duchaine, config_.admittance.lecours,
                 config_.admittance.mass, config_.admittance.damping),
       tank_(config_.tank),
-      mass_previous_(config_.admittance.mass) {}
+      dwell_(config_.target_learning),
+      own_store_(config_.target_learning),
+      mass_previous_(config_.admittance.mass) {
+  given_count_ = config_.targets.candidates.size();  // at most kMaxCandidates: validated
+  std::copy(config_.targets.candidates.begin(), config_.targets.candidates.end(), given_.begin());
+  (void)own_store_.load(config_.targets.learned);  // validated
+  if (config_.targets.source != TargetSource::Given) refresh_candidates();
+}
 
 void Controller::initialise(const Pose& pose) noexcept {
   state_ = CompliantState{};
@@ -64,6 +72,7 @@ void Controller::reset(const Pose& pose) noexcept {
   tank_.reset_counters();
   port_energy_ = 0.0;
   decision_.reset(pose.position);
+  dwell_.reset();
   if (all_finite(pose) && pose.orientation.norm() > 0.5) {
     initialise(pose);
   } else {
@@ -72,7 +81,55 @@ void Controller::reset(const Pose& pose) noexcept {
 }
 
 bool Controller::set_candidates(std::span<const Vec3> positions) noexcept {
-  return decision_.set_candidates(positions, state_.position);
+  if (config_.targets.source == TargetSource::Given) {
+    if (!decision_.set_candidates(positions, state_.position)) return false;
+  } else if (positions.size() > kMaxCandidates ||
+             !std::all_of(positions.begin(), positions.end(), [](const Vec3& p) {
+               return p.allFinite() && p.cwiseAbs().maxCoeff() <= kMaxCandidateCoordinate;
+             })) {
+    return false;
+  }
+  given_count_ = positions.size();
+  std::copy(positions.begin(), positions.end(), given_.begin());
+  if (config_.targets.source != TargetSource::Given) refresh_candidates();
+  return true;
+}
+
+void Controller::attach_target_store(LearnedTargetStore* store) noexcept {
+  attached_store_ = store;
+  if (config_.targets.source != TargetSource::Given) refresh_candidates();
+}
+
+bool Controller::teach_target() noexcept {
+  if (!has_measured_ || !store().teach(last_measured_)) return false;
+  if (config_.targets.source != TargetSource::Given) refresh_candidates();
+  return true;
+}
+
+void Controller::forget_learned_targets() noexcept {
+  store().clear();
+  if (config_.targets.source != TargetSource::Given) refresh_candidates();
+}
+
+void Controller::refresh_candidates() noexcept {
+  std::size_t n = 0;
+  if (config_.targets.source != TargetSource::Learned)
+    for (std::size_t i = 0; i < given_count_; ++i) merged_[n++] = given_[i];
+  if (config_.targets.source != TargetSource::Given)
+    n += store().candidates(std::span<Vec3>(merged_.data() + n, merged_.size() - n));
+  (void)decision_.set_candidates(std::span<const Vec3>(merged_.data(), n), state_.position);  // checked on entry
+  store_revision_ = store().revision();
+}
+
+void Controller::learn_targets(double dt, const Vec3& position_measured, double force_measured, bool ok) noexcept {
+  if (config_.targets.source == TargetSource::Given) return;
+  LearnedTargetStore& places = store();
+  const bool dwelled = dwell_.update(dt, position_measured, force_measured, ok);
+  if (dwelled) (void)places.record_dwell(dwell_.dwell_position());
+  if (ok) places.advance(dt);
+  // Refreshing restarts the decision: only at a dwell (the robot stands, as between two actions) or
+  // while nothing is selected, never under a target being executed.
+  if (places.revision() != store_revision_ && (dwelled || decision_.selected() < 0)) refresh_candidates();
 }
 
 bool Controller::select_target(int index) noexcept { return decision_.select(index, state_.position); }
@@ -240,6 +297,11 @@ Status Controller::update(const Input& input, Output& output) noexcept {
     mass_previous_ = variable_.mass();
     port_energy_ -= dt * w_op.force.dot(0.5 * (velocity_before + state_.velocity));
   }
+  if (valid) {
+    last_measured_ = input.pose_measured.position;
+    has_measured_ = true;
+  }
+  learn_targets(dt, input.pose_measured.position, findings.force, valid && status == Status::Ok);
   fill_output(output, status);
   return status;
 }

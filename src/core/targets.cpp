@@ -51,11 +51,43 @@ bool prediction_rule_from_string(std::string_view name, PredictionRule& out) noe
   return false;
 }
 
+std::string_view to_string(TargetSource s) noexcept {
+  switch (s) {
+    case TargetSource::Given: return "given";
+    case TargetSource::Learned: return "learned";
+    case TargetSource::Both: return "both";
+  }
+  return "unknown";
+}
+
+bool target_source_from_string(std::string_view name, TargetSource& out) noexcept {
+  for (auto s : {TargetSource::Given, TargetSource::Learned, TargetSource::Both}) {
+    if (to_string(s) == name) {
+      out = s;
+      return true;
+    }
+  }
+  return false;
+}
+
 void TargetConfig::validate() const {
   validate_parameters(*this, "targets");
   if (candidates.size() > kMaxCandidates)
     throw ConfigError("targets.candidates", "has " + std::to_string(candidates.size()) + " entries; at most " +
                                                 std::to_string(kMaxCandidates) + " are supported");
+  if (learned.size() > kMaxCandidates)
+    throw ConfigError("targets.learned", "has " + std::to_string(learned.size()) + " entries; at most " +
+                                             std::to_string(kMaxCandidates) + " are supported");
+  for (std::size_t k = 0; k < learned.size(); ++k) {
+    const std::string at = "targets.learned[" + std::to_string(k) + "]";
+    for (int i = 0; i < 3; ++i)
+      if (!(std::isfinite(learned[k].position[i]) && std::abs(learned[k].position[i]) <= kMaxCandidateCoordinate))
+        throw ConfigError(at + ".position[" + std::to_string(i) + "]",
+                          "must be in [-1000, 1000] [m]");
+    if (learned[k].visits < 1) throw ConfigError(at + ".visits", "must be >= 1");
+    if (!(std::isfinite(learned[k].idle) && learned[k].idle >= 0.0))
+      throw ConfigError(at + ".idle", "must be >= 0 [s]");
+  }
   if (!(belief_release < belief_select && belief_select <= belief_switch))
     throw ConfigError("targets.belief_select",
                       "needs targets.belief_release < targets.belief_select <= targets.belief_switch");

@@ -32,6 +32,13 @@ json to_value(const Points& list) {
 }
 json to_value(PredictionRule r) { return std::string(to_string(r)); }
 json to_value(AdmittanceLaw law) { return std::string(to_string(law)); }
+json to_value(TargetSource source) { return std::string(to_string(source)); }
+json to_value(const LearnedPlaces& places) {
+  json j = json::array();
+  for (const LearnedPlace& p : places)
+    j.push_back({{"position", to_value(p.position)}, {"visits", p.visits}, {"idle", p.idle}});
+  return j;
+}
 json to_value(const BehaviourMap& map) {
   // An array of pairs, not an object: the order of the class -> behaviour list is kept.
   json j = json::array();
@@ -84,6 +91,31 @@ struct Reader {
     if (!j.is_string()) fail(path, "expected a string");
     const auto text = j.get<std::string>();
     if (!prediction_rule_from_string(text, v)) fail(path, "'" + text + "' is not one of paper, belief");
+  }
+  void read(const json& j, const std::string& path, TargetSource& v) const {
+    if (!j.is_string()) fail(path, "expected a string");
+    const auto text = j.get<std::string>();
+    if (!target_source_from_string(text, v)) fail(path, "'" + text + "' is not one of given, learned, both");
+  }
+  void read(const json& j, const std::string& path, LearnedPlaces& places) const {
+    if (!j.is_array()) fail(path, "expected a list of {position, visits, idle}");
+    places.clear();
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      const std::string p = at(path, i);
+      const json& e = j[i];
+      if (!e.is_object()) fail(p, "expected {position, visits, idle}");
+      for (const auto& [key, value] : e.items())
+        if (key != "position" && key != "visits" && key != "idle") fail(p + "." + key, "unknown key (position, visits, idle)");
+      if (!e.contains("position")) fail(p + ".position", "is missing");
+      LearnedPlace place;
+      read(e["position"], p + ".position", place.position);
+      if (e.contains("visits")) place.visits = static_cast<unsigned>(integer(e["visits"], p + ".visits", 1, 1000000000));
+      if (e.contains("idle")) {
+        place.idle = number(e["idle"], p + ".idle");
+        if (place.idle < 0.0) fail(p + ".idle", "must be >= 0");
+      }
+      places.push_back(place);
+    }
   }
   void read(const json& j, const std::string& path, AdmittanceLaw& v) const {
     if (!j.is_string()) fail(path, "expected a string");

@@ -238,6 +238,33 @@ void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::strin
   const std::string name = get_string(doc, n, path);
   if (!prediction_rule_from_string(name, v)) fail_field(doc, n, path, "'" + name + "' is not one of paper, belief");
 }
+void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, TargetSource& v) {
+  const std::string name = get_string(doc, n, path);
+  if (!target_source_from_string(name, v)) fail_field(doc, n, path, "'" + name + "' is not one of given, learned, both");
+}
+void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, LearnedPlaces& v) {
+  if (!n.IsSequence()) fail_field(doc, n, path, "expected a list of {position: [x, y, z], visits: n, idle: s}");
+  v.clear();
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string at = path + "[" + std::to_string(i) + "]";
+    const YAML::Node& place = n[i];
+    if (!place.IsMap()) fail_field(doc, place, at, "expected {position: [x, y, z], visits: n, idle: s}");
+    check_keys(doc, place, at, {"position", "visits", "idle"});
+    if (!place["position"]) fail_field(doc, place, at + ".position", "is missing");
+    LearnedPlace p;
+    p.position = get_vec3(doc, place["position"], at + ".position");
+    if (place["visits"]) {
+      const int visits = get_int(doc, place["visits"], at + ".visits");
+      if (visits < 1) fail_field(doc, place["visits"], at + ".visits", "must be >= 1");
+      p.visits = static_cast<unsigned>(visits);
+    }
+    if (place["idle"]) {
+      p.idle = get_double(doc, place["idle"], at + ".idle");
+      if (!(p.idle >= 0.0)) fail_field(doc, place["idle"], at + ".idle", "must be >= 0 [s]");
+    }
+    v.push_back(p);
+  }
+}
 void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, AdmittanceLaw& v) {
   const std::string name = get_string(doc, n, path);
   if (!admittance_law_from_string(name, v))
@@ -287,6 +314,15 @@ ValueText value_text(const BehaviourMap& v) {
 }
 
 ValueText value_text(PredictionRule v) { return {std::string(to_string(v)), {}}; }
+ValueText value_text(TargetSource v) { return {std::string(to_string(v)), {}}; }
+ValueText value_text(const LearnedPlaces& v) {
+  if (v.empty()) return {"[]", {}};
+  ValueText t;
+  for (const LearnedPlace& p : v)
+    t.block.push_back("- {position: " + triple(p.position.x(), p.position.y(), p.position.z()) +
+                      ", visits: " + std::to_string(p.visits) + ", idle: " + number(p.idle) + "}");
+  return t;
+}
 ValueText value_text(AdmittanceLaw v) { return {std::string(to_string(v)), {}}; }
 
 std::string_view type_name(double) { return "number"; }
@@ -301,6 +337,8 @@ std::string_view type_name(const AxisFlags&) { return "[bool, bool, bool]"; }
 std::string_view type_name(const Points&) { return "list of [x, y, z]"; }
 std::string_view type_name(const BehaviourMap&) { return "map: class name -> behaviour"; }
 std::string_view type_name(PredictionRule) { return "paper | belief"; }
+std::string_view type_name(TargetSource) { return "given | learned | both"; }
+std::string_view type_name(const LearnedPlaces&) { return "list of {position: [x, y, z], visits, idle [s]}"; }
 std::string_view type_name(AdmittanceLaw) { return "constant | duchaine | lecours"; }
 
 }  // namespace sharc::io

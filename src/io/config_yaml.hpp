@@ -70,6 +70,8 @@ void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::strin
 void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, Points& v);
 void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, BehaviourMap& v);
 void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, PredictionRule& v);
+void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, TargetSource& v);
+void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, LearnedPlaces& v);
 void read_value(const ConfigDocument& doc, const YAML::Node& n, const std::string& path, AdmittanceLaw& v);
 
 //! One value of each parameter type as YAML text ("0.001", "[0.2, -0.6, 0.15]"); lists and maps as
@@ -90,6 +92,8 @@ struct ValueText {
 [[nodiscard]] ValueText value_text(const Points& v);
 [[nodiscard]] ValueText value_text(const BehaviourMap& v);
 [[nodiscard]] ValueText value_text(PredictionRule v);
+[[nodiscard]] ValueText value_text(TargetSource v);
+[[nodiscard]] ValueText value_text(const LearnedPlaces& v);
 [[nodiscard]] ValueText value_text(AdmittanceLaw v);
 //! The type as docs/PARAMETERS.md names it.
 [[nodiscard]] std::string_view type_name(double);
@@ -104,6 +108,8 @@ struct ValueText {
 [[nodiscard]] std::string_view type_name(const Points&);
 [[nodiscard]] std::string_view type_name(const BehaviourMap&);
 [[nodiscard]] std::string_view type_name(PredictionRule);
+[[nodiscard]] std::string_view type_name(TargetSource);
+[[nodiscard]] std::string_view type_name(const LearnedPlaces&);
 [[nodiscard]] std::string_view type_name(AdmittanceLaw);
 
 namespace detail {

@@ -120,6 +120,7 @@ struct TrialResult {
   double path = 0.0, time = 0.0, latency_sum = 0.0, fight_time = 0.0;
   int latency_n = 0;
   ModeResult counts;  //!< the integer fields of one trial
+  std::vector<Vec3> learned;  //!< --targets learned, a user's last trial: the candidates at its end
 };
 
 // Mode/behaviour as small integers for the logs (gnuplot reads numbers).
@@ -200,7 +201,8 @@ struct TrialSpec {
 // The plant and operator factories may load files (MuJoCo's XML parser): one at a time.
 std::mutex g_factory_mutex;
 
-void run_trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc) {
+// `store`: the user's learned places (--targets learned), kept from trial to trial; else null.
+void run_trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc, LearnedTargetStore* store) {
   const CaseStudyConfig& cfg = run.config;
   const double dt = run.controller.period;
   const bool shared = spec.mode->shared;
@@ -218,8 +220,12 @@ void run_trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc)
   // with A7's +-175 deg this gives the iiwa a natural elbow-up posture over the table.
   const Pose start{cfg.start, Quat(Eigen::AngleAxisd(std::numbers::pi, Vec3::UnitY()))};
   plant->reset(start);
+  if (store) controller_config.targets.source = TargetSource::Learned;
   Controller controller(controller_config, run.model);
+  if (store) controller.attach_target_store(store);
   controller.set_shared_enabled(shared);
+  std::vector<Vec3> all_targets(cfg.objects);  // --targets all
+  all_targets.insert(all_targets.end(), cfg.places.begin(), cfg.places.end());
   op->release(0.0);
 
   std::unique_ptr<io::AtomicFile> log;
@@ -323,13 +329,23 @@ void run_trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc)
     const int choice = static_cast<int>(rng.below(pool.size()));
     current_goal = choice;
     const Vec3 goal = candidates[static_cast<std::size_t>(choice)];
-    controller.set_candidates(candidates);
+    // Given: the task-aware set. All: every target. Learned: the controller's own, refreshed at dwells.
+    if (run.targets == CaseStudyTargets::Given) controller.set_candidates(candidates);
+    if (run.targets == CaseStudyTargets::All) controller.set_candidates(all_targets);
+    const std::size_t offered = run.targets == CaseStudyTargets::Given ? candidates.size() : out.candidates.size();
+    // A selection is right when it is the goal: by index into the given set, else by position.
+    const auto is_goal = [&](int selected) {
+      if (run.targets == CaseStudyTargets::Given) return selected == choice;
+      return selected >= 0 && static_cast<std::size_t>(selected) < out.candidates.size() &&
+             (out.candidates[static_cast<std::size_t>(selected)].position - goal).norm() < cfg.goal_tolerance;
+    };
     op->set_goal(t, goal, plant->pose());
 
     const double action_start = t;
     action_energy = 0.0;
     double first_push = -1.0, dwell = 0.0;
     int first_selection = -1;
+    bool first_correct = false;
     bool done = false;
     std::array<bool, 3> logged{};  // snapshots of the virtual trajectories taken (see below)
     double hold_time = 0.0;
@@ -351,7 +367,8 @@ void run_trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc)
       if (first_push < 0.0 && hand.force.norm() > 1.0) first_push = t;
       if (first_selection < 0 && out.selected_target >= 0) {
         first_selection = out.selected_target;
-        if (first_selection == choice && first_push >= 0.0) {
+        first_correct = is_goal(first_selection);
+        if (first_correct && first_push >= 0.0) {
           acc.latency_sum += t - first_push;
           ++acc.latency_n;
         }
@@ -387,9 +404,9 @@ void run_trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc)
     acc.counts.energy_injected_max =
         acc.counts.energy_actions ? std::max(acc.counts.energy_injected_max, action_energy) : action_energy;
     ++acc.counts.energy_actions;
-    if (shared && candidates.size() >= 2) {
+    if (shared && offered >= 2) {
       ++acc.counts.predictions;
-      if (first_selection == choice) ++acc.counts.predictions_correct;
+      if (first_correct) ++acc.counts.predictions_correct;
     }
     if (!done) {  // the operator gave up: the remaining actions count as not completed
       ++acc.counts.failed_actions;
@@ -413,11 +430,63 @@ void run_trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc)
   acc.counts.overrides += out.counters.overrides;
   acc.counts.tank_depletions += out.counters.tank_depletions;
   ++acc.counts.trials;
+  if (store) {
+    acc.learned.resize(kMaxCandidates);
+    acc.learned.resize(store->candidates(acc.learned));
+  }
   if (log) log->commit();
   if (decisions) decisions->commit();
 }
 
 // Adds the trials of one mode in (user, trial) order.
+// p-th percentile (linear between ranks) of `v`; 0 for none.
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double rank = p / 100.0 * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(rank);
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (rank - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+// --targets all or learned: the force by trial index and, learned, what each user's session learned.
+void merge_learning(const CaseStudyConfig& cfg, CaseStudyTargets targets, const std::vector<TrialResult>& trials,
+                    int users, int per_user, ModeResult& r) {
+  if (targets == CaseStudyTargets::Given) return;
+  for (int k = 0; k < per_user; ++k) {
+    Accumulator f;
+    for (int user = 0; user < users; ++user) f.merge(trials[static_cast<std::size_t>(user * per_user + k)].force);
+    r.force_mean_by_trial.push_back(f.mean);
+  }
+  if (targets != CaseStudyTargets::Learned) return;
+  r.learned = true;
+  std::vector<Vec3> truth(cfg.objects);
+  truth.insert(truth.end(), cfg.places.begin(), cfg.places.end());
+  const auto horizontal = [](const Vec3& a, const Vec3& b) { return (a - b).head<2>().norm(); };
+  constexpr double kFalse = 0.05;  // [m]
+  std::vector<double> worst_error;
+  double count = 0.0;
+  for (int user = 0; user < users; ++user) {
+    const std::vector<Vec3>& learned = trials[static_cast<std::size_t>(user * per_user + per_user - 1)].learned;
+    count += static_cast<double>(learned.size());
+    double worst = 0.0;
+    for (const Vec3& target : truth) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const Vec3& c : learned) nearest = std::min(nearest, horizontal(target, c));
+      worst = std::max(worst, nearest);
+    }
+    // No candidate near a target: its error is the workcell's size, not infinity (JSON has none).
+    worst_error.push_back(std::isfinite(worst) ? worst : 1.0);
+    for (const Vec3& c : learned) {
+      double nearest = horizontal(c, cfg.start);
+      for (const Vec3& target : truth) nearest = std::min(nearest, horizontal(c, target));
+      if (nearest > kFalse) ++r.false_candidates;
+    }
+  }
+  r.learned_candidates = users > 0 ? count / users : 0.0;
+  r.learned_position_error_p90 = percentile(worst_error, 90.0);
+}
+
 ModeResult merge_trials(const CaseStudyMode& mode, const std::vector<TrialResult>& trials, int users, int per_user) {
   ModeResult r;
   r.mode = mode.name;
@@ -476,6 +545,25 @@ ModeResult merge_trials(const CaseStudyMode& mode, const std::vector<TrialResult
 
 }  // namespace
 
+std::string_view to_string(CaseStudyTargets t) noexcept {
+  switch (t) {
+    case CaseStudyTargets::Given: return "given";
+    case CaseStudyTargets::All: return "all";
+    case CaseStudyTargets::Learned: return "learned";
+  }
+  return "unknown";
+}
+
+bool case_study_targets_from_string(std::string_view name, CaseStudyTargets& out) noexcept {
+  for (auto t : {CaseStudyTargets::Given, CaseStudyTargets::All, CaseStudyTargets::Learned}) {
+    if (to_string(t) == name) {
+      out = t;
+      return true;
+    }
+  }
+  return false;
+}
+
 CaseStudyResult run_case_study(const CaseStudyRun& run) {
   run.config.validate();
   std::vector<const CaseStudyMode*> modes;
@@ -484,22 +572,31 @@ CaseStudyResult run_case_study(const CaseStudyRun& run) {
   const int users = run.config.users, per_user = run.config.trials;
   const int per_mode = users * per_user;
   const int total = per_mode * static_cast<int>(modes.size());
-  // Every (mode, user, trial) is a job with its own slot: the threads only decide who computes it.
+  // Every (mode, user, trial) has its own slot: the threads only decide who computes it. A job is one
+  // trial; with learned targets it is a user's trials in order, on that user's store.
   std::vector<TrialResult> results(static_cast<std::size_t>(total));
+  const bool learning = run.targets == CaseStudyTargets::Learned;
+  const int trials_per_job = learning ? per_user : 1;
+  const int jobs = total / trials_per_job;
   std::atomic<int> next{0};
   std::mutex progress_mutex;
   int done = 0;
   auto work = [&] {
-    for (int job = next.fetch_add(1); job < total; job = next.fetch_add(1)) {
-      const int m = job / per_mode, user = (job % per_mode) / per_user, trial = job % per_user;
-      // The same task order and noise in every mode: the comparison differs only in the controller.
-      const unsigned seed = run.config.seed * 7919u + static_cast<unsigned>(user) * 104729u +
-                            static_cast<unsigned>(trial) * 1299709u;
-      run_trial(run, TrialSpec{modes[static_cast<std::size_t>(m)], user, trial, seed},
-                results[static_cast<std::size_t>(job)]);
-      if (run.progress) {
-        const std::lock_guard<std::mutex> lock(progress_mutex);
-        run.progress(++done, total);
+    for (int job = next.fetch_add(1); job < jobs; job = next.fetch_add(1)) {
+      std::optional<LearnedTargetStore> store;
+      if (learning) store.emplace(run.controller.target_learning);  // a new workcell: nothing learned
+      for (int k = 0; k < trials_per_job; ++k) {
+        const int slot = job * trials_per_job + k;
+        const int m = slot / per_mode, user = (slot % per_mode) / per_user, trial = slot % per_user;
+        // The same task order and noise in every mode: the comparison differs only in the controller.
+        const unsigned seed = run.config.seed * 7919u + static_cast<unsigned>(user) * 104729u +
+                              static_cast<unsigned>(trial) * 1299709u;
+        run_trial(run, TrialSpec{modes[static_cast<std::size_t>(m)], user, trial, seed},
+                  results[static_cast<std::size_t>(slot)], store ? &*store : nullptr);
+        if (run.progress) {
+          const std::lock_guard<std::mutex> lock(progress_mutex);
+          run.progress(++done, total);
+        }
       }
     }
   };
@@ -507,7 +604,7 @@ CaseStudyResult run_case_study(const CaseStudyRun& run) {
   const int threads = run.trace ? 1
                                 : std::clamp(run.threads > 0 ? run.threads
                                                              : static_cast<int>(std::thread::hardware_concurrency()),
-                                             1, total);
+                                             1, jobs);
   if (threads == 1) {
     work();
   } else {
@@ -533,7 +630,9 @@ CaseStudyResult run_case_study(const CaseStudyRun& run) {
     const std::vector<TrialResult> slice(results.begin() + static_cast<long>(m) * per_mode,
                                          results.begin() + static_cast<long>(m + 1) * per_mode);
     r.modes.push_back(merge_trials(*modes[m], slice, users, per_user));
+    merge_learning(run.config, run.targets, slice, users, per_user, r.modes.back());
   }
+  r.targets = run.targets;
   return r;
 }
 
@@ -657,6 +756,28 @@ std::string format_table(const CaseStudyResult& r) {
     return std::string(cell);
   });
   line("tank depletions", [&](const ModeResult& m) { return std::to_string(m.tank_depletions); });
+  if (r.targets != CaseStudyTargets::Given) {
+    // Where the candidates came from, and what that cost trial by trial: the learning curve.
+    o << "\ncandidate targets: "
+      << (r.targets == CaseStudyTargets::All ? "every object and place at every action (typed, not task-aware)"
+                                             : "learned from the operator's dwells; each user starts with none")
+      << "\n";
+    for (const ModeResult& m : r.modes) {
+      o << "  " << m.mode << ", mean force by trial [N]:";
+      for (std::size_t k = 0; k < m.force_mean_by_trial.size(); ++k) {
+        std::snprintf(buf, sizeof buf, " %zu: %.2f", k, m.force_mean_by_trial[k]);
+        o << buf;
+      }
+      o << "\n";
+      if (m.learned && m.shared) {
+        std::snprintf(buf, sizeof buf,
+                      "    at the end of a user's trials: %.1f learned candidates on average; every true target within "
+                      "%.3f m of one (horizontally) for 90 %% of the users; %d false candidates over all users\n",
+                      m.learned_candidates, m.learned_position_error_p90, m.false_candidates);
+        o << buf;
+      }
+    }
+  }
   if (shared && passive) {
     std::snprintf(buf, sizeof buf,
                   "mean force per user, %s vs passive: paired Wilcoxon signed-rank p = %.3g (%zu users)\n",
@@ -705,6 +826,12 @@ nlohmann::json summary_json(const CaseStudyResult& r) {
                    {"nonfinite_outputs", m.nonfinite_outputs},
                    {"safe_stops", m.safe_stops},
                    {"tasks_completed", m.tasks_completed}};
+    if (!m.force_mean_by_trial.empty()) j["force_mean_by_trial"] = m.force_mean_by_trial;
+    if (m.learned) {
+      j["learned_candidates"] = m.learned_candidates;
+      j["learned_position_error_p90"] = m.learned_position_error_p90;
+      j["false_candidates"] = m.false_candidates;
+    }
     if (m.shared) {
       j["target_prediction_accuracy"] = prediction_accuracy(m);
       j["target_predictions"] = m.predictions;

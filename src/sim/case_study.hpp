@@ -137,6 +137,16 @@ struct CaseStudyMode {
 //! The mode called `name`; throws std::invalid_argument listing the known names otherwise.
 [[nodiscard]] const CaseStudyMode& case_study_mode(std::string_view name);
 
+//! The candidate targets each action offers the controller (`sharc case-study --targets`).
+enum class CaseStudyTargets : std::uint8_t {
+  Given,    //!< task-aware: the objects still to pick, or the places still free (the default)
+  All,      //!< every object position and every place, at every action: what a learned set can know
+  Learned,  //!< none typed: targets.source learned; each user starts empty, the layout repeats over its trials
+};
+[[nodiscard]] std::string_view to_string(CaseStudyTargets t) noexcept;
+//! False for a name that is not given, all or learned.
+[[nodiscard]] bool case_study_targets_from_string(std::string_view name, CaseStudyTargets& out) noexcept;
+
 //! Results of one mode over all users and trials.
 struct ModeResult {
   std::string mode;            //!< CaseStudyMode::name
@@ -170,6 +180,16 @@ struct ModeResult {
   int energy_actions = 0;               //!< actions measured
   std::uint64_t tank_depletions = 0;    //!< Counters::tank_depletions, summed
   FaultCounts faults{};
+  // With --targets all or learned (reported then only).
+  std::vector<double> force_mean_by_trial;  //!< mean |F| over every user's trial k, by k [N]
+  bool learned = false;                     //!< --targets learned: the fields below are measured
+  //! At the end of each user's session: the mean count of learned candidates, the 90th percentile over
+  //! users of the largest horizontal distance from a true target (object or place) to its nearest learned
+  //! candidate [m], and the candidates farther than 5 cm (horizontally) from every true target and from
+  //! the start, summed over users.
+  double learned_candidates = 0.0;
+  double learned_position_error_p90 = 0.0;
+  int false_candidates = 0;
 };
 
 //! The force above which an assisting controller counts as fought (fight_time) [N].
@@ -177,6 +197,7 @@ inline constexpr double kFightForce = 20.0;
 
 struct CaseStudyResult {
   std::vector<ModeResult> modes;  //!< in the order asked for
+  CaseStudyTargets targets = CaseStudyTargets::Given;
   //! The mode called `name`, or nullptr.
   [[nodiscard]] const ModeResult* find(std::string_view name) const noexcept;
 };
@@ -199,6 +220,7 @@ struct CaseStudyRun {
   PlantFactory plant;
   OperatorFactory make_operator;
   std::vector<std::string> modes{"shared", "passive"};  //!< names from case_study_modes()
+  CaseStudyTargets targets = CaseStudyTargets::Given;
   //! Worker threads over the trials; 0: one per core. The result does not depend on it: every trial
   //! is computed alone and the trials are merged in a fixed order.
   int threads = 0;

@@ -56,6 +56,8 @@ CaseStudyRun case_study_run(const io::ConfigDocument& doc, std::optional<MlpMode
     cs.controller.targets.prediction = rule == "paper" ? PredictionRule::Paper : PredictionRule::Belief;
   }
   if (!overrides.tank.empty()) cs.controller.tank.enabled = overrides.tank == "on";
+  if (!overrides.targets.empty() && !case_study_targets_from_string(overrides.targets, cs.targets))
+    throw std::invalid_argument("--targets '" + overrides.targets + "' is not one of given, all, learned");
   cs.threads = overrides.threads;
   cs.model = std::move(model);
   cs.plant = plant_factory(overrides.plant == "mujoco");
@@ -67,7 +69,7 @@ CaseStudyRun case_study_run(const io::ConfigDocument& doc, std::optional<MlpMode
 
 nlohmann::json case_study_options(const CaseStudyRun& cs, const std::string& config, const std::string& model,
                                   const std::string& plant) {
-  return {{"config", config},
+  nlohmann::json options = {{"config", config},
           {"model", model.empty() ? nlohmann::json(nullptr) : nlohmann::json(model)},
           {"plant", plant},
           {"users", cs.config.users},
@@ -77,6 +79,8 @@ nlohmann::json case_study_options(const CaseStudyRun& cs, const std::string& con
           {"modes", cs.modes},
           {"prediction", io::value_text(cs.controller.targets.prediction).inline_text},
           {"tank", cs.controller.tank.enabled}};
+  if (cs.targets != CaseStudyTargets::Given) options["targets"] = std::string(to_string(cs.targets));
+  return options;
 }
 
 }  // namespace sharc::sim

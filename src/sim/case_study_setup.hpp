@@ -26,6 +26,7 @@ struct CaseStudyOverrides {
   //! (shared_paper and shared_belief in place of shared).
   std::string prediction;
   std::string tank;  //!< "" (tank.enabled), "on" or "off": the energy tank in every mode
+  std::string targets;  //!< "" or "given" (task-aware), "all" or "learned": CaseStudyTargets
   int threads = 0;  //!< worker threads, 0: one per core (the results do not depend on it)
 };
 

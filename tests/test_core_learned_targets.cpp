@@ -1,0 +1,319 @@
+// Targets from demonstration: the dwell detector, the store's clustering, promotion, merging,
+// forgetting and capacity, and the controller that learns its candidates from them. Every expected
+// value is worked out by hand from the defaults of SHARC_TARGET_LEARNING_PARAMETERS.
+#include "closed_loop.hpp"
+#include "rule_model.hpp"
+
+#include <sharc/learned_targets.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace sharc;
+
+namespace {
+constexpr double kDt = 0.001;
+
+// Feeds `steps` cycles at constant velocity `v` from `p`, returning how many dwells were reported.
+int feed(DwellDetector& d, Vec3& p, const Vec3& v, int steps, double force = 0.0, bool ok = true,
+         Vec3* last_dwell = nullptr) {
+  int dwells = 0;
+  for (int i = 0; i < steps; ++i) {
+    p += v * kDt;
+    if (d.update(kDt, p, force, ok)) {
+      ++dwells;
+      if (last_dwell) *last_dwell = d.dwell_position();
+    }
+  }
+  return dwells;
+}
+}  // namespace
+
+TEST(DwellDetector, AStopOfDwellTimeIsOneDwellAtItsMeanPosition) {
+  const TargetLearningConfig cfg;  // dwell_speed 0.03 m/s, dwell_time 0.15 s, move_speed 0.05 m/s
+  DwellDetector d(cfg);
+  Vec3 p(0.5, 0.1, 0.3);
+  // Standing from the first cycle: the dwell is reported once its time has passed, not before.
+  EXPECT_EQ(feed(d, p, Vec3::Zero(), 149), 0);
+  Vec3 at = Vec3::Zero();
+  EXPECT_EQ(feed(d, p, Vec3::Zero(), 2, 0.0, true, &at), 1);
+  EXPECT_NEAR((at - Vec3(0.5, 0.1, 0.3)).norm(), 0.0, 1e-12);
+  // Standing on, or creeping at 2 cm/s: still the same stop, no second dwell.
+  EXPECT_EQ(feed(d, p, Vec3::Zero(), 2000), 0);
+  EXPECT_EQ(feed(d, p, Vec3(0.02, 0, 0), 2000), 0);
+  // Moving at 0.1 m/s: no dwell; stopping again: one more.
+  EXPECT_EQ(feed(d, p, Vec3(0.1, 0, 0), 1000), 0);
+  const Vec3 stop = p;
+  EXPECT_EQ(feed(d, p, Vec3::Zero(), 1000, 5.0, true, &at), 1) << "a hand resting on the handle still dwells";
+  EXPECT_LT((at - stop).norm(), 0.002) << "the mean over the dwell: the low-passed speed settles within mm";
+}
+
+TEST(DwellDetector, SlowMotionAPushAgainstALimitAndHoldsDoNotCount) {
+  const TargetLearningConfig cfg;
+  {
+    DwellDetector d(cfg);
+    Vec3 p = Vec3::Zero();
+    feed(d, p, Vec3(0.1, 0, 0), 500);
+    EXPECT_EQ(feed(d, p, Vec3(0.04, 0, 0), 3000), 0) << "0.04 m/s is above dwell_speed: moving, not dwelling";
+  }
+  {
+    DwellDetector d(cfg);
+    Vec3 p = Vec3::Zero();
+    feed(d, p, Vec3(0.1, 0, 0), 500);
+    EXPECT_EQ(feed(d, p, Vec3::Zero(), 3000, 30.0), 0) << "standing under a 30 N push is a stall, not a dwell";
+  }
+  {
+    DwellDetector d(cfg);
+    Vec3 p = Vec3::Zero();
+    feed(d, p, Vec3(0.1, 0, 0), 500);
+    // The controller holds (a stale sensor, a protective stop): the robot stands, but not for the operator.
+    EXPECT_EQ(feed(d, p, Vec3::Zero(), 100, 0.0, /*ok=*/false), 0);
+    // Released, the robot still stands where the hold stopped it: that stop is the hold's, not a dwell.
+    EXPECT_EQ(feed(d, p, Vec3::Zero(), 3000), 0);
+    // Moving again, then stopping: a dwell.
+    feed(d, p, Vec3(0.1, 0, 0), 500);
+    EXPECT_EQ(feed(d, p, Vec3::Zero(), 3000), 1);
+  }
+}
+
+TEST(LearnedTargetStore, ASecondVisitPromotesAPlace) {
+  LearnedTargetStore store;  // merge_radius 0.05 m, promote_visits 2
+  EXPECT_EQ(store.record_dwell(Vec3(0.5, 0.2, 0.3)), 0);
+  ASSERT_EQ(store.size(), 1u);
+  EXPECT_EQ(store.places()[0].visits, 1u);
+  EXPECT_FALSE(store.places()[0].promoted);
+  EXPECT_EQ(store.num_candidates(), 0u) << "one stop is no target yet";
+  EXPECT_DOUBLE_EQ(store.places()[0].confidence, 0.5);  // 1 - 2^-1
+
+  // The second visit, 2 cm off: the same place, now at the mean of the two, and a candidate.
+  EXPECT_EQ(store.record_dwell(Vec3(0.52, 0.2, 0.3)), 0);
+  ASSERT_EQ(store.size(), 1u);
+  EXPECT_EQ(store.places()[0].visits, 2u);
+  EXPECT_TRUE(store.places()[0].promoted);
+  EXPECT_NEAR(store.places()[0].position.x(), 0.51, 1e-15);
+  EXPECT_DOUBLE_EQ(store.places()[0].confidence, 0.75);  // 1 - 2^-2
+  std::array<Vec3, kMaxCandidates> out{};
+  ASSERT_EQ(store.candidates(out), 1u);
+  EXPECT_NEAR(out[0].x(), 0.51, 1e-15);
+
+  // A dwell 6 cm away is another place.
+  EXPECT_EQ(store.record_dwell(Vec3(0.57, 0.2, 0.3)), 1);
+  EXPECT_EQ(store.size(), 2u);
+  EXPECT_EQ(store.num_candidates(), 1u);
+  // Lower by 8 cm (the hand goes down to grasp): the same place (merge_height 0.1 m); 15 cm above
+  // (a shelf): another.
+  EXPECT_EQ(store.record_dwell(Vec3(0.51, 0.2, 0.22)), 0);
+  EXPECT_EQ(store.places()[0].visits, 3u);
+  EXPECT_EQ(store.record_dwell(Vec3(0.51, 0.2, 0.45)), 2);
+  EXPECT_EQ(store.size(), 3u);
+}
+
+TEST(LearnedTargetStore, PlacesThatComeCloserThanTheRadiusMerge) {
+  LearnedTargetStore store;
+  store.record_dwell(Vec3(0.0, 0.0, 0.0));   // A
+  store.record_dwell(Vec3(0.06, 0.0, 0.0));  // B, 6 cm from A: separate
+  ASSERT_EQ(store.size(), 2u);
+  // A dwell at 2 cm is a visit to A, whose mean moves to 1 cm: now 5 cm from B, so A and B merge into one
+  // place of 3 visits at the visit-weighted mean (2 * 0.01 + 1 * 0.06) / 3.
+  EXPECT_EQ(store.record_dwell(Vec3(0.02, 0.0, 0.0)), 0);
+  ASSERT_EQ(store.size(), 1u);
+  EXPECT_EQ(store.places()[0].visits, 3u);
+  EXPECT_NEAR(store.places()[0].position.x(), (2 * 0.01 + 0.06) / 3.0, 1e-15);
+  EXPECT_TRUE(store.places()[0].promoted);
+}
+
+TEST(LearnedTargetStore, AnUnvisitedPlaceIsForgotten) {
+  TargetLearningConfig cfg;
+  cfg.forget_time = 10.0;
+  LearnedTargetStore store(cfg);
+  store.record_dwell(Vec3(0.3, 0.0, 0.3));  // stale
+  store.record_dwell(Vec3(0.3, 0.0, 0.3));
+  store.record_dwell(Vec3(0.6, 0.0, 0.3));  // visited again below
+  store.record_dwell(Vec3(0.6, 0.0, 0.3));
+  ASSERT_EQ(store.num_candidates(), 2u);
+  for (int i = 0; i < 6000; ++i) store.advance(kDt);  // 6 s
+  EXPECT_NEAR(store.places()[0].confidence, 0.75 * (1.0 - 6.0 / 10.0), 1e-9);
+  store.record_dwell(Vec3(0.6, 0.0, 0.3));
+  const std::uint64_t revision = store.revision();
+  for (int i = 0; i < 4500; ++i) store.advance(kDt);  // 10.5 s for the first, 4.5 s for the second
+  ASSERT_EQ(store.size(), 1u);
+  EXPECT_NEAR(store.places()[0].position.x(), 0.6, 1e-15);
+  EXPECT_EQ(store.places()[0].visits, 3u);
+  EXPECT_NE(store.revision(), revision) << "readers must see that a candidate went";
+  for (int i = 0; i < 6000; ++i) store.advance(kDt);
+  EXPECT_EQ(store.size(), 0u);
+}
+
+TEST(LearnedTargetStore, TheCapacityIsNeverExceeded) {
+  LearnedTargetStore store;
+  // A grid of 100 places 10 cm apart; the first eight visited twice (promoted).
+  for (int k = 0; k < 8; ++k) store.record_dwell(Vec3(0.1 * k, 0.0, 0.0));
+  for (int k = 0; k < 100; ++k) {
+    store.record_dwell(Vec3(0.1 * (k % 10), 0.1 * (k / 10), 0.0));
+    ASSERT_LE(store.size(), kMaxCandidates);
+  }
+  EXPECT_EQ(store.size(), kMaxCandidates);
+  // The promoted places are the most visited: a full store replaces one-visit places, not them.
+  EXPECT_EQ(store.num_candidates(), 8u);
+  std::array<Vec3, kMaxCandidates> out{};
+  EXPECT_EQ(store.candidates(out), 8u);
+  EXPECT_EQ(store.candidates(std::span<Vec3>(out.data(), 3)), 3u) << "never more than the room given";
+  EXPECT_TRUE(store.teach(Vec3(5.0, 5.0, 0.0)));
+  EXPECT_EQ(store.size(), kMaxCandidates);
+  EXPECT_EQ(store.num_candidates(), 9u) << "a taught place is a candidate at once";
+}
+
+TEST(LearnedTargetStore, LoadRefusesWhatItCannotHold) {
+  LearnedTargetStore store;
+  const std::vector<LearnedPlace> good{{Vec3(0.1, 0.2, 0.3), 3, 1.5}, {Vec3(0.4, 0.2, 0.3), 1, 0.0}};
+  ASSERT_TRUE(store.load(good));
+  EXPECT_EQ(store.num_candidates(), 1u);
+  const std::vector<LearnedPlace> too_many(kMaxCandidates + 1, LearnedPlace{Vec3(0.1, 0.2, 0.3), 1, 0.0});
+  EXPECT_FALSE(store.load(too_many));
+  EXPECT_FALSE(store.load(std::vector<LearnedPlace>{{Vec3(std::nan(""), 0, 0), 1, 0.0}}));
+  EXPECT_FALSE(store.load(std::vector<LearnedPlace>{{Vec3(0, 0, 0), 0, 0.0}}));
+  EXPECT_FALSE(store.load(std::vector<LearnedPlace>{{Vec3(0, 0, 0), 1, -1.0}}));
+  EXPECT_EQ(store.size(), 2u) << "a refused load changes nothing";
+  std::array<LearnedPlace, kMaxCandidates> saved{};
+  ASSERT_EQ(store.save(saved), 2u);
+  EXPECT_EQ(saved[0].position, good[0].position);
+  EXPECT_EQ(saved[0].visits, 3u);
+  EXPECT_EQ(saved[0].idle, 1.5);
+}
+
+TEST(TargetLearningConfig, BadThresholdsAreRefusedByName) {
+  TargetLearningConfig cfg;
+  cfg.dwell_speed = 0.0;
+  EXPECT_THROW(cfg.validate(), ConfigError);
+  cfg = TargetLearningConfig{};
+  cfg.move_speed = 0.005;  // below dwell_speed
+  try {
+    cfg.validate();
+    FAIL() << "move_speed below dwell_speed accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("target_learning.move_speed"), std::string::npos) << e.what();
+  }
+  cfg = TargetLearningConfig{};
+  cfg.promote_visits = 0;
+  EXPECT_THROW(cfg.validate(), ConfigError);
+  ControllerConfig c = test::test_config();
+  c.targets.learned = {LearnedPlace{Vec3(0.1, 0.2, 0.3), 0, 0.0}};
+  EXPECT_THROW(c.validate(), ConfigError);
+}
+
+namespace {
+// A closed loop whose operator pushes toward `goal` with 15 N, then lets go for `rest` s once within
+// 5 mm. Returns the force integral [N s] spent.
+double reach(test::Loop& loop, const Vec3& goal, double rest, int max_steps = 20000) {
+  double effort = 0.0;
+  int steps = 0;
+  loop.run(max_steps, [&](const Output& o) {
+    ++steps;
+    const Vec3 pushed = 15.0 * (goal - o.pose_command.position).normalized();
+    effort += pushed.norm() * kDt;
+    return pushed;
+  }, [&](const Output& o) { return (o.pose_command.position - goal).norm() < 0.005; });
+  loop.run(static_cast<int>(rest / kDt), [](const Output&) { return Vec3::Zero(); });
+  return effort;
+}
+}  // namespace
+
+TEST(LearnedTargets, TheControllerLearnsAPlaceOnTheSecondVisitAndSelectsIt) {
+  ControllerConfig cfg = test::test_config();
+  cfg.targets.source = TargetSource::Learned;
+  cfg.targets.candidates = {Vec3(9.0, 9.0, 9.0)};  // given, but not the source
+  // Sec. 6's rule: it selects only on a Coinciding push. (The belief of a lone candidate is 1, so the
+  // belief rule selects it as soon as the hand is off: the start, once learned, would call the robot back
+  // from the place before its second dwell. That is the rule's, typed or learned alike.)
+  cfg.targets.prediction = PredictionRule::Paper;
+  LearnedTargetStore store(cfg.target_learning);
+  Controller controller(cfg, test::rule_model());
+  controller.attach_target_store(&store);
+  EXPECT_EQ(controller.candidates().size(), 0u) << "a new workcell: no candidates";
+  const Vec3 home(0.0, 0.0, 0.0), place(0.3, 0.1, 0.0);
+  test::Loop loop(controller, home);
+  loop.run(300, [](const Output&) { return Vec3::Zero(); });  // at rest at the start: a dwell
+  ASSERT_EQ(store.size(), 1u);
+  reach(loop, place, 0.5);
+  EXPECT_EQ(store.size(), 2u) << "the start and the place";
+  EXPECT_EQ(controller.candidates().size(), 0u) << "one visit each: no candidate yet";
+  reach(loop, home, 0.5);
+  ASSERT_EQ(controller.candidates().size(), 1u) << "the second visit promotes the start";
+  EXPECT_LT((controller.candidates()[0].position - home).norm(), 0.006);
+  reach(loop, place, 0.5);
+  ASSERT_EQ(controller.candidates().size(), 2u) << "and the place";
+  EXPECT_LT((controller.candidates()[1].position - place).norm(), 0.006);
+  reach(loop, home, 0.5);
+  // The third trip: the controller now predicts the place and carries the operator there.
+  bool selected = false;
+  loop.run(20000, [&](const Output& o) { return Vec3(15.0 * (place - o.pose_command.position).normalized()); }, [&](const Output& o) {
+    selected = selected || (o.selected_target >= 0 &&
+                            (o.candidates[static_cast<std::size_t>(o.selected_target)].position - place).norm() < 0.01);
+    return (o.pose_command.position - place).norm() < 0.005;
+  });
+  EXPECT_TRUE(selected) << "a learned candidate is selected like a typed one";
+  // The controller outlives nothing: a new one on the same store starts with what was learned.
+  Controller next(cfg, test::rule_model());
+  next.attach_target_store(&store);
+  EXPECT_EQ(next.candidates().size(), 2u);
+  next.forget_learned_targets();
+  EXPECT_EQ(next.candidates().size(), 0u);
+  EXPECT_EQ(store.size(), 0u);
+}
+
+TEST(LearnedTargets, BothPutsTheGivenFirstAndTeachingPromotesAtOnce) {
+  ControllerConfig cfg = test::test_config();
+  cfg.targets.source = TargetSource::Both;
+  cfg.targets.candidates = {Vec3(0.4, 0.0, 0.0)};
+  cfg.targets.learned = {LearnedPlace{Vec3(0.0, 0.4, 0.0), 2, 0.0}, LearnedPlace{Vec3(0.0, -0.4, 0.0), 1, 0.0}};
+  Controller controller(cfg, test::rule_model());
+  ASSERT_EQ(controller.candidates().size(), 2u);
+  EXPECT_EQ(controller.candidates()[0].position, Vec3(0.4, 0.0, 0.0));
+  EXPECT_EQ(controller.candidates()[1].position, Vec3(0.0, 0.4, 0.0));
+  EXPECT_FALSE(controller.teach_target()) << "nothing measured yet";
+  test::Loop loop(controller, Vec3(-0.2, 0.0, 0.0));
+  loop.run(1, [](const Output&) { return Vec3::Zero(); });
+  ASSERT_TRUE(controller.teach_target());
+  ASSERT_EQ(controller.candidates().size(), 3u);
+  EXPECT_EQ(controller.candidates()[2].position, Vec3(-0.2, 0.0, 0.0));
+  EXPECT_TRUE(controller.set_candidates(std::vector<Vec3>{Vec3(0.5, 0.5, 0.0), Vec3(0.6, 0.5, 0.0)}));
+  EXPECT_EQ(controller.candidates().size(), 4u);
+}
+
+TEST(LearnedTargets, AWrongLearnedCandidateCostsNoMoreThanTheSameWrongTypedOne) {
+  // The operator goes back and forth between home and a goal, resting at each; the only candidates are
+  // two wrong ones, 0.3 m to either side of the goal: typed (source given) in one controller, learned and
+  // stale (source learned, two old visits each, the fixture since moved) in the other. The learned one goes through the same decision
+  // layer, so up to the first dwell the two runs are the same to the bit; after it, the learner can only
+  // add the places the operator really visits.
+  const Vec3 home(0.0, 0.0, 0.0), goal(0.35, 0.0, 0.0), left(0.35, 0.3, 0.0), right(0.35, -0.3, 0.0);
+  ControllerConfig typed_cfg = test::test_config();
+  typed_cfg.targets.candidates = {left, right};
+  ControllerConfig learned_cfg = typed_cfg;
+  learned_cfg.targets.source = TargetSource::Learned;
+  learned_cfg.targets.learned = {LearnedPlace{left, 2, 100.0}, LearnedPlace{right, 2, 100.0}};
+  Controller typed(typed_cfg, test::rule_model());
+  Controller learned(learned_cfg, test::rule_model());
+  ASSERT_EQ(learned.candidates().size(), 2u);
+  test::Loop a(typed, home), b(learned, home);
+  // The first leg starts from rest: the start is a dwell, which refreshes the learned candidates (a new
+  // decision, as set_candidates() starts one). Both start their decision there.
+  a.run(200, [](const Output&) { return Vec3::Zero(); });
+  b.run(200, [](const Output&) { return Vec3::Zero(); });
+  ASSERT_TRUE(typed.set_candidates(std::vector<Vec3>{left, right}));
+  ASSERT_TRUE(learned.set_candidates(std::vector<Vec3>{}));  // the given set: not the source here
+  const double first_typed = reach(a, goal, 0.0);
+  const double first_learned = reach(b, goal, 0.0);
+  EXPECT_EQ(first_typed, first_learned) << "the same candidate costs the same, learned or typed";
+  EXPECT_EQ(a.output.pose_command.position, b.output.pose_command.position);
+  double typed_total = first_typed, learned_total = first_learned;
+  for (int trip = 0; trip < 3; ++trip) {
+    a.run(500, [](const Output&) { return Vec3::Zero(); });
+    b.run(500, [](const Output&) { return Vec3::Zero(); });
+    typed_total += reach(a, home, 0.5) + reach(a, goal, 0.5);
+    learned_total += reach(b, home, 0.5) + reach(b, goal, 0.5);
+  }
+  EXPECT_LE(learned_total, typed_total * (1.0 + 1e-9));
+  EXPECT_EQ(learned.candidates().size(), 4u) << "home and goal were learned beside the wrong two";
+}

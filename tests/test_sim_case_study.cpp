@@ -267,7 +267,11 @@ TEST(CaseStudy, LearnedTargetsStartEmptyAndAreLearnedOverAUsersTrials) {
   ASSERT_EQ(shared.force_mean_by_trial.size(), 3u);
   EXPECT_TRUE(shared.learned);
   EXPECT_GE(shared.learned_candidates, 6.0);
-  EXPECT_LE(shared.learned_position_error_p90, 0.02);
+  // The gripper acts anywhere within goal_tolerance of a target, so that is where the dwells are, give or
+  // take what a dwell may creep (dwell_speed x dwell_time).
+  const TargetLearningConfig& learning = run.controller.target_learning;
+  EXPECT_LE(shared.learned_position_error_p90,
+            run.config.goal_tolerance + learning.dwell_speed * learning.dwell_time);
   EXPECT_EQ(shared.false_candidates, 0);
   const nlohmann::json j = summary_json(r);
   EXPECT_EQ(j["shared"]["force_mean_by_trial"].size(), 3u);

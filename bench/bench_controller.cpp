@@ -72,6 +72,7 @@ void time_updates(benchmark::State& state, const ControllerConfig& config, const
   state.counters["target_fraction"] = static_cast<double>(selected) / n;
   state.counters["targets_reached"] = static_cast<double>(out.counters.targets_reached);
   state.counters["tank_depletions"] = static_cast<double>(out.counters.tank_depletions);
+  state.counters["candidates"] = static_cast<double>(out.candidates.size());  // at the end of the run
   state.SetLabel(model.source);
 }
 
@@ -108,6 +109,16 @@ void BM_ControllerTank(benchmark::State& state) {
   time_updates(state, config, "tank/" + std::to_string(state.range(0)));
 }
 
+// Where the candidates come from, shared mode with the 8 of BM_ControllerUpdate/8: given (0), or both (1):
+// the same 8, and the learner running on every cycle (dwells detected, places recorded, the promoted ones
+// added after the given, the candidates refreshed): what targets.source both costs.
+void BM_ControllerSource(benchmark::State& state) {
+  ControllerConfig config = default_config();
+  config.targets.candidates = candidate_targets(8);
+  config.targets.source = state.range(0) != 0 ? TargetSource::Both : TargetSource::Given;
+  time_updates(state, config, "source/" + std::to_string(state.range(0)));
+}
+
 }  // namespace
 
 void register_controller() {
@@ -115,6 +126,7 @@ void register_controller() {
   benchmark::RegisterBenchmark("BM_ControllerUpdatePaperRule", BM_ControllerUpdatePaperRule)->Arg(8);
   benchmark::RegisterBenchmark("BM_ControllerLaw", BM_ControllerLaw)->Arg(0)->Arg(1)->Arg(2);
   benchmark::RegisterBenchmark("BM_ControllerTank", BM_ControllerTank)->Arg(0)->Arg(1);
+  benchmark::RegisterBenchmark("BM_ControllerSource", BM_ControllerSource)->Arg(0)->Arg(1);
 }
 
 }  // namespace sharc::bench

@@ -30,7 +30,7 @@ std::filesystem::path default_out_dir(const std::vector<std::string>& changed) {
 }
 
 struct CaseStudyOptions {
-  std::string config, model, out, plant = "mujoco", interface;
+  std::string config, model, out, plant = "mujoco", interface, targets;
   sim::CaseStudyConfig defaults{};
   int trials = defaults.trials, users = defaults.users;
   unsigned seed = defaults.seed;
@@ -78,6 +78,8 @@ sim::CaseStudyOverrides overrides_of(const CaseStudyOptions& opt, std::vector<st
   if (!opt.prediction.empty()) changed.push_back("prediction_" + opt.prediction);
   if (!opt.tank.empty()) changed.push_back("tank_" + opt.tank);
   overrides.tank = opt.tank;
+  if (!opt.targets.empty() && opt.targets != "given") changed.push_back("targets_" + opt.targets);
+  overrides.targets = opt.targets;
   overrides.threads = opt.threads;
   return overrides;
 }
@@ -177,6 +179,10 @@ void add_case_study(CLI::App& app, Run& run) {
                   "target prediction rule of the shared mode: paper (Sec. 6), belief, or both (shared_paper and "
                   "shared_belief in place of shared); default: targets.prediction")
       ->check(CLI::IsMember({"paper", "belief", "both"}));
+  cmd->add_option("--targets", opt->targets,
+                  "candidate targets: given (task-aware: the objects left or the places free), all (every object and "
+                  "place at every action) or learned (none typed: learned from the dwells, each user's over its trials)")
+      ->check(CLI::IsMember({"given", "all", "learned"}));
   cmd->add_option("--tank", opt->tank, "energy tank on the autonomy: on or off (overrides tank.enabled)")
       ->check(CLI::IsMember({"on", "off"}));
   cmd->add_option("--threads", opt->threads, "worker threads (0: one per core); the results do not depend on it")

@@ -15,6 +15,7 @@ void ControllerConfig::validate() const {
   motion.validate();
   intention.validate();
   targets.validate();
+  target_learning.validate();
   shared.validate();
   tank.validate();
   safety.validate(period);
@@ -38,7 +39,14 @@ Controller::Controller(const ControllerConfig& config, std::optional<MlpModel> m
       trail_(config_->safety.tracking_lag),
       variable_(config_->admittance.law, config_->admittance.duchaine, config_->admittance.lecours,
                 config_->admittance.mass, config_->admittance.damping),
-      guard_(config_->tank, config_->admittance.mass) {}
+      guard_(config_->tank, config_->admittance.mass),
+      dwell_(config_->target_learning),
+      own_store_(config_->target_learning) {
+  given_count_ = config_->targets.candidates.size();  // at most kMaxCandidates: validated
+  std::copy(config_->targets.candidates.begin(), config_->targets.candidates.end(), given_.begin());
+  (void)own_store_.load(config_->targets.learned);  // validated
+  if (config_->targets.source != TargetSource::Given) refresh_candidates();
+}
 
 void Controller::initialise(const Pose& pose) noexcept {
   state_ = CompliantState{};
@@ -63,6 +71,7 @@ void Controller::reset(const Pose& pose) noexcept {
   counters_ = Counters{};
   guard_.reset_counters();
   decision_.reset(pose.position);
+  dwell_.reset();
   if (all_finite(pose) && pose.orientation.norm() > 0.5) {
     initialise(pose);
   } else {
@@ -71,7 +80,59 @@ void Controller::reset(const Pose& pose) noexcept {
 }
 
 bool Controller::set_candidates(std::span<const Vec3> positions) noexcept {
-  return decision_.set_candidates(positions, state_.position);
+  if (config_->targets.source == TargetSource::Given) {
+    if (!decision_.set_candidates(positions, state_.position)) return false;
+  } else if (positions.size() > kMaxCandidates ||
+             !std::all_of(positions.begin(), positions.end(), [](const Vec3& p) {
+               return p.allFinite() && p.cwiseAbs().maxCoeff() <= kMaxCandidateCoordinate;
+             })) {
+    return false;
+  }
+  given_count_ = positions.size();
+  std::copy(positions.begin(), positions.end(), given_.begin());
+  if (config_->targets.source != TargetSource::Given) refresh_candidates();
+  return true;
+}
+
+void Controller::attach_target_store(LearnedTargetStore* store) noexcept {
+  attached_store_ = store;
+  if (config_->targets.source != TargetSource::Given) refresh_candidates();
+}
+
+bool Controller::teach_target() noexcept {
+  if (!has_measured_ || !store().teach(last_measured_)) return false;
+  if (config_->targets.source != TargetSource::Given) refresh_candidates();
+  return true;
+}
+
+void Controller::forget_learned_targets() noexcept {
+  store().clear();
+  if (config_->targets.source != TargetSource::Given) refresh_candidates();
+}
+
+void Controller::refresh_candidates() noexcept {
+  std::size_t n = 0;
+  if (config_->targets.source != TargetSource::Learned)
+    for (std::size_t i = 0; i < given_count_; ++i) merged_[n++] = given_[i];
+  if (config_->targets.source != TargetSource::Given)
+    n += store().candidates(std::span<Vec3>(merged_.data() + n, merged_.size() - n));
+  (void)decision_.set_candidates(std::span<const Vec3>(merged_.data(), n), state_.position);  // checked on entry
+  store_revision_ = store().revision();
+}
+
+void Controller::learn_targets(double dt, const Pose& measured, bool valid, double force_measured, bool ok) noexcept {
+  if (valid) {  // teach_target()'s pose
+    last_measured_ = measured.position;
+    has_measured_ = true;
+  }
+  if (config_->targets.source == TargetSource::Given) return;
+  LearnedTargetStore& places = store();
+  const bool dwelled = dwell_.update(dt, measured.position, force_measured, ok);
+  if (dwelled) (void)places.record_dwell(dwell_.dwell_position());
+  if (ok) places.advance(dt);
+  // Refreshing restarts the decision: only at a dwell (the robot stands, as between two actions) or
+  // while nothing is selected, never under a target being executed.
+  if (places.revision() != store_revision_ && (dwelled || decision_.selected() < 0)) refresh_candidates();
 }
 
 bool Controller::select_target(int index) noexcept {
@@ -144,6 +205,7 @@ Status Controller::update(const Input& input, Output& output) noexcept {
   } else if (ok) {
     book(dt, velocity_before, w_op.force, request.autonomy_force);
   }
+  learn_targets(dt, input.pose_measured, valid, findings.force, valid && status == Status::Ok);
   fill_output(output, status);
   return status;
 }

@@ -17,6 +17,7 @@
 #include <limits>
 #include <mutex>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
@@ -121,6 +122,7 @@ struct TrialResult {
   double assisted_time = 0.0, assisted_light_time = 0.0, light_time = 0.0, measured_time = 0.0;
   int latency_n = 0;
   ModeResult counts;  //!< the integer fields of one trial
+  std::vector<Vec3> learned;  //!< --targets learned, a user's last trial: the candidates at its end
 };
 
 // Mode/behaviour as small integers for the logs (gnuplot reads numbers).
@@ -217,15 +219,18 @@ struct ActionProgress {
   double start = 0.0;
   double first_push = -1.0, dwell = 0.0, hold_time = 0.0;
   int first_selection = -1;
+  bool first_correct = false;  //!< the first selection was the goal
+  std::size_t offered = 0;     //!< candidates the controller chose among
   std::array<bool, 3> logged{};  //!< snapshots of the virtual trajectories taken (see log_snapshot)
 };
 
 // One trial: the plant, the operator and the controller in closed loop through the task, and what
-// it measures into a TrialResult.
+// it measures into a TrialResult. `store`: the user's learned places (--targets learned), kept from
+// trial to trial; else null.
 class Trial {
  public:
-  Trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc)
-      : run_(run), spec_(spec), cfg_(run.config), acc_(acc), dt_(run.controller.period),
+  Trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc, LearnedTargetStore* store)
+      : run_(run), spec_(spec), cfg_(run.config), acc_(acc), store_(store), dt_(run.controller.period),
         shared_(spec.mode->shared), fatigue_gain_(dt_ / (cfg_.fatigue_time_constant + dt_)),
         faults_(cfg_.faults, spec.seed) {
     {
@@ -237,8 +242,13 @@ class Trial {
     // with A7's +-175 deg this gives the iiwa a natural elbow-up posture over the table.
     const Pose start{cfg_.start, Quat(Eigen::AngleAxisd(std::numbers::pi, Vec3::UnitY()))};
     plant_->reset(start);
-    controller_.emplace(trial_controller_config(run, spec), run.model);
+    ControllerConfig controller_config = trial_controller_config(run, spec);
+    if (store_) controller_config.targets.source = TargetSource::Learned;
+    controller_.emplace(controller_config, run.model);
+    if (store_) controller_->attach_target_store(store_);
     controller_->set_shared_enabled(shared_);
+    all_targets_ = cfg_.objects;  // --targets all
+    all_targets_.insert(all_targets_.end(), cfg_.places.begin(), cfg_.places.end());
     op_->release(0.0);
     open_logs();
     last_position_ = plant_->pose().position;
@@ -354,10 +364,13 @@ class Trial {
       a.choice = static_cast<int>(rng.below(pool.size()));
       current_goal_ = a.choice;
       a.goal = candidates[static_cast<std::size_t>(a.choice)];
-      controller_->set_candidates(candidates);
+      // Given: the task-aware set. All: every target. Learned: the controller's own, refreshed at dwells.
+      if (run_.targets == CaseStudyTargets::Given) controller_->set_candidates(candidates);
+      if (run_.targets == CaseStudyTargets::All) controller_->set_candidates(all_targets_);
+      a.offered = run_.targets == CaseStudyTargets::Given ? candidates.size() : out_.candidates.size();
       op_->set_goal(t_, a.goal, plant_->pose());
       const bool done = reach(a);
-      count_action(a, candidates.size());
+      count_action(a);
       if (!done) {  // the operator gave up: the remaining actions count as not completed
         ++acc_.counts.failed_actions;
         break;
@@ -409,7 +422,8 @@ class Trial {
     if (a.first_push < 0.0 && hand.force.norm() > 1.0) a.first_push = t_;
     if (a.first_selection < 0 && out_.selected_target >= 0) {
       a.first_selection = out_.selected_target;
-      if (a.first_selection == a.choice && a.first_push >= 0.0) {
+      a.first_correct = is_goal(a, a.first_selection);
+      if (a.first_correct && a.first_push >= 0.0) {
         acc_.latency_sum += t_ - a.first_push;
         ++acc_.latency_n;
       }
@@ -439,14 +453,21 @@ class Trial {
     a.logged[static_cast<std::size_t>(when)] = true;
   }
 
-  void count_action(const ActionProgress& a, std::size_t candidates) {
+  // A selection is right when it is the goal: by index into the given set, else by position.
+  bool is_goal(const ActionProgress& a, int selected) const {
+    if (run_.targets == CaseStudyTargets::Given) return selected == a.choice;
+    return selected >= 0 && static_cast<std::size_t>(selected) < out_.candidates.size() &&
+           (out_.candidates[static_cast<std::size_t>(selected)].position - a.goal).norm() < cfg_.goal_tolerance;
+  }
+
+  void count_action(const ActionProgress& a) {
     acc_.counts.energy_injected_total += action_energy_;
     acc_.counts.energy_injected_max =
         acc_.counts.energy_actions ? std::max(acc_.counts.energy_injected_max, action_energy_) : action_energy_;
     ++acc_.counts.energy_actions;
-    if (shared_ && candidates >= 2) {
+    if (shared_ && a.offered >= 2) {
       ++acc_.counts.predictions;
-      if (a.first_selection == a.choice) ++acc_.counts.predictions_correct;
+      if (a.first_correct) ++acc_.counts.predictions_correct;
     }
   }
 
@@ -455,6 +476,10 @@ class Trial {
     acc_.time = t_ - task_start_;
     add_fields(acc_.counts.counters, out_.counters);
     ++acc_.counts.trials;
+    if (store_) {
+      acc_.learned.resize(kMaxCandidates);
+      acc_.learned.resize(store_->candidates(acc_.learned));
+    }
     if (log_) log_->commit();
     if (decisions_) decisions_->commit();
   }
@@ -463,6 +488,8 @@ class Trial {
   const TrialSpec& spec_;
   const CaseStudyConfig& cfg_;
   TrialResult& acc_;
+  LearnedTargetStore* store_;
+  std::vector<Vec3> all_targets_;  //!< every object and place
   const double dt_;
   const bool shared_;
   const double fatigue_gain_;
@@ -480,7 +507,58 @@ class Trial {
   bool in_task_ = false;  //!< between the first action's cue and the last action's end
 };
 
-void run_trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc) { Trial(run, spec, acc).run(); }
+void run_trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc, LearnedTargetStore* store) {
+  Trial(run, spec, acc, store).run();
+}
+
+// p-th percentile (linear between ranks) of `v`; 0 for none.
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double rank = p / 100.0 * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(rank);
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (rank - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+// --targets all or learned: the force by trial index and, learned, what each user's session learned.
+void merge_learning(const CaseStudyConfig& cfg, CaseStudyTargets targets, const std::vector<TrialResult>& trials,
+                    int users, int per_user, ModeResult& r) {
+  if (targets == CaseStudyTargets::Given) return;
+  for (int k = 0; k < per_user; ++k) {
+    Accumulator f;
+    for (int user = 0; user < users; ++user) f.merge(trials[static_cast<std::size_t>(user * per_user + k)].force);
+    r.force_mean_by_trial.push_back(f.mean);
+  }
+  if (targets != CaseStudyTargets::Learned) return;
+  r.learned = true;
+  std::vector<Vec3> truth(cfg.objects);
+  truth.insert(truth.end(), cfg.places.begin(), cfg.places.end());
+  const auto horizontal = [](const Vec3& a, const Vec3& b) { return (a - b).head<2>().norm(); };
+  constexpr double kFalse = 0.05;  // [m]
+  std::vector<double> worst_error;
+  double count = 0.0;
+  for (int user = 0; user < users; ++user) {
+    const std::vector<Vec3>& learned = trials[static_cast<std::size_t>(user * per_user + per_user - 1)].learned;
+    count += static_cast<double>(learned.size());
+    double worst = 0.0;
+    for (const Vec3& target : truth) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const Vec3& c : learned) nearest = std::min(nearest, horizontal(target, c));
+      worst = std::max(worst, nearest);
+    }
+    // No candidate near a target: its error is the workcell's size, not infinity (JSON has none).
+    worst_error.push_back(std::isfinite(worst) ? worst : 1.0);
+    for (const Vec3& c : learned) {
+      double nearest = horizontal(c, cfg.start);
+      for (const Vec3& target : truth) nearest = std::min(nearest, horizontal(c, target));
+      if (nearest > kFalse) ++r.false_candidates;
+    }
+  }
+  r.learned_candidates = users > 0 ? count / users : 0.0;
+  r.learned_position_error_p90 = percentile(worst_error, 90.0);
+}
+
 
 // Adds the trials of one mode in (user, trial) order.
 ModeResult merge_trials(const CaseStudyMode& mode, const std::vector<TrialResult>& trials, int users, int per_user) {
@@ -544,6 +622,26 @@ ModeResult merge_trials(const CaseStudyMode& mode, const std::vector<TrialResult
 
 }  // namespace
 
+std::string_view to_string(CaseStudyTargets t) noexcept {
+  switch (t) {
+    case CaseStudyTargets::Given: return "given";
+    case CaseStudyTargets::All: return "all";
+    case CaseStudyTargets::Learned: return "learned";
+  }
+  return "unknown";
+}
+
+bool case_study_targets_from_string(std::string_view name, CaseStudyTargets& out) noexcept {
+  for (auto t : {CaseStudyTargets::Given, CaseStudyTargets::All, CaseStudyTargets::Learned}) {
+    if (to_string(t) == name) {
+      out = t;
+      return true;
+    }
+  }
+  return false;
+}
+
+
 CaseStudyResult run_case_study(const CaseStudyRun& run) {
   run.config.validate();
   std::vector<const CaseStudyMode*> modes;
@@ -555,22 +653,31 @@ CaseStudyResult run_case_study(const CaseStudyRun& run) {
                                 std::to_string(users) + " users");
   const int per_mode = users * per_user;
   const int total = per_mode * static_cast<int>(modes.size());
-  // Every (mode, user, trial) is a job with its own slot: the threads only decide who computes it.
+  // Every (mode, user, trial) has its own slot: the threads only decide who computes it. A job is one
+  // trial; with learned targets it is a user's trials in order, on that user's store.
   std::vector<TrialResult> results(static_cast<std::size_t>(total));
+  const bool learning = run.targets == CaseStudyTargets::Learned;
+  const int trials_per_job = learning ? per_user : 1;
+  const int jobs = total / trials_per_job;
   std::atomic<int> next{0};
   std::mutex progress_mutex;
   int done = 0;
   auto work = [&] {
-    for (int job = next.fetch_add(1); job < total; job = next.fetch_add(1)) {
-      const int m = job / per_mode, user = run.first_user + (job % per_mode) / per_user, trial = job % per_user;
-      // The same task order and noise in every mode: the comparison differs only in the controller.
-      const unsigned seed = run.config.seed * 7919u + static_cast<unsigned>(user) * 104729u +
-                            static_cast<unsigned>(trial) * 1299709u;
-      run_trial(run, TrialSpec{modes[static_cast<std::size_t>(m)], user, trial, seed},
-                results[static_cast<std::size_t>(job)]);
-      if (run.progress) {
-        const std::lock_guard<std::mutex> lock(progress_mutex);
-        run.progress(++done, total);
+    for (int job = next.fetch_add(1); job < jobs; job = next.fetch_add(1)) {
+      std::optional<LearnedTargetStore> store;
+      if (learning) store.emplace(run.controller.target_learning);  // a new workcell: nothing learned
+      for (int k = 0; k < trials_per_job; ++k) {
+        const int slot = job * trials_per_job + k;
+        const int m = slot / per_mode, user = run.first_user + (slot % per_mode) / per_user, trial = slot % per_user;
+        // The same task order and noise in every mode: the comparison differs only in the controller.
+        const unsigned seed = run.config.seed * 7919u + static_cast<unsigned>(user) * 104729u +
+                              static_cast<unsigned>(trial) * 1299709u;
+        run_trial(run, TrialSpec{modes[static_cast<std::size_t>(m)], user, trial, seed},
+                  results[static_cast<std::size_t>(slot)], store ? &*store : nullptr);
+        if (run.progress) {
+          const std::lock_guard<std::mutex> lock(progress_mutex);
+          run.progress(++done, total);
+        }
       }
     }
   };
@@ -578,7 +685,7 @@ CaseStudyResult run_case_study(const CaseStudyRun& run) {
   const int threads = run.trace ? 1
                                 : std::clamp(run.threads > 0 ? run.threads
                                                              : static_cast<int>(std::thread::hardware_concurrency()),
-                                             1, total);
+                                             1, jobs);
   if (threads == 1) {
     work();
   } else {
@@ -593,7 +700,7 @@ CaseStudyResult run_case_study(const CaseStudyRun& run) {
         } catch (...) {
           const std::lock_guard<std::mutex> lock(failure_mutex);
           if (!failure) failure = std::current_exception();
-          next.store(total);
+          next.store(jobs);
         }
       });
     for (std::thread& t : pool) t.join();
@@ -604,7 +711,9 @@ CaseStudyResult run_case_study(const CaseStudyRun& run) {
     const std::vector<TrialResult> slice(results.begin() + static_cast<long>(m) * per_mode,
                                          results.begin() + static_cast<long>(m + 1) * per_mode);
     r.modes.push_back(merge_trials(*modes[m], slice, users, per_user));
+    merge_learning(run.config, run.targets, slice, users, per_user, r.modes.back());
   }
+  r.targets = run.targets;
   return r;
 }
 

@@ -348,6 +348,30 @@ void write_safety_lines(ComparisonTable& t) {
   t.line("tank depletions", [](const ModeResult& m) { return std::to_string(m.counters.tank_depletions); });
 }
 
+// --targets all or learned: where the candidates came from, and what that cost trial by trial.
+void write_learning_lines(std::ostream& o, const CaseStudyResult& r) {
+  char buf[256];
+  o << "\ncandidate targets: "
+    << (r.targets == CaseStudyTargets::All ? "every object and place at every action (typed, not task-aware)"
+                                           : "learned from the operator's dwells; each user starts with none")
+    << "\n";
+  for (const ModeResult& m : r.modes) {
+    o << "  " << m.mode << ", mean force by trial [N]:";
+    for (std::size_t k = 0; k < m.force_mean_by_trial.size(); ++k) {
+      std::snprintf(buf, sizeof buf, " %zu: %.2f", k, m.force_mean_by_trial[k]);
+      o << buf;
+    }
+    o << "\n";
+    if (m.learned && m.shared) {
+      std::snprintf(buf, sizeof buf,
+                    "    at the end of a user's trials: %.1f learned candidates on average; every true target within "
+                    "%.3f m of one (horizontally) for 90 %% of the users; %d false candidates over all users\n",
+                    m.learned_candidates, m.learned_position_error_p90, m.false_candidates);
+      o << buf;
+    }
+  }
+}
+
 }  // namespace
 
 std::string format_table(const CaseStudyResult& r) {
@@ -359,6 +383,7 @@ std::string format_table(const CaseStudyResult& r) {
   write_effort_lines(table);
   write_task_lines(table);
   write_safety_lines(table);
+  if (r.targets != CaseStudyTargets::Given) write_learning_lines(o, r);
   if (shared && passive) {
     char buf[256];
     std::snprintf(buf, sizeof buf,
@@ -420,6 +445,12 @@ nlohmann::json mode_json(const ModeResult& m) {
                  {"nonfinite_outputs", m.nonfinite_outputs},
                  {"safe_stops", safe_stops(m)},
                  {"tasks_completed", m.tasks_completed}};
+  if (!m.force_mean_by_trial.empty()) j["force_mean_by_trial"] = m.force_mean_by_trial;
+  if (m.learned) {
+    j["learned_candidates"] = m.learned_candidates;
+    j["learned_position_error_p90"] = m.learned_position_error_p90;
+    j["false_candidates"] = m.false_candidates;
+  }
   if (m.shared) {
     j["target_prediction_accuracy"] = prediction_accuracy(m);
     j["target_predictions"] = m.predictions;

@@ -60,7 +60,7 @@ foreach(f IN LISTS core_files)
 endforeach()
 # The vector kernels' square root is a loop of __builtin_sqrt (src/core/simd.hpp): without errno to set,
 # the compiler turns it into one vector instruction. Nothing in sharc reads errno after a math call.
-set_source_files_properties(src/core/features.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+set_source_files_properties(src/core/features.cpp src/core/targets.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 set_target_properties(sharc_core PROPERTIES EXPORT_NAME core OUTPUT_NAME sharc_core
                       POSITION_INDEPENDENT_CODE ON)
 target_compile_features(sharc_core PUBLIC cxx_std_20)

@@ -33,6 +33,17 @@ if(TARGET sharc_sim)
   target_link_libraries(sharc_bench PRIVATE sharc_sim sharc_learn sharc_io)
   target_compile_definitions(sharc_bench PRIVATE SHARC_BENCH_HAVE_TOOLS=1)
 endif()
+
+# A fixed number of update() calls on the benchmark's closed loop, for callgrind's instruction counts
+# (a deterministic figure on a loaded machine; docs/PERFORMANCE.md).
+add_executable(sharc_update_cycles cycles/update_cycles.cpp)
+target_include_directories(sharc_update_cycles PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
+target_compile_definitions(sharc_update_cycles PRIVATE SHARC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(sharc_update_cycles PRIVATE sharc_core sharc_warnings)
+if(TARGET sharc_sim)
+  target_link_libraries(sharc_update_cycles PRIVATE sharc_sim sharc_learn sharc_io)
+  target_compile_definitions(sharc_update_cycles PRIVATE SHARC_BENCH_HAVE_TOOLS=1)
+endif()
 if(OpenCV_FOUND)
   message(STATUS "sharc: benchmarking against OpenCV's ANN_MLP (${SHARC_BENCH_OPENCV_LIBS})")
   target_include_directories(sharc_bench SYSTEM PRIVATE ${SHARC_BENCH_OPENCV_INCLUDES})

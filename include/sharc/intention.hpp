@@ -87,6 +87,12 @@ class IntentionEstimator {
   //! The posterior filter, the no-contact gate and the class -> behaviour step, given raw (unfiltered)
   //! posteriors (num_classes() values).
   void update_state(double dt, const Features& features, const double* raw, ClassificationState& state) const noexcept;
+  //! prepare_inputs() and update_state() for `count` paths, the i-th being *states[i] with features[i],
+  //! inputs row i (num_inputs() values), raw row i (kMaxClasses values): one call each per cycle.
+  void prepare_inputs(double dt, std::size_t count, const Features* features, ClassificationState* const* states,
+                      double* inputs) const noexcept;
+  void update_states(double dt, std::size_t count, const Features* features, const double* raw,
+                     ClassificationState* const* states) const noexcept;
   //! Inputs the model reads per classification (kNumFeatures, or kNumMemoryInputs with the direction memory).
   [[nodiscard]] std::size_t num_inputs() const noexcept { return uses_memory_ ? kNumMemoryInputs : kNumFeatures; }
   [[nodiscard]] bool uses_memory() const noexcept { return uses_memory_; }

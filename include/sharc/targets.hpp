@@ -56,6 +56,20 @@ struct TargetConfig {
   void validate() const;
 };
 
+namespace detail {
+//! The target belief's per-candidate quantities, one array each so that a vector kernel reads the
+//! candidates as lanes; 8 slots of padding let whole vectors run past the last candidate.
+struct BeliefLanes {
+  static constexpr std::size_t kSlots = kMaxCandidates + 8;
+  std::array<std::array<double, kSlots>, kMaxClasses> posteriors{};  //!< per class, per candidate
+  std::array<double, kSlots> primed{};    //!< 1: the posteriors are valid, 0: not yet
+  std::array<double, kSlots> x{}, y{}, z{};  //!< candidate positions, base frame [m]
+  std::array<double, kSlots> direct{};    //!< [m] decision start -> candidate
+  std::array<double, kSlots> evidence{};  //!< accumulated log-odds
+  std::array<double, kSlots> score{};     //!< this cycle's log-posterior, then its exponential
+};
+}  // namespace detail
+
 //! What the controller exposes of each candidate every cycle (for plots and ROS markers).
 struct CandidateState {
   Vec3 position{Vec3::Zero()};
@@ -95,8 +109,8 @@ class CandidateSet {
   [[nodiscard]] const CandidateState& operator[](std::size_t i) const noexcept { return candidates_[i]; }
   [[nodiscard]] std::span<const CandidateState> states() const noexcept { return {candidates_.data(), count_}; }
   [[nodiscard]] const Vec3& decision_start() const noexcept { return decision_start_; }
-  //! The most believed candidate, -1 when there are none.
-  [[nodiscard]] int most_believed() const noexcept;
+  //! The most believed candidate (the first of equals), -1 when there are none.
+  [[nodiscard]] int most_believed() const noexcept { return most_believed_; }
   [[nodiscard]] const TargetConfig& config() const noexcept { return config_; }
 
  private:
@@ -112,8 +126,8 @@ class CandidateSet {
   std::array<Features, kMaxCandidates> features_{};
   std::array<double, kMaxModelInputs * kMaxCandidates> inputs_{};
   std::array<double, kMaxClasses * kMaxCandidates> raw_{};  //!< kMaxClasses posteriors per candidate
-  std::array<double, kMaxCandidates> evidence_{};          //!< accumulated log-odds per candidate
-  std::array<double, kMaxCandidates> direct_{};            //!< [m] decision start -> candidate
+  int most_believed_ = -1;
+  detail::BeliefLanes belief_{};  //!< the belief's per-candidate state and scratch, one array per quantity
   std::array<double, kMaxClasses> toward_{};               //!< per class: P(heading for the candidate)
   MlpWorkspace workspace_;
   Vec3 decision_start_{Vec3::Zero()};

@@ -108,6 +108,17 @@ void IntentionEstimator::prepare_inputs(double dt, const Features& features, Cla
   inputs[kNumFeatures + 1] = state.memory_sin;
 }
 
+void IntentionEstimator::prepare_inputs(double dt, std::size_t count, const Features* features,
+                                        ClassificationState* const* states, double* inputs) const noexcept {
+  if (!classifier_) return;
+  const std::size_t n_in = num_inputs();
+  if (!uses_memory_) {
+    for (std::size_t i = 0; i < count; ++i) write_model_input(features[i], inputs + n_in * i);
+    return;
+  }
+  for (std::size_t i = 0; i < count; ++i) prepare_inputs(dt, features[i], *states[i], inputs + n_in * i);
+}
+
 void IntentionEstimator::raw_posteriors(std::size_t count, const double* inputs, double* raw,
                                         MlpWorkspace& workspace) const noexcept {
   if (!classifier_ || count == 0) return;
@@ -116,46 +127,57 @@ void IntentionEstimator::raw_posteriors(std::size_t count, const double* inputs,
 
 void IntentionEstimator::update_state(double dt, const Features& features, const double* raw,
                                       ClassificationState& state) const noexcept {
-  state.features = features;
-  state.no_force_time = features.force_norm > 0.0 ? 0.0 : state.no_force_time + dt;
-  if (!classifier_) {
-    state.behaviour = Behaviour::None;
-    return;
-  }
-  const std::size_t n = classifier_->num_classes();
-  // A model with extreme (finite) parameters can overflow to inf - inf = NaN: such a classification
-  // carries no information, and must not poison the filter.
-  for (std::size_t c = 0; c < n; ++c) {
-    if (!std::isfinite(raw[c])) {
-      if (!state.primed)
-        for (std::size_t k = 0; k < n; ++k) state.posteriors[k] = 1.0 / static_cast<double>(n);
+  ClassificationState* const states[1] = {&state};
+  update_states(dt, 1, &features, raw, states);
+}
+
+void IntentionEstimator::update_states(double dt, std::size_t count, const Features* features, const double* raw,
+                                       ClassificationState* const* states) const noexcept {
+  const std::size_t n = classifier_ ? classifier_->num_classes() : 0;
+  // The filter's gain for a path that has a previous posterior; a fresh one takes the new at once.
+  const double k_filter =
+      config_.posterior_time_constant <= 0.0 ? 1.0 : dt / (config_.posterior_time_constant + dt);
+  for (std::size_t i = 0; i < count; ++i) {
+    ClassificationState& state = *states[i];
+    const double* p = raw + kMaxClasses * i;
+    state.features = features[i];
+    state.no_force_time = features[i].force_norm > 0.0 ? 0.0 : state.no_force_time + dt;
+    if (!classifier_) {
       state.behaviour = Behaviour::None;
-      return;
+      continue;
     }
+    // A model with extreme (finite) parameters can overflow to inf - inf = NaN: such a classification
+    // carries no information, and must not poison the filter.
+    bool finite = true;
+    for (std::size_t c = 0; c < n; ++c) finite = finite && std::isfinite(p[c]);
+    if (!finite) {
+      if (!state.primed)
+        for (std::size_t c = 0; c < n; ++c) state.posteriors[c] = 1.0 / static_cast<double>(n);
+      state.behaviour = Behaviour::None;
+      continue;
+    }
+    const bool fresh = !state.primed;  // a new path or decision: nothing to hold on to
+    const double k = fresh ? 1.0 : k_filter;
+    std::size_t best = 0;
+    for (std::size_t c = 0; c < n; ++c) {
+      state.posteriors[c] += k * (p[c] - state.posteriors[c]);
+      // A posterior decaying toward 0 would spend ~1800 control cycles among the subnormals, where every
+      // operation is microcoded (~100x slower): flush it once it is below any meaning.
+      if (state.posteriors[c] < 1e-300) state.posteriors[c] = 0.0;
+      if (state.posteriors[c] > state.posteriors[best]) best = c;
+    }
+    state.primed = true;
+    // Hysteresis against chatter (docs/LEARNING.md 6f): near-equal posteriors, as at low force where the
+    // angle is noise, do not flip the decision back and forth; a clear change still does at once.
+    const auto decided = static_cast<std::size_t>(state.decided);
+    if (fresh || config_.decision_margin <= 0.0 || state.decided < 0 || decided >= n ||
+        state.posteriors[best] > state.posteriors[decided] + config_.decision_margin)
+      state.decided = static_cast<int>(best);
+    state.behaviour = behaviour_of_class_[static_cast<std::size_t>(state.decided)];
+    // Not touching (docs/LEARNING.md): a force inside the deadband for no_contact_time carries no intention.
+    if (config_.no_contact_time > 0.0 && state.no_force_time + 1e-12 >= config_.no_contact_time)
+      state.behaviour = Behaviour::Accompany;
   }
-  const bool fresh = !state.primed;  // a new path or decision: nothing to hold on to
-  const double k = (fresh || config_.posterior_time_constant <= 0.0)
-                       ? 1.0
-                       : dt / (config_.posterior_time_constant + dt);
-  std::size_t best = 0;
-  for (std::size_t c = 0; c < n; ++c) {
-    state.posteriors[c] += k * (raw[c] - state.posteriors[c]);
-    // A posterior decaying toward 0 would spend ~1800 control cycles among the subnormals, where every operation
-    // is microcoded (~100x slower): flush it once it is below any meaning.
-    if (state.posteriors[c] < 1e-300) state.posteriors[c] = 0.0;
-    if (state.posteriors[c] > state.posteriors[best]) best = c;
-  }
-  state.primed = true;
-  // Hysteresis against chatter (docs/LEARNING.md 6f): near-equal posteriors, as at low force where the
-  // angle is noise, do not flip the decision back and forth; a clear change still does at once.
-  const auto decided = static_cast<std::size_t>(state.decided);
-  if (fresh || config_.decision_margin <= 0.0 || state.decided < 0 || decided >= n ||
-      state.posteriors[best] > state.posteriors[decided] + config_.decision_margin)
-    state.decided = static_cast<int>(best);
-  state.behaviour = behaviour_of_class_[static_cast<std::size_t>(state.decided)];
-  // Not touching (docs/LEARNING.md): a force inside the deadband for no_contact_time carries no intention.
-  if (config_.no_contact_time > 0.0 && state.no_force_time + 1e-12 >= config_.no_contact_time)
-    state.behaviour = Behaviour::Accompany;
 }
 
 }  // namespace sharc

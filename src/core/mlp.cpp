@@ -219,12 +219,32 @@ template <int W>
 
 // One tanh hidden layer of up to kMaxLaneInputs inputs (the paper's shape, or the paper's features with
 // the direction memory) for up to B inputs at once, one input per vector lane (B <= W: a narrower vector
-// for a short batch). The hidden units and classes stay in registers; every operation is the one forward()
-// does for one input, in the same order (dense3() for three inputs, dense()'s four partial sums
-// otherwise), so each lane's posteriors equal classify()'s.
+// for a short batch). Every operation is the one forward() does for one input, in the same order
+// (dense3() for three inputs, dense()'s four partial sums otherwise), so each lane's posteriors equal
+// classify()'s. C is the number of classes when known at compile time (0: read from the model): then the
+// C x 4 partial sums of the output layer stay in registers, and four hidden units at a time, one per
+// partial sum, give four independent tanh chains.
 constexpr std::size_t kMaxLaneInputs = 8;
 
 template <int B>
+[[gnu::always_inline]] inline Vd<B> hidden_unit(const double* w0, std::size_t rp0, std::size_t n_in,
+                                                 const Vd<B>* xv, std::size_t j) noexcept {
+  Vd<B> z;
+  if (n_in == 3) {
+    z = splat<B>(w0[j]) + splat<B>(w0[rp0 + j]) * xv[0] + splat<B>(w0[2 * rp0 + j]) * xv[1] +
+        splat<B>(w0[3 * rp0 + j]) * xv[2];
+  } else {
+    Vd<B> a[4] = {splat<B>(w0[j]), splat<B>(0.0), splat<B>(0.0), splat<B>(0.0)};
+    std::size_t c = 0;
+    for (; c + 4 <= n_in; c += 4)
+      for (std::size_t u = 0; u < 4; ++u) a[u] += splat<B>(w0[(c + u + 1) * rp0 + j]) * xv[c + u];
+    for (; c < n_in; ++c) a[0] += splat<B>(w0[(c + 1) * rp0 + j]) * xv[c];
+    z = (a[0] + a[1]) + (a[2] + a[3]);
+  }
+  return tanh_fast<B>(z);
+}
+
+template <int B, std::size_t C>
 [[gnu::always_inline]] inline void forward_lanes(const MlpClassifier::PackedLayer* layers, const double* packed,
                                                  const double* inputs, std::size_t n, double* posteriors,
                                                  std::size_t stride) noexcept {
@@ -240,34 +260,31 @@ template <int B>
   const double* w0 = packed + hidden.offset;
   const double* w1 = packed + output.offset;
   const std::size_t rp0 = hidden.rows_padded, rp1 = output.rows_padded;
-  const std::size_t classes = std::min(output.rows, kMaxClasses);
+  const std::size_t classes = C > 0 ? C : std::min(output.rows, kMaxClasses);
+  constexpr std::size_t kSlots = C > 0 ? C : kMaxClasses;
   // Four partial sums per class over the hidden units, as dense() keeps them.
-  Vd<B> acc[kMaxClasses][4];
+  Vd<B> acc[kSlots][4];
   for (std::size_t k = 0; k < classes; ++k) {
     acc[k][0] = splat<B>(w1[k]);
     acc[k][1] = acc[k][2] = acc[k][3] = splat<B>(0.0);
   }
   const std::size_t blocked = hidden.rows / 4 * 4;  // dense() adds the remainder to its first sum
-  for (std::size_t j = 0; j < hidden.rows; ++j) {
-    Vd<B> z;
-    if (n_in == 3) {
-      z = splat<B>(w0[j]) + splat<B>(w0[rp0 + j]) * xv[0] + splat<B>(w0[2 * rp0 + j]) * xv[1] +
-          splat<B>(w0[3 * rp0 + j]) * xv[2];
-    } else {
-      Vd<B> a[4] = {splat<B>(w0[j]), splat<B>(0.0), splat<B>(0.0), splat<B>(0.0)};
-      std::size_t c = 0;
-      for (; c + 4 <= n_in; c += 4)
-        for (std::size_t u = 0; u < 4; ++u) a[u] += splat<B>(w0[(c + u + 1) * rp0 + j]) * xv[c + u];
-      for (; c < n_in; ++c) a[0] += splat<B>(w0[(c + 1) * rp0 + j]) * xv[c];
-      z = (a[0] + a[1]) + (a[2] + a[3]);
+  std::size_t j = 0;
+  for (; j < blocked; j += 4) {
+    Vd<B> h[4];
+    for (std::size_t u = 0; u < 4; ++u) h[u] = hidden_unit<B>(w0, rp0, n_in, xv, j + u);
+    for (std::size_t u = 0; u < 4; ++u) {
+      const double* column = w1 + (j + u + 1) * rp1;
+      for (std::size_t k = 0; k < classes; ++k) acc[k][u] += splat<B>(column[k]) * h[u];
     }
-    const Vd<B> h = tanh_fast<B>(z);
-    const std::size_t part = j < blocked ? j % 4 : 0;
+  }
+  for (; j < hidden.rows; ++j) {
+    const Vd<B> h = hidden_unit<B>(w0, rp0, n_in, xv, j);
     const double* column = w1 + (j + 1) * rp1;
-    for (std::size_t k = 0; k < classes; ++k) acc[k][part] += splat<B>(column[k]) * h;
+    for (std::size_t k = 0; k < classes; ++k) acc[k][0] += splat<B>(column[k]) * h;
   }
   // Softmax per lane, as softmax() computes it.
-  Vd<B> l[kMaxClasses];
+  Vd<B> l[kSlots];
   for (std::size_t k = 0; k < classes; ++k)
     l[k] = clamp<B>((acc[k][0] + acc[k][1]) + (acc[k][2] + acc[k][3]), -1e300, 1e300);
   Vd<B> max_logit = l[0];
@@ -286,6 +303,18 @@ template <int B>
     double p[B];
     store<B>(p, l[k] * inv_sum);
     for (std::size_t i = 0; i < n; ++i) posteriors[i * stride + k] = p[i] < 1e-300 ? 0.0 : p[i];
+  }
+}
+
+// The lanes for the paper's four classes (Table 1), or for any other count.
+template <int B>
+[[gnu::always_inline]] inline void forward_lanes(const MlpClassifier::PackedLayer* layers, const double* packed,
+                                                 const double* inputs, std::size_t n, double* posteriors,
+                                                 std::size_t stride) noexcept {
+  if (layers[1].rows == 4) {
+    forward_lanes<B, 4>(layers, packed, inputs, n, posteriors, stride);
+  } else {
+    forward_lanes<B, 0>(layers, packed, inputs, n, posteriors, stride);
   }
 }
 

@@ -96,10 +96,12 @@ TEST(TargetBelief, ARestartForgetsTheEvidenceOfEveryCandidate) {
   const std::vector<Vec3> positions{Vec3(0.3, 0, 0), Vec3(-0.3, 0, 0), Vec3(0, 0.3, 0), Vec3(0, -0.3, 0),
                                     Vec3(0.2, 0.2, 0)};
   ASSERT_TRUE(set.assign(positions, Vec3::Zero()));
+  // A push toward the third candidate: it becomes the most believed.
   for (int step = 0; step < 200; ++step)
-    set.classify(0.001, Vec3::Zero(), Vec3(10, 0, 0), Vec3(10, 0, 0) / 255.0, true, intention);
-  ASSERT_EQ(set.most_believed(), 0);
-  ASSERT_GT(set[0].belief, 0.5);
+    set.classify(0.001, Vec3::Zero(), Vec3(0, 10, 0), Vec3(0, 10, 0) / 255.0, true, intention);
+  ASSERT_EQ(set.most_believed(), 2);
+  ASSERT_GT(set[2].belief, 0.25);  // above the uniform 0.2
+  ASSERT_LT(set[3].belief, 0.1);   // the opposite one
   set.restart(Vec3::Zero());
   for (std::size_t i = 0; i < set.size(); ++i) EXPECT_DOUBLE_EQ(set[i].belief, 0.2);
   EXPECT_EQ(set.most_believed(), 0);  // the first of equals

@@ -14,6 +14,7 @@ core_pkgs=(
   gnuplot-nox              # PNG figures of the case study
   libgtest-dev libgmock-dev
   libbenchmark-dev
+  valgrind                 # instruction counts of update() that a loaded machine does not move (scripts/bench_instructions.py)
   emscripten               # the browser page: the core compiled to WebAssembly (web/, scripts/build_web.sh)
   chromium                 # the browser page's test, headless (web/test/browser_test.mjs)
   # The Python package (docs/PYTHON.md), for Debian's /usr/bin/python3: the bindings, arrays, its tests.

@@ -76,7 +76,7 @@ struct CandidateState {
   Segment virtual_path{};            //!< decision start -> candidate
   ClassificationState classification{};
   //! P(the operator heads for this candidate), sums to 1 over the set. Computed with
-  //! targets.prediction: belief only (it costs a fifth of a cycle); 1/n with the paper's rule.
+  //! targets.prediction: belief only (its cost: docs/PERFORMANCE.md); 1/n with the paper's rule.
   double belief = 0.0;
   bool selectable = false;           //!< far enough from the decision start to be chosen
   bool selected = false;

@@ -18,9 +18,14 @@ read -r -a extra <<< "${SHARC_STUDY_ARGS:-}"
 # validated on 60 users the study never saw (100000 on) x seeds 101-103.
 "${py[@]}" tune --n-trials 40 --users 60 --trials 1 --plant ideal --storage "sqlite:///$out/tune/tune.db" \
   --validate-users 60 --validate-seeds 101,102,103 --out "$out/tune" "${extra[@]}"
+# The same chosen configuration and the default on the MuJoCo plant (30 unseen users x seeds 101-103):
+# the study is complete, so this runs no trial, only the validation.
+"${py[@]}" tune --n-trials 40 --users 60 --trials 1 --plant ideal --storage "sqlite:///$out/tune/tune.db" \
+  --validate-plant mujoco --validate-users 30 --validate-seeds 101,102,103 --out "$out/tune_mujoco" "${extra[@]}"
 mkdir -p docs/figures docs/study
 cp "$out/sensitivity/sensitivity.png" "$out/tune/pareto.png" docs/figures/
 cp "$out/sensitivity/effects.csv" docs/study/sensitivity_effects.csv
 cp "$out/tune/pareto.csv" docs/study/pareto.csv
 cp "$out/tune/validation.json" docs/study/validation.json
+cp "$out/tune_mujoco/validation.json" docs/study/validation_mujoco.json
 echo "docs/figures/{sensitivity,pareto}.png and docs/study/ updated from $out"

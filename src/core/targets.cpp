@@ -223,7 +223,7 @@ void CandidateSet::update_belief(double dt, const IntentionEstimator& intention)
   for (std::size_t i = 0; i < n; ++i) {
     const ClassificationState& c = candidates_[i].classification;
     for (std::size_t k = 0; k < step.classes; ++k) lanes.posteriors[k][i] = c.posteriors[k];
-    lanes.primed[i] = c.primed ? 1.0 : 0.0;
+    lanes.primed[i] = c.primed && classified ? 1.0 : 0.0;
   }
   static const BeliefFn widest = belief_kernel(0);
   (simd_width_ == 0 ? widest : belief_kernel(simd_width_))(step, n, lanes);

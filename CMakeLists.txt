@@ -41,6 +41,7 @@ add_library(sharc_core
   src/core/intention.cpp
   src/core/latch.cpp
   src/core/mlp.cpp
+  src/core/mode_changes.cpp
   src/core/motion.cpp
   src/core/parameters.cpp
   src/core/path.cpp

@@ -45,7 +45,13 @@ void add_replay(CLI::App& app, Run& run) {
                 << "; tracking holds " << summary.counters.tracking_holds
                 << "; mode switches " << summary.mode_switches << " ("
                 << (summary.seconds > 0.0 ? 60.0 * static_cast<double>(summary.mode_switches) / summary.seconds : 0.0)
-                << " per minute over " << summary.seconds << " s); wrote " << opt->out << "\n";
+                << " per minute over " << summary.seconds << " s; per minute by cause:";
+      for (std::size_t k = 0; k < kModeChangeCauses; ++k) {
+        const auto cause = static_cast<ModeChangeCause>(k);
+        const double n = static_cast<double>(summary.mode_changes.count(cause));
+        std::cout << (k ? ", " : " ") << to_string(cause) << ' ' << (summary.seconds > 0.0 ? 60.0 * n / summary.seconds : 0.0);
+      }
+      std::cout << "); wrote " << opt->out << "\n";
       return 0;
     };
   });

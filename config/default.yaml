@@ -63,7 +63,7 @@ targets:  # target prediction, Sec. 6
     - [0.4, -0.35, 0.3]
   predict: true               # select the target the operator heads for (Sec. 6); false = only by request
   prediction: belief          # paper: the unique Coinciding candidate (Sec. 6); belief: a posterior over the candidates, computed only with this rule (docs/ARCHITECTURE.md)
-  decision_time: 0.1          # paper rule: a unique Coinciding (to select) must persist this long; both: an Opposite (to restart) [s]
+  decision_time: 0.1          # paper rule: a unique Coinciding (to select) must persist this long; both: an Opposite (to restart), counted once it is the mode (shared.mode_confirm_time) [s]
   reach_tolerance: 0.02       # a target is reached within this distance [m]
   min_path_length: 0.05       # candidates this close to the decision start are not selectable [m]
   belief_evidence_time: 0.25  # belief: a classification's log-odds count once per this time (consecutive cycles are not independent) [s]
@@ -72,6 +72,8 @@ targets:  # target prediction, Sec. 6
   belief_select: 0.8          # belief: a candidate this probable is selected
   belief_switch: 0.9          # belief: another candidate this probable replaces the selected one
   belief_release: 0.15        # belief: a selected candidate less probable than this is given up
+  evidence_force: 2           # both rules: a force F_t (after the deadband) below this says nothing of the goal: the belief keeps what it had, the paper rule's timer stops (docs/ARCHITECTURE.md) [N]
+  select_push_time: 0.3       # both rules: a selection needs F_t at least evidence_force for this long without a break [s]
 
 shared:  # the shared controller, Sec. 5 / Algorithm 1
   enabled: true              # false = H-L control disabled: pure admittance, the paper's passive mode P
@@ -80,6 +82,7 @@ shared:  # the shared controller, Sec. 5 / Algorithm 1
   yield_onset: 10            # guidance yields once the operator's force against it exceeds this ... [N]
   yield_full: 25             # ... and is gone at this force: the robot then only follows the operator [N]
   override_time: 1           # guidance yielding this long (net of the time it does not) is an override: the selection is dropped, the decision restarts [s]
+  mode_confirm_time: 0.2     # Alg. 1: the mode follows a new class on the executed path once that class's mode has persisted this long; 0 = at once [s]
 
 tank:  # passivity guard: an energy tank on the autonomous motion
   enabled: true      # fade the autonomy to passive when the tank is empty; false: only measured (on: it cost the case study nothing, docs/SAFETY.md)

@@ -287,3 +287,79 @@ TEST(DecisionLayer, AlgorithmOnePhasesFollowTheirEvents) {
   EXPECT_EQ(loop.output.selected_target, -1);
   EXPECT_FALSE(controller.candidates()[0].selected);
 }
+
+namespace {
+// A classifier that reads Coinciding into any touch: two classes, no Accompany, and at zero force
+// (angle pi/2, undefined) P(coinciding) = 1 / (1 + e^-(8 - 4 pi/2)) = 0.85.
+MlpModel coinciding_at_zero_force() {
+  MlpModel m;
+  DenseLayer out;
+  out.weights.resize(2, 3);
+  out.weights << 0, 0, 0,  //
+      0, -4, 0;
+  out.bias.resize(2);
+  out.bias << 0, 8;
+  out.activation = Activation::Linear;
+  m.layers.push_back(out);
+  m.input_mean = Eigen::Vector3d::Zero();
+  m.input_std = Eigen::Vector3d::Ones();
+  m.class_names = {"opposite", "coinciding"};
+  m.feature_names = {"force_norm", "angle", "distance"};
+  return m;
+}
+}  // namespace
+
+TEST(DecisionLayer, NoSelectionWithoutAPushForAnyDurationWithEitherRule) {
+  for (const PredictionRule rule : {PredictionRule::Paper, PredictionRule::Belief}) {
+    ControllerConfig cfg = test::test_config();
+    cfg.targets.prediction = rule;
+    const Vec3 a(1.2, 0.0, 0.0), b(-1.2, 0.0, 0.0);
+    cfg.targets.candidates = {a, b};
+    Controller controller(cfg, coinciding_at_zero_force());
+    test::Loop loop(controller);
+    // Just below the threshold after the deadband, straight at a, for 30 s: the classifier reads a
+    // Coinciding and b Opposite the whole time, but a force this small carries no evidence.
+    const double below = cfg.wrench.force_deadband + cfg.targets.evidence_force - 0.05;
+    bool selected = false;
+    double force_max = 0.0;
+    loop.run(30000, [&](const Output& o) {
+      selected = selected || o.selected_target >= 0;
+      force_max = std::max(force_max, o.force_base.norm());
+      return Vec3(below, 0.0, 0.0);
+    });
+    selected = selected || loop.output.selected_target >= 0;
+    EXPECT_FALSE(selected) << to_string(rule);
+    EXPECT_LT(force_max, cfg.targets.evidence_force) << to_string(rule);
+    EXPECT_GT(force_max, 0.9 * cfg.targets.evidence_force) << to_string(rule) << ": the force reached the controller";
+    EXPECT_EQ(loop.output.counters.targets_selected, 0u) << to_string(rule);
+    // Hands off as well: nothing.
+    loop.run(5000, [](const Output&) { return Vec3::Zero(); });
+    EXPECT_EQ(loop.output.counters.targets_selected, 0u) << to_string(rule);
+
+    // A push above the threshold selects a, once it has lasted select_push_time.
+    int pushed_cycles = 0;
+    loop.run(3000, [&](const Output&) {
+      ++pushed_cycles;
+      return Vec3(10.0, 0.0, 0.0);
+    }, [](const Output& o) { return o.selected_target >= 0; });
+    EXPECT_EQ(loop.output.selected_target, 0) << to_string(rule);
+    EXPECT_GE(pushed_cycles * cfg.period + 1e-9, cfg.targets.select_push_time) << to_string(rule);
+  }
+}
+
+TEST(DecisionLayer, ABriefPushSelectsNothing) {
+  // Blips shorter than select_push_time, however strong and however often, never select.
+  for (const PredictionRule rule : {PredictionRule::Paper, PredictionRule::Belief}) {
+    ControllerConfig cfg = test::test_config();
+    cfg.targets.prediction = rule;
+    cfg.targets.candidates = {Vec3(1.2, 0.0, 0.0), Vec3(-1.2, 0.0, 0.0)};
+    Controller controller(cfg, coinciding_at_zero_force());
+    test::Loop loop(controller);
+    const int blip = static_cast<int>(0.8 * cfg.targets.select_push_time / cfg.period);
+    for (int k = 0; k < 20; ++k) {
+      loop.run(blip, [](const Output&) { return Vec3(30.0, 0.0, 0.0); });
+      loop.run(50, [](const Output&) { return Vec3::Zero(); });
+      EXPECT_EQ(loop.output.counters.targets_selected, 0u) << to_string(rule) << ", blip " << k;
+    }
+  }
+}

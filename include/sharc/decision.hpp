@@ -32,7 +32,9 @@ namespace sharc {
     "guidance yields once the operator's force against it exceeds this ...")                               \
   P(yield_full, double, 25.0, "N", above(0.0), "... and is gone at this force: the robot then only follows the operator") \
   P(override_time, double, 1.0, "s", above(0.0),                                                           \
-    "guidance yielding this long (net of the time it does not) is an override: the selection is dropped, the decision restarts")
+    "guidance yielding this long (net of the time it does not) is an override: the selection is dropped, the decision restarts") \
+  P(mode_confirm_time, double, 0.2, "s", at_least(0.0),                                                   \
+    "Alg. 1: the mode follows a new class on the executed path once that class's mode has persisted this long; 0 = at once")
 
 struct SharedConfig {
   SHARC_PARAMETERS(SHARC_SHARED_PARAMETERS)
@@ -132,10 +134,12 @@ class DecisionLayer {
   void forget_execution() noexcept;
   //! Alg. 1, line 2: reaching the target ends it; else the executed path is classified.
   void follow_executed_path(const DecisionInput& in, const IntentionEstimator& intention) noexcept;
-  int paper_rule(double dt) noexcept;
+  int paper_rule(double dt, bool pushing) noexcept;
   void belief_rule(const Vec3& x_c) noexcept;
   //! Sec. 6: a persistent Opposite while executing restarts the decision.
   void watch_opposite(const DecisionInput& in, bool predicting) noexcept;
+  //! Alg. 1's mode for the executed path's class, once it has lasted shared.mode_confirm_time.
+  void confirm_executed_mode(double dt) noexcept;
   [[nodiscard]] Mode choose_mode() const noexcept;
   //! Alg. 1, lines 7-13: X_t for `mode`; ends settling once the operator pushes.
   void place_target(Mode mode, const DecisionInput& in) noexcept;
@@ -153,6 +157,9 @@ class DecisionLayer {
   Segment executed_path_{};    //!< position at selection -> target
   ClassificationState executed_{};
   bool armed_ = true;          //!< false after a reach until the operator lets go once
+  double push_time_ = 0.0;     //!< [s] F_t has been at least targets.evidence_force, without a break
+  Mode executed_mode_ = Mode::Active;  //!< the confirmed mode of the executed path's class
+  double unconfirmed_time_ = 0.0;      //!< [s] the class has asked for another mode
   Vec3 settle_target_{Vec3::Zero()};
   int unique_candidate_ = -1;  //!< paper rule: the unique Coinciding candidate and for how long
   double unique_time_ = 0.0;

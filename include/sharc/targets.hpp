@@ -37,7 +37,7 @@ enum class PredictionRule : std::uint8_t {
   P(prediction, PredictionRule, PredictionRule::Belief, "", finite(),                                        \
     "paper: the unique Coinciding candidate (Sec. 6); belief: a posterior over the candidates, computed only with this rule (docs/ARCHITECTURE.md)") \
   P(decision_time, double, 0.1, "s", at_least(0.0),                                                         \
-    "paper rule: a unique Coinciding (to select) must persist this long; both: an Opposite (to restart)")   \
+    "paper rule: a unique Coinciding (to select) must persist this long; both: an Opposite (to restart), counted once it is the mode (shared.mode_confirm_time)")   \
   P(reach_tolerance, double, 0.02, "m", above(0.0), "a target is reached within this distance")             \
   P(min_path_length, double, 0.05, "m", at_least(0.0), "candidates this close to the decision start are not selectable") \
   P(belief_evidence_time, double, 0.25, "s", above(0.0),                                                   \
@@ -48,7 +48,11 @@ enum class PredictionRule : std::uint8_t {
     "belief: a detour of this length on the way to a candidate, in the motion the operator induced, costs e^-1") \
   P(belief_select, double, 0.8, "", between(0.0, 1.0), "belief: a candidate this probable is selected")    \
   P(belief_switch, double, 0.9, "", between(0.0, 1.0), "belief: another candidate this probable replaces the selected one") \
-  P(belief_release, double, 0.15, "", between(0.0, 1.0), "belief: a selected candidate less probable than this is given up")
+  P(belief_release, double, 0.15, "", between(0.0, 1.0), "belief: a selected candidate less probable than this is given up") \
+  P(evidence_force, double, 2.0, "N", at_least(0.0),                                                       \
+    "both rules: a force F_t (after the deadband) below this says nothing of the goal: the belief keeps what it had, the paper rule's timer stops (docs/ARCHITECTURE.md)") \
+  P(select_push_time, double, 0.3, "s", at_least(0.0),                                                     \
+    "both rules: a selection needs F_t at least evidence_force for this long without a break")
 
 struct TargetConfig {
   SHARC_PARAMETERS(SHARC_TARGET_PARAMETERS)
@@ -89,7 +93,8 @@ class CandidateSet {
 
   //! One cycle: while no force is applied and nothing is selected, the decision start follows the robot
   //! (Fig. 4(a): there is nothing to infer yet); every virtual path is classified (one batched pass), and
-  //! the belief updated from the classifications and from the motion the operator induced.
+  //! the belief updated from the classifications and from the motion the operator induced, while the
+  //! force is at least evidence_force (below it the belief is kept as it is).
   void classify(double dt, const Vec3& x_c, const Vec3& force_base, const Vec3& operator_velocity, bool deciding,
                 const IntentionEstimator& intention) noexcept;
 

@@ -40,6 +40,8 @@ void DecisionLayer::transition(DecisionEvent event, const Vec3& x_c, int index) 
       // A switch is counted as such, not as another selection.
       ++(event == DecisionEvent::Selected ? counters_.targets_selected : counters_.target_switches);
       forget_execution();
+      executed_mode_ = Mode::Active;  // nothing classified yet: Alg. 1, line 13
+      unconfirmed_time_ = 0.0;
       candidates_.mark_selected(index);
       executed_path_ = Segment{x_c, candidates_[static_cast<std::size_t>(index)].position};
       phase_ = DecisionPhase::Executing;
@@ -92,6 +94,7 @@ void DecisionLayer::restart(const Vec3& x_c, bool armed) noexcept {
 
 void DecisionLayer::reset(const Vec3& x_c) noexcept {
   counters_ = DecisionCounters{};
+  push_time_ = 0.0;
   transition(DecisionEvent::Cleared, x_c);
   mode_ = Mode::Idle;
   x_target_ = x_c;
@@ -125,8 +128,10 @@ void DecisionLayer::hold(const Vec3& x_c) noexcept {
   guidance_ = 1.0;
 }
 
-int DecisionLayer::paper_rule(double dt) noexcept {
-  // Sec. 6: the one selectable candidate that is Coinciding while no other is, for decision_time.
+int DecisionLayer::paper_rule(double dt, bool pushing) noexcept {
+  // Sec. 6: the one selectable candidate that is Coinciding while no other is, for decision_time. A
+  // force too small to carry a direction is no evidence: the classes it reads neither count nor reset.
+  if (!pushing) return -1;
   int count = 0, index = -1;
   for (std::size_t i = 0; i < candidates_.size(); ++i) {
     const auto& c = candidates_[i];
@@ -145,7 +150,8 @@ int DecisionLayer::paper_rule(double dt) noexcept {
     unique_time_ = 0.0;
   }
   unique_time_ += dt;
-  return unique_time_ + 1e-12 >= targets_config_->decision_time ? index : -1;
+  const bool pushed = push_time_ + 1e-12 >= targets_config_->select_push_time;
+  return pushed && unique_time_ + 1e-12 >= targets_config_->decision_time ? index : -1;
 }
 
 void DecisionLayer::belief_rule(const Vec3& x_c) noexcept {
@@ -153,30 +159,50 @@ void DecisionLayer::belief_rule(const Vec3& x_c) noexcept {
   if (best < 0) return;
   const auto& top = candidates_[static_cast<std::size_t>(best)];
   const int selected = candidates_.selected();
+  const bool pushed = push_time_ + 1e-12 >= targets_config_->select_push_time;
   if (selected < 0) {
-    if (armed_ && top.selectable && top.belief >= targets_config_->belief_select)
+    if (armed_ && pushed && top.selectable && top.belief >= targets_config_->belief_select)
       transition(DecisionEvent::Selected, x_c, best);
     return;
   }
   // The evidence turned: another candidate is now the operator's likely goal, or none is the selected one.
-  if (best != selected && top.selectable && top.belief >= targets_config_->belief_switch) {
+  if (best != selected && pushed && top.selectable && top.belief >= targets_config_->belief_switch) {
     transition(DecisionEvent::Switched, x_c, best);
   } else if (candidates_[static_cast<std::size_t>(selected)].belief < targets_config_->belief_release) {
     transition(DecisionEvent::Released, x_c);
   }
 }
 
-Mode DecisionLayer::choose_mode() const noexcept {
-  if (!shared_enabled_) return Mode::Passive;
-  switch (phase_) {
-    case DecisionPhase::Executing: break;
-    case DecisionPhase::PassiveAfterRestart: return Mode::Passive;  // Alg. 1, lines 3-5, until a new target
-    default: return Mode::Idle;                                     // Deciding, Settling: no target
-  }
-  switch (executed_.behaviour) {
+namespace {
+Mode algorithm_one_mode(Behaviour executed) noexcept {
+  switch (executed) {
     case Behaviour::Opposite: return Mode::Passive;             // Alg. 1, lines 3-5
     case Behaviour::CoincidingDeviation: return Mode::Guiding;  // Alg. 1, lines 10-11
     default: return Mode::Active;                               // Alg. 1, line 13; Accompany carries on
+  }
+}
+}  // namespace
+
+void DecisionLayer::confirm_executed_mode(double dt) noexcept {
+  // A class that flickers for a few cycles (a deviation at the edge of the path, a brief Opposite) is
+  // not a change of intention; a persistent Opposite restarts the decision on its own (decision_time).
+  const Mode wanted = algorithm_one_mode(executed_.behaviour);
+  if (phase_ != DecisionPhase::Executing || wanted == executed_mode_) {
+    unconfirmed_time_ = 0.0;
+    return;
+  }
+  unconfirmed_time_ += dt;
+  if (unconfirmed_time_ + 1e-12 < shared_config_->mode_confirm_time) return;
+  executed_mode_ = wanted;
+  unconfirmed_time_ = 0.0;
+}
+
+Mode DecisionLayer::choose_mode() const noexcept {
+  if (!shared_enabled_) return Mode::Passive;
+  switch (phase_) {
+    case DecisionPhase::Executing: return executed_mode_;
+    case DecisionPhase::PassiveAfterRestart: return Mode::Passive;  // Alg. 1, lines 3-5, until a new target
+    default: return Mode::Idle;                                     // Deciding, Settling: no target
   }
 }
 
@@ -193,8 +219,9 @@ void DecisionLayer::follow_executed_path(const DecisionInput& in, const Intentio
 void DecisionLayer::watch_opposite(const DecisionInput& in, bool predicting) noexcept {
   // Sec. 6: a persistent Opposite while executing means the operator changed target: decide again,
   // over all candidates (the opposed one included, as in the paper); passive meanwhile (Alg. 1).
+  // The Opposite counts once it is the executed path's mode (Passive, after mode_confirm_time).
   if (phase_ == DecisionPhase::Executing && executed_.behaviour == Behaviour::Opposite &&
-      shared_config_->restart_on_opposite && predicting) {
+      executed_mode_ == Mode::Passive && shared_config_->restart_on_opposite && predicting) {
     opposite_time_ += in.dt;
     if (opposite_time_ + 1e-12 >= targets_config_->decision_time) transition(DecisionEvent::Opposed, in.x_c);
   } else {
@@ -252,6 +279,9 @@ void DecisionLayer::update(const DecisionInput& in, const IntentionEstimator& in
   // 1. The path under execution (Alg. 1, line 2).
   follow_executed_path(in, intention);
   if (in.force_base.squaredNorm() == 0.0) armed_ = true;
+  const double evidence_force = targets_config_->evidence_force;
+  const bool pushing = in.force_base.squaredNorm() >= evidence_force * evidence_force;
+  push_time_ = pushing ? push_time_ + in.dt : 0.0;
 
   // 2. Every candidate's virtual path and the belief (Sec. 6), then the selection rule; a persistent
   //    Opposite restarts the decision.
@@ -262,10 +292,11 @@ void DecisionLayer::update(const DecisionInput& in, const IntentionEstimator& in
     if (targets_config_->prediction == PredictionRule::Belief) {
       belief_rule(in.x_c);
     } else if (phase_ != DecisionPhase::Executing && armed_) {
-      const int chosen = paper_rule(in.dt);
+      const int chosen = paper_rule(in.dt, pushing);
       if (chosen >= 0) transition(DecisionEvent::Selected, in.x_c, chosen);
     }
   }
+  confirm_executed_mode(in.dt);
   watch_opposite(in, predicting);
 
   // 3. Algorithm 1: mode and X_t; the guidance yields to the operator.

@@ -147,7 +147,10 @@ void CandidateSet::classify(double dt, const Vec3& x_c, const Vec3& force_base, 
   intention.raw_posteriors(n, inputs_.data(), raw_.data(), workspace_);
   for (std::size_t i = 0; i < n; ++i)
     intention.update_state(dt, features_[i], raw_.data() + kMaxClasses * i, candidates_[i].classification);
-  if (config_->prediction == PredictionRule::Belief) update_belief(dt, intention);
+  // No evidence without a push: a hand that barely touches the handle says nothing of where it heads,
+  // whatever a classifier reads into it.
+  const bool informative = force_base.squaredNorm() >= config_->evidence_force * config_->evidence_force;
+  if (config_->prediction == PredictionRule::Belief && informative) update_belief(dt, intention);
 }
 
 void CandidateSet::update_belief(double dt, const IntentionEstimator& intention) noexcept {

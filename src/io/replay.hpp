@@ -5,6 +5,7 @@
 
 #include "io/csv.hpp"
 #include "sharc/controller.hpp"
+#include "sharc/mode_changes.hpp"
 
 #include <cstddef>
 #include <cstdint>
@@ -82,6 +83,7 @@ struct ReplaySummary {
   std::size_t mode_switches = 0;  //!< changes of Output::mode between consecutive cycles
   double seconds = 0.0;           //!< the stream's duration (last t - first t)
   Counters counters{};
+  ModeChangeCounter mode_changes;  //!< the same changes, per cause
 };
 
 //! Where the measured pose of each cycle comes from.
@@ -120,6 +122,7 @@ ReplaySummary replay_stream(Controller& controller, const StreamView& stream, Po
     if (s != Status::Ok) ++summary.rows_not_ok;
     if (i > 0 && output.mode != previous) ++summary.mode_switches;
     previous = output.mode;
+    summary.mode_changes.observe(output);
     sink(i, static_cast<const Output&>(output));
   }
   summary.rows = stream.rows;

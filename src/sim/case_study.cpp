@@ -281,6 +281,7 @@ void run_trial(const CaseStudyRun& run, const TrialSpec& spec, TrialResult& acc)
         ++acc.counts.limit_violations;
     v_prev = v;
     if (measure) {
+      acc.counts.mode_changes.observe(out);
       if (f > kFightForce && (out.mode == Mode::Active || out.mode == Mode::Guiding)) acc.fight_time += dt;
       acc.force.add(f);
       acc.fatigue.add(fatigue);
@@ -456,6 +457,7 @@ ModeResult merge_trials(const CaseStudyMode& mode, const std::vector<TrialResult
       r.energy_injected_total += c.energy_injected_total;
       r.energy_actions += c.energy_actions;
       r.tank_depletions += c.tank_depletions;
+      r.mode_changes.merge(c.mode_changes);
       r.faults.injected += c.faults.injected;
       r.faults.dropouts += c.faults.dropouts;
       r.faults.nan_bursts += c.faults.nan_bursts;
@@ -470,6 +472,7 @@ ModeResult merge_trials(const CaseStudyMode& mode, const std::vector<TrialResult
   r.force_mean_ci95 = mean_ci95(r.user_force_mean);
   r.path_length = r.trials ? path_sum / r.trials : 0.0;
   r.completion_time = r.trials ? time_sum / r.trials : 0.0;
+  r.task_time = time_sum;
   r.prediction_latency = latency_n ? latency_sum / latency_n : 0.0;
   return r;
 }
@@ -554,6 +557,14 @@ double energy_per_action(const ModeResult& m) {
   return m.energy_actions ? m.energy_injected_total / m.energy_actions : 0.0;
 }
 }  // namespace
+
+double mode_changes_per_minute(const ModeResult& m, ModeChangeCause cause) {
+  return m.task_time > 0.0 ? 60.0 * static_cast<double>(m.mode_changes.count(cause)) / m.task_time : 0.0;
+}
+
+double mode_changes_per_minute(const ModeResult& m) {
+  return m.task_time > 0.0 ? 60.0 * static_cast<double>(m.mode_changes.total()) / m.task_time : 0.0;
+}
 
 std::string format_table(const CaseStudyResult& r) {
   char buf[256];
@@ -657,6 +668,20 @@ std::string format_table(const CaseStudyResult& r) {
     return std::string(cell);
   });
   line("tank depletions", [&](const ModeResult& m) { return std::to_string(m.tank_depletions); });
+  line("mode changes [1/min]", [&](const ModeResult& m) {
+    char cell[32];
+    std::snprintf(cell, sizeof cell, "%.1f", mode_changes_per_minute(m));
+    return std::string(cell);
+  });
+  for (std::size_t k = 0; k < kModeChangeCauses; ++k) {
+    const auto cause = static_cast<ModeChangeCause>(k);
+    const std::string name = "  " + std::string(to_string(cause));
+    line(name.c_str(), [&](const ModeResult& m) {
+      char cell[32];
+      std::snprintf(cell, sizeof cell, "%.1f", mode_changes_per_minute(m, cause));
+      return std::string(cell);
+    });
+  }
   if (shared && passive) {
     std::snprintf(buf, sizeof buf,
                   "mean force per user, %s vs passive: paired Wilcoxon signed-rank p = %.3g (%zu users)\n",
@@ -696,6 +721,12 @@ nlohmann::json summary_json(const CaseStudyResult& r) {
                             {"max", m.energy_injected_max},
                             {"actions", m.energy_actions}};
     j["tank_depletions"] = m.tank_depletions;
+    nlohmann::json changes = {{"total", mode_changes_per_minute(m)}};
+    for (std::size_t k = 0; k < kModeChangeCauses; ++k) {
+      const auto cause = static_cast<ModeChangeCause>(k);
+      changes[std::string(to_string(cause))] = mode_changes_per_minute(m, cause);
+    }
+    j["mode_changes_per_minute"] = changes;
     j["faults"] = {{"injected", m.faults.injected},
                    {"dropouts", m.faults.dropouts},
                    {"nan_bursts", m.faults.nan_bursts},

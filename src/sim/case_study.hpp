@@ -6,6 +6,7 @@
 
 #include "sim/plant.hpp"
 #include "sharc/controller.hpp"
+#include "sharc/mode_changes.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -170,7 +171,13 @@ struct ModeResult {
   int energy_actions = 0;               //!< actions measured
   std::uint64_t tank_depletions = 0;    //!< Counters::tank_depletions, summed
   FaultCounts faults{};
+  ModeChangeCounter mode_changes;       //!< changes of Output::mode during the tasks, per cause
+  double task_time = 0.0;               //!< the tasks' time, summed over trials [s]
 };
+
+//! Mode changes per minute of task time: of `cause`, or of all causes.
+[[nodiscard]] double mode_changes_per_minute(const ModeResult& m, ModeChangeCause cause);
+[[nodiscard]] double mode_changes_per_minute(const ModeResult& m);
 
 //! The force above which an assisting controller counts as fought (fight_time) [N].
 inline constexpr double kFightForce = 20.0;

@@ -42,6 +42,7 @@ add_library(sharc_core
   src/core/latch.cpp
   src/core/learned_targets.cpp
   src/core/mlp.cpp
+  src/core/mode_changes.cpp
   src/core/motion.cpp
   src/core/parameters.cpp
   src/core/path.cpp

@@ -297,6 +297,7 @@ class Trial {
     const Vec3 p = plant_->pose().position;
     check_envelope();
     if (measure) {
+      acc_.counts.mode_changes.observe(out_);
       const bool assisting = out_.mode == Mode::Active || out_.mode == Mode::Guiding;
       if (f > kFightForce && assisting) acc_.fight_time += dt_;
       acc_.measured_time += dt_;
@@ -594,6 +595,7 @@ ModeResult merge_trials(const CaseStudyMode& mode, const std::vector<TrialResult
       r.limit_violations += c.limit_violations;
       r.nonfinite_outputs += c.nonfinite_outputs;
       add_fields(r.counters, c.counters);
+      r.mode_changes.merge(c.mode_changes);
       if (c.energy_actions > 0)
         r.energy_injected_max = r.energy_actions ? std::max(r.energy_injected_max, c.energy_injected_max)
                                                  : c.energy_injected_max;
@@ -616,6 +618,7 @@ ModeResult merge_trials(const CaseStudyMode& mode, const std::vector<TrialResult
   r.light_share = measured_time > 0.0 ? light_time / measured_time : 0.0;
   r.path_length = r.trials ? path_sum / r.trials : 0.0;
   r.completion_time = r.trials ? time_sum / r.trials : 0.0;
+  r.task_time = time_sum;
   r.prediction_latency = latency_n ? latency_sum / latency_n : 0.0;
   return r;
 }
@@ -641,6 +644,14 @@ bool case_study_targets_from_string(std::string_view name, CaseStudyTargets& out
   return false;
 }
 
+
+double mode_changes_per_minute(const ModeResult& m, ModeChangeCause cause) {
+  return m.task_time > 0.0 ? 60.0 * static_cast<double>(m.mode_changes.count(cause)) / m.task_time : 0.0;
+}
+
+double mode_changes_per_minute(const ModeResult& m) {
+  return m.task_time > 0.0 ? 60.0 * static_cast<double>(m.mode_changes.total()) / m.task_time : 0.0;
+}
 
 CaseStudyResult run_case_study(const CaseStudyRun& run) {
   run.config.validate();

@@ -7,6 +7,7 @@
 #include "sim/interface.hpp"
 #include "sim/plant.hpp"
 #include "sharc/controller.hpp"
+#include "sharc/mode_changes.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -195,12 +196,18 @@ struct ModeResult {
   double learned_candidates = 0.0;
   double learned_position_error_p90 = 0.0;
   int false_candidates = 0;
+  ModeChangeCounter mode_changes;       //!< changes of Output::mode during the tasks, per cause
+  double task_time = 0.0;               //!< the tasks' time, summed over trials [s]
 };
 
 //! Protective stops and stale holds, summed over the trials.
 [[nodiscard]] inline std::uint64_t safe_stops(const ModeResult& m) noexcept {
   return m.counters.protective_stops + m.counters.stale_events;
 }
+
+//! Mode changes per minute of task time: of `cause`, or of all causes.
+[[nodiscard]] double mode_changes_per_minute(const ModeResult& m, ModeChangeCause cause);
+[[nodiscard]] double mode_changes_per_minute(const ModeResult& m);
 
 //! The force above which an assisting controller counts as fought (fight_time) [N].
 inline constexpr double kFightForce = 20.0;

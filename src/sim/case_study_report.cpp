@@ -348,6 +348,16 @@ void write_safety_lines(ComparisonTable& t) {
   t.line("tank depletions", [](const ModeResult& m) { return std::to_string(m.counters.tank_depletions); });
 }
 
+// Changes of the controller's mode per minute of task, and by cause.
+void write_mode_change_lines(ComparisonTable& t) {
+  t.line("mode changes [1/min]", [](const ModeResult& m) { return cell_text("%.1f", mode_changes_per_minute(m)); });
+  for (std::size_t k = 0; k < kModeChangeCauses; ++k) {
+    const auto cause = static_cast<ModeChangeCause>(k);
+    const std::string name = "  " + std::string(to_string(cause));
+    t.line(name.c_str(), [cause](const ModeResult& m) { return cell_text("%.1f", mode_changes_per_minute(m, cause)); });
+  }
+}
+
 // --targets all or learned: where the candidates came from, and what that cost trial by trial.
 void write_learning_lines(std::ostream& o, const CaseStudyResult& r) {
   char buf[256];
@@ -383,6 +393,7 @@ std::string format_table(const CaseStudyResult& r) {
   write_effort_lines(table);
   write_task_lines(table);
   write_safety_lines(table);
+  write_mode_change_lines(table);
   if (r.targets != CaseStudyTargets::Given) write_learning_lines(o, r);
   if (shared && passive) {
     char buf[256];
@@ -436,6 +447,12 @@ nlohmann::json mode_json(const ModeResult& m) {
                           {"actions", m.energy_actions}};
   j["tank_depletions"] = m.counters.tank_depletions;
   j["counters"] = counters_json(m.counters);
+  nlohmann::json changes = {{"total", mode_changes_per_minute(m)}};
+  for (std::size_t k = 0; k < kModeChangeCauses; ++k) {
+    const auto cause = static_cast<ModeChangeCause>(k);
+    changes[std::string(to_string(cause))] = mode_changes_per_minute(m, cause);
+  }
+  j["mode_changes_per_minute"] = changes;
   j["faults"] = {{"injected", m.faults.injected},
                  {"dropouts", m.faults.dropouts},
                  {"nan_bursts", m.faults.nan_bursts},

@@ -2,6 +2,7 @@
 // start-up check, the speed/acceleration/workspace envelope, saturation without chatter, and a
 // randomised property test over a million cycles. Every check is on what leaves update(): that is
 // what a robot would execute.
+#include "envelope_monitor.hpp"
 #include "rule_model.hpp"
 
 #include <sharc/controller.hpp>
@@ -22,14 +23,14 @@
 #include <vector>
 
 using namespace sharc;
+using sharc::test::kRelTol;
+using sharc::test::Monitor;
+using sharc::test::output_finite;
 
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Relative tolerance on the limits: the envelope is computed in floating point.
-constexpr double kRelTol = 1e-9;
-
 // Defaults of the library except: no taring, no low-pass, no deadband and no candidates unless a test
 // asks for them, so step counts can be worked out by hand, and a workspace box around kStart_m (x, y
 // within +-0.85 m, z in [0.10, 1.20] m). The rest of the safety section keeps its defaults (0.25 m/s,
@@ -48,102 +49,6 @@ ControllerConfig base_config() {
 }
 
 const Vec3 kStart_m{0.0, 0.0, 0.5};
-
-bool output_finite(const Output& o) {
-  bool ok = all_finite(o.pose_command) && o.twist_command.linear.allFinite() &&
-            o.twist_command.angular.allFinite() && o.acceleration_command.allFinite() &&
-            o.force_base.allFinite() && o.x_target.allFinite() && std::isfinite(o.features.force_norm) &&
-            std::isfinite(o.features.distance) && std::isfinite(o.features.angle);
-  for (std::size_t k = 0; k < o.num_classes; ++k) ok = ok && std::isfinite(o.posteriors[k]);
-  for (const auto& c : o.candidates)
-    for (std::size_t k = 0; k < o.num_classes; ++k) ok = ok && std::isfinite(c.classification.posteriors[k]);
-  return ok;
-}
-
-// Time that elapsed over a cycle, which every limit is checked against: the input's dt whenever it is
-// a time (finite, > 0), also when the cycle was refused for another field or for a dt above max_dt;
-// only a dt that is not a time at all (NaN, infinite, <= 0) leaves the nominal period as the best
-// estimate. (Checking a refused cycle against the nominal period would hide hold steps braking at
-// twice the limit when cycles come early.)
-double elapsed_dt(const ControllerConfig& c, const Input& in) {
-  return std::isfinite(in.dt) && in.dt > 0.0 ? in.dt : c.period;
-}
-
-// Checks every output against the envelope: finite, |v| <= v_max, |dv/dt| <= a_max, inside the box,
-// position continuous (moves at most |v| dt), the same for the rotation, and a unit orientation.
-class Monitor {
- public:
-  struct Counts {
-    long nonfinite = 0, velocity = 0, acceleration = 0, workspace = 0, jump = 0, angular = 0;
-    long nonfinite_recovered = 0;
-    [[nodiscard]] long total() const {
-      return nonfinite + velocity + acceleration + workspace + jump + angular + nonfinite_recovered;
-    }
-  };
-
-  explicit Monitor(const ControllerConfig& c) : c_(c) {}
-
-  void check(const Input& in, const Output& o, long step) {
-    const SafetyConfig& s = c_.safety;
-    if (!output_finite(o)) {
-      note(counts_.nonfinite, step, "non-finite output");
-      return;  // nothing below is meaningful
-    }
-    if (o.status == Status::NonFiniteRecovered) note(counts_.nonfinite_recovered, step, "NonFiniteRecovered");
-    const bool initialised = have_prev_ || o.status != Status::InvalidInput;
-    if (!initialised) return;  // before the first valid input nothing moves
-    const double dt = elapsed_dt(c_, in);
-    const Vec3& v = o.twist_command.linear;
-    const Vec3& w = o.twist_command.angular;
-    const Vec3& p = o.pose_command.position;
-    const Vec3 v_prev = have_prev_ ? v_prev_ : Vec3::Zero();
-    const Vec3 w_prev = have_prev_ ? w_prev_ : Vec3::Zero();
-    max_accel_ = std::max(max_accel_, (v - v_prev).norm() / dt);
-    if (v.norm() > s.max_velocity * (1 + kRelTol)) note(counts_.velocity, step, "|v| = " + num(v.norm()));
-    if ((v - v_prev).norm() > s.max_acceleration * dt * (1 + kRelTol))
-      note(counts_.acceleration, step,
-           "|a| = " + num((v - v_prev).norm() / dt) + " m/s^2 at dt = " + num(dt) + " s, previous dt = " +
-               num(dt_prev_) + " s, p = " + vec(p) + ", v_prev = " + vec(v_prev));
-    if ((p.array() < s.workspace_min.array()).any() || (p.array() > s.workspace_max.array()).any())
-      note(counts_.workspace, step, "p = " + vec(p) + " outside the workspace");
-    if (have_prev_ && (p - p_prev_).norm() > v.norm() * dt * (1 + kRelTol) + 1e-15)
-      note(counts_.jump, step, "position moved " + num((p - p_prev_).norm()) + " m at |v| dt = " +
-                                   num(v.norm() * dt) + " m");
-    if (w.norm() > s.max_angular_velocity * (1 + kRelTol) ||
-        (w - w_prev).norm() > s.max_angular_acceleration * dt * (1 + kRelTol) ||
-        std::abs(o.pose_command.orientation.norm() - 1.0) > 1e-9)
-      note(counts_.angular, step, "rotation limit, |w| = " + num(w.norm()));
-    have_prev_ = true;
-    v_prev_ = v;
-    w_prev_ = w;
-    p_prev_ = p;
-    dt_prev_ = dt;
-  }
-
-  [[nodiscard]] const Counts& counts() const { return counts_; }
-  [[nodiscard]] const std::string& first() const { return first_; }
-  [[nodiscard]] double max_accel() const { return max_accel_; }
-
- private:
-  static std::string num(double x) {
-    std::ostringstream s;
-    s.precision(6);
-    s << x;
-    return s.str();
-  }
-  static std::string vec(const Vec3& v) { return "(" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + ")"; }
-  void note(long& counter, long step, const std::string& what) {
-    if (++counter == 1) first_ += "step " + std::to_string(step) + ": " + what + "\n";
-  }
-
-  ControllerConfig c_;
-  Counts counts_{};
-  std::string first_;
-  bool have_prev_ = false;
-  Vec3 v_prev_{Vec3::Zero()}, w_prev_{Vec3::Zero()}, p_prev_{Vec3::Zero()};
-  double dt_prev_ = 0.0;
-  double max_accel_ = 0.0;
-};
 
 // An ideal robot holding the handle: the measured pose is the last command; the test supplies the
 // sensor reading.
@@ -644,6 +549,7 @@ TEST(CoreSafetyStartup, APushStartedDuringATareHoldsInsteadOfDrifting) {
   EXPECT_FALSE(rig.controller.request_tare());  // -5 N is above release_force too: refused ...
   // ... so the zero is wrong until the operator pushes back to it; a restart tares afresh instead.
   rig.controller.reset(rig.output.pose_command);
+  rig.monitor.counters_reset();
   for (int i = 0; i < 100; ++i) rig.step(Vec3::Zero());
   rig.settle();
   EXPECT_NEAR(rig.output.force_measured_base.norm(), 0.0, 1e-12);
@@ -940,6 +846,8 @@ void run_property(std::uint64_t seed0, int sessions, const SessionOptions& opt) 
     sum.jump += n.jump;
     sum.angular += n.angular;
     sum.nonfinite_recovered += n.nonfinite_recovered;
+    sum.hold += n.hold;
+    sum.counters += n.counters;
     if (first.empty() && n.total() != 0) first = "seed " + std::to_string(seed0 + i) + ": " + m.first();
     totals.invalid_inputs += counters.invalid_inputs;
     totals.stale_events += counters.stale_events;
@@ -955,6 +863,8 @@ void run_property(std::uint64_t seed0, int sessions, const SessionOptions& opt) 
   EXPECT_EQ(sum.angular, 0) << first;
   EXPECT_EQ(sum.nonfinite_recovered, 0) << first;
   EXPECT_EQ(sum.acceleration, 0) << first;
+  EXPECT_EQ(sum.hold, 0) << first;
+  EXPECT_EQ(sum.counters, 0) << first;
   // The run must actually have exercised the faults and the features it claims to.
   EXPECT_GT(totals.invalid_inputs, 1000u);
   EXPECT_GT(totals.stale_events, 100u);

@@ -1,4 +1,4 @@
-# libFuzzer targets for the three file parsers. Built only with SHARC_BUILD_FUZZERS=ON and
+# libFuzzer targets for the three file parsers and the real-time core. Built only with SHARC_BUILD_FUZZERS=ON and
 # clang; scripts/fuzz.sh configures a separate build-fuzz directory and runs them.
 #
 # The parsers and the core are compiled again here, instrumented for coverage and the sanitizers, so
@@ -35,3 +35,10 @@ foreach(parser csv yaml model)
   target_compile_options(fuzz_${parser} PRIVATE -Wall -Wextra)
   target_link_libraries(fuzz_${parser} PRIVATE sharc_fuzz_parsers)
 endforeach()
+
+# The core: operation sequences on one Controller, checked against the envelope (tests/envelope_monitor.hpp).
+add_executable(fuzz_core fuzz_core.cpp)
+target_compile_options(fuzz_core PRIVATE -fsanitize=fuzzer -Wall -Wextra)
+target_link_options(fuzz_core PRIVATE -fsanitize=fuzzer)
+target_include_directories(fuzz_core PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(fuzz_core PRIVATE sharc_fuzz_parsers)

@@ -75,10 +75,19 @@ class Monitor {
                num(dt_prev_) + " s, p = " + vec(p) + ", v_prev = " + vec(v_prev));
     if ((p.array() < s.workspace_min.array()).any() || (p.array() > s.workspace_max.array()).any())
       note(counts_.workspace, step, "p = " + vec(p) + " outside the workspace");
-    // In a tracking hold the command may restart from the measured pose (clamped into the box), where
-    // the robot already is, and move on from there by at most |v| dt. Anywhere else it is a jump.
-    const Vec3 robot_in_box = in.pose_measured.position.cwiseMax(s.workspace_min).cwiseMin(s.workspace_max);
-    const bool resynced = o.latch == Latch::TrackingError &&
+    // In a tracking hold the command may restart from the measured pose of a robot inside the box,
+    // clamped into the box and back from each wall the velocity heads for by its stopping distance, and
+    // move on from there by at most |v| dt. Anywhere else it is a jump.
+    Vec3 lo = s.workspace_min, hi = s.workspace_max;
+    for (int i = 0; i < 3; ++i) {
+      const double d_stop = v_prev[i] * v_prev[i] / (2.0 * s.max_acceleration / std::sqrt(3.0));
+      if (v_prev[i] > 0.0) hi[i] = std::max(s.workspace_min[i], hi[i] - d_stop);
+      if (v_prev[i] < 0.0) lo[i] = std::min(s.workspace_max[i], lo[i] + d_stop);
+    }
+    const Vec3 robot_in_box = in.pose_measured.position.cwiseMax(lo).cwiseMin(hi);
+    const bool robot_inside = (in.pose_measured.position.array() >= s.workspace_min.array()).all() &&
+                              (in.pose_measured.position.array() <= s.workspace_max.array()).all();
+    const bool resynced = o.latch == Latch::TrackingError && robot_inside &&
                           (p - robot_in_box).norm() <= v.norm() * dt * (1 + kRelTol) + 1e-15;
     if (have_prev_ && !resynced && (p - p_prev_).norm() > v.norm() * dt * (1 + kRelTol) + 1e-15)
       note(counts_.jump, step, "position moved " + num((p - p_prev_).norm()) + " m at |v| dt = " +

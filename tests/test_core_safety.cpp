@@ -691,6 +691,69 @@ TEST(CoreSafetyLimits, BrakingForAWallKeepsTheAccelerationLimitWhenDtShrinks) {
       << "max |a| = " << rig.monitor.max_accel() << " m/s^2; " << rig.monitor.first();
 }
 
+// A blocked arm: the measured pose stops while the command moves on. Once the gap passes
+// tracking_error_limit the controller holds, restarts the command from the robot (it does not pull the
+// arm on) and brakes; the envelope holds throughout, and the hold releases once the hand is off.
+TEST(CoreSafetyLimits, ABlockedArmHoldsAndRestartsFromTheRobotWithinTheEnvelope) {
+  ControllerConfig c = base_config();
+  Rig rig(c);
+  rig.settle();
+  rig.push(Vec3(20.0, 0.0, 0.0), 0.5);
+  const double v0 = rig.v().norm();
+  ASSERT_GT(v0, 0.05);
+  const Pose blocked = rig.output.pose_command;
+  int cycles_to_hold = -1;
+  for (int i = 0; i < 5000 && cycles_to_hold < 0; ++i) {
+    rig.input.pose_measured = blocked;
+    rig.input.wrench_sensor.force = Vec3(20.0, 0.0, 0.0);
+    if (rig.controller.update(rig.input, rig.output) == Status::TrackingError) cycles_to_hold = i;
+    rig.monitor.check(rig.input, rig.output, rig.steps++);
+  }
+  ASSERT_GE(cycles_to_hold, 0);
+  EXPECT_EQ(rig.output.counters.tracking_holds, 1u);
+  // The gap grew at about v0 until it passed the limit (the speed was saturated or steady: v0 or more).
+  EXPECT_LE(cycles_to_hold * c.period * v0, c.safety.tracking_error_limit + v0 * c.period);
+  // The command restarted at the robot and moved on by at most one step.
+  EXPECT_LE((rig.p() - blocked.position).norm(), rig.v().norm() * c.period * (1 + kRelTol) + 1e-15);
+  // The hand lets go, the arm is free again: the hold releases.
+  for (int i = 0; i < 2000 && rig.output.status != Status::Ok; ++i) rig.step(Vec3::Zero());
+  EXPECT_EQ(rig.output.status, Status::Ok);
+  expect_no_violations(rig.monitor);
+}
+
+// A robot blocked at a wall while the command heads back toward it: the tracking hold restarts the
+// command near the robot, but not so near the wall that its velocity could no longer brake within
+// max_acceleration (found by the long property run: 72 m/s^2 in one cycle).
+TEST(CoreSafetyLimits, ATrackingHoldAtAWallStillBrakesWithinTheLimit) {
+  ControllerConfig c = base_config();
+  Rig rig(c);
+  rig.settle();
+  rig.push(Vec3(60.0, 0.0, 0.0), 6.0);
+  ASSERT_NEAR(rig.p().x(), c.safety.workspace_max.x(), 1e-6);
+  const Pose blocked = rig.output.pose_command;  // the arm is stuck here, at the wall
+  auto stuck_step = [&](const Vec3& force_N) {
+    rig.input.pose_measured = blocked;
+    rig.input.wrench_sensor.force = force_N;
+    const Status s = rig.controller.update(rig.input, rig.output);
+    rig.monitor.check(rig.input, rig.output, rig.steps++);
+    return s;
+  };
+  for (int i = 0; i < 5000 && rig.p().x() > blocked.position.x() - 0.03; ++i) stuck_step(Vec3(-60.0, 0.0, 0.0));
+  bool held = false;
+  double vx_at_hold = 0.0;
+  for (int i = 0; i < 5000 && !held; ++i) {
+    const double vx = rig.v().x();
+    held = stuck_step(Vec3(60.0, 60.0, 0.0)) == Status::TrackingError;
+    if (held) vx_at_hold = vx;
+  }
+  ASSERT_TRUE(held);
+  EXPECT_GT(vx_at_hold, 0.05) << "the command should be heading for the wall when the hold trips";
+  for (int i = 0; i < 1000; ++i) stuck_step(Vec3::Zero());
+  EXPECT_EQ(rig.v().norm(), 0.0);
+  EXPECT_LE(rig.p().x(), c.safety.workspace_max.x());
+  expect_no_violations(rig.monitor);
+}
+
 TEST(CoreSafetyLimits, StartingOutsideTheWorkspaceDoesNotJump) {
   // The robot is handed over below the box (z = 0.05 m < z_min = 0.10 m). Refusing (InvalidInput, not
   // initialised) is fine; any command it does issue must start at the measured pose and move within

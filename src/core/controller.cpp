@@ -189,7 +189,18 @@ void Controller::resync_to_robot(const Pose& measured, double tracking_error) no
   constexpr double kRestSpeed = 1e-9;  // [m/s], [rad/s]: the hold's deceleration ends at zero
   const bool hold_moving = state_.velocity.norm() > kRestSpeed || state_.angular_velocity.norm() > kRestSpeed;
   if (!hold_moving && tracking_error <= config_->safety.tracking_error_limit) return;
-  state_.position = measured.position.cwiseMax(config_->safety.workspace_min).cwiseMin(config_->safety.workspace_max);
+  // Inside the box, and back from each wall the velocity heads for by its stopping distance v^2 / (2 a)
+  // (a: the per-axis braking budget of limit_translation), so the hold still brakes within
+  // max_acceleration: restarted on a robot stuck at a wall, the command would have to stop at once.
+  const SafetyConfig& s = config_->safety;
+  const double a_axis = s.max_acceleration / std::sqrt(3.0);
+  Vec3 lo = s.workspace_min, hi = s.workspace_max;
+  for (int i = 0; i < 3; ++i) {
+    const double v = state_.velocity[i], d_stop = v * v / (2.0 * a_axis);
+    if (v > 0.0) hi[i] = std::max(s.workspace_min[i], hi[i] - d_stop);
+    if (v < 0.0) lo[i] = std::min(s.workspace_max[i], lo[i] + d_stop);
+  }
+  state_.position = measured.position.cwiseMax(lo).cwiseMin(hi);
   state_.orientation = measured.orientation.normalized();
   motion_.reset(state_.position);
 }

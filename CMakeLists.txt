@@ -47,6 +47,7 @@ add_library(sharc_core
   src/core/safety.cpp
   src/core/targets.cpp
   src/core/variable_admittance.cpp
+  src/core/live.cpp
   src/core/wrench.cpp)
 add_library(sharc::core ALIAS sharc_core)
 # The browser page's build (web/CMakeLists.txt) compiles every src/core/*.cpp: a file there that is not

@@ -10,6 +10,7 @@ add_executable(sharc_core_tests
   test_targets.cpp
   test_controller.cpp
   test_no_alloc.cpp
+  test_live.cpp
   test_property.cpp)
 # Further core tests are picked up by prefix.
 file(GLOB core_extra_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_core_*.cpp)

@@ -172,6 +172,49 @@ TEST(RealTime, UpdateWithTheVariableLawsAndTheTankNeverAllocates) {
   }
 }
 
+TEST(RealTime, TakingInLiveChangesNeverAllocates) {
+  // Changes are staged between cycles (staging allocates: it validates a copy of the configuration,
+  // off the control thread); taking them in, the gradual M and D and the lowered speed limit run
+  // inside update() and are counted.
+  ControllerConfig cfg = test::test_config();
+  cfg.admittance.law = AdmittanceLaw::Lecours;
+  cfg.tank.enabled = true;
+  std::vector<Vec3> targets;
+  for (int i = 0; i < 8; ++i)
+    targets.emplace_back(0.4 * std::cos(i * 0.785), 0.4 * std::sin(i * 0.785), 0.1 * (i % 3));
+  cfg.targets.candidates = targets;
+  Controller controller(cfg, test::rule_model());
+  Rng rng(3);
+  Input in;
+  Output out;
+  long taken = 0;
+  g_news = 0;
+  g_mallocs = 0;
+  for (int i = 0; i < 50000; ++i) {
+    if (i % 400 == 0) {
+      g_counting = false;
+      const double d = rng.uniform(60.0, 500.0);
+      const std::string error = controller.stage_live([&](LiveParameters& p) {
+        p.damping = Vec3(d, 0.8 * d, 1.1 * std::min(d, 450.0));
+        p.mass = Vec3::Constant(rng.uniform(4.0, 20.0));
+        p.max_velocity = rng.uniform(0.05, cfg.safety.max_velocity);
+        p.belief_select = rng.uniform(0.6, 0.95);
+        p.shared = i % 1200 != 0;
+        return std::string();
+      });
+      taken += error.empty();
+    }
+    g_counting = true;
+    in.wrench_sensor.force = Vec3(15.0 * std::sin(0.002 * i), 10.0 * std::cos(0.003 * i), 0.0);
+    controller.update(in, out);
+    in.pose_measured = out.pose_command;
+  }
+  g_counting = false;
+  EXPECT_EQ(g_news.load(), 0) << "operator new called inside update()";
+  EXPECT_EQ(g_mallocs.load(), 0) << "malloc called inside update()";
+  EXPECT_GT(taken, 100);
+}
+
 TEST(RealTime, UpdateWithTheDirectionMemoryNeverAllocates) {
   // A model reading the direction memory: every candidate's memory lives in its classification state.
   ControllerConfig cfg = test::test_config();

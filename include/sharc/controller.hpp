@@ -13,6 +13,7 @@
 #include "sharc/energy_tank.hpp"
 #include "sharc/intention.hpp"
 #include "sharc/latch.hpp"
+#include "sharc/live.hpp"
 #include "sharc/motion.hpp"
 #include "sharc/safety.hpp"
 #include "sharc/status.hpp"
@@ -23,6 +24,8 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <string>
+#include <string_view>
 
 namespace sharc {
 
@@ -151,6 +154,26 @@ class Controller {
   //! under a push would make the push the new zero, and the robot would drift once the hand lets go.
   bool request_tare() noexcept;
 
+  //! Live parameters (sharc/live.hpp), from any thread but the control thread, while update() runs:
+  //! `change(LiveParameters&)` edits the last accepted values and returns "" or a refusal; the result is
+  //! validated like the YAML (check_live) and, if it passes, taken in at the top of the next update().
+  //! Returns "" or the message naming the field; a refused change changes nothing. M and D are then
+  //! brought in by the rule of step_admittance_toward(), the speed limit by lower_speed_limit().
+  template <class Change>
+  std::string stage_live(Change&& change) {
+    return mailbox_->stage(*config_, std::forward<Change>(change));
+  }
+  //! One live parameter by its YAML key ("admittance.damping", "admittance.damping[0]",
+  //! "safety.max_velocity", "shared.enabled"); see stage_live().
+  std::string set_live(std::string_view name, double value);
+  std::string set_live(std::string_view name, const Vec3& value);
+  std::string set_live(std::string_view name, bool value);
+  //! The last accepted live values (staging side; in force from the next cycle, M and D on their way).
+  [[nodiscard]] LiveParameters live_accepted() const { return mailbox_->accepted(); }
+  //! The live values this cycle used (control thread): M and D and the speed limit as far as they came.
+  [[nodiscard]] LiveParameters live() const noexcept;
+
+  //! The configuration the controller was built from (the live part as it started: see live()).
   [[nodiscard]] const ControllerConfig& config() const noexcept { return *config_; }
   [[nodiscard]] const IntentionEstimator& intention() const noexcept { return intention_; }
   [[nodiscard]] const DecisionLayer& decision() const noexcept { return decision_; }
@@ -167,6 +190,13 @@ class Controller {
   };
 
   void initialise(const Pose& pose) noexcept;
+  //! A live change posted by stage_live(), taken in at the cycle boundary.
+  void take_live() noexcept;
+  void apply_live(const LiveParameters& next) noexcept;
+  //! Moves the in-force M and D toward the live target without letting the change shape the motion.
+  void step_admittance_toward(double dt, const Vec3& force_base) noexcept;
+  //! A lowered speed limit follows the speed down within the acceleration limit.
+  void lower_speed_limit(double dt) noexcept;
   // The stages of update(), in order.
   [[nodiscard]] bool check(const Input& input, double& dt) const noexcept;
   [[nodiscard]] Findings preprocess(const Input& input, bool valid, double dt, Wrench& w_op) noexcept;
@@ -198,6 +228,11 @@ class Controller {
   SafetyLatch latch_;
   VariableAdmittance variable_;
   PassivityGuard guard_;
+  //! The envelope's limits in force: the configuration's, with the live speed and acceleration limits.
+  SafetyConfig safety_;
+  LiveParameters live_;          //!< the live targets in force (M, D: where they are heading)
+  LiveMailboxHandle mailbox_;    //!< changes staged off the control thread
+  bool admittance_ramp_ = false; //!< M or D still on its way to live_
 
   bool initialised_ = false;
   CompliantState state_{};

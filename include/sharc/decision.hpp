@@ -98,6 +98,16 @@ class DecisionLayer {
   void clear(const Vec3& x_c) noexcept;
   //! H-L control on (shared) or off (passive); a change drops the target.
   void set_shared_enabled(bool enabled, const Vec3& x_c) noexcept;
+  //! The thresholds of the decision that may change live (a copy of the TargetConfig's).
+  struct Thresholds {
+    double decision_time = 0.0;   //!< [s]
+    double belief_select = 0.0;
+    double belief_switch = 0.0;
+    double belief_release = 0.0;
+  };
+  //! Live change of the thresholds (validated by the caller).
+  void set_thresholds(const Thresholds& thresholds) noexcept { thresholds_ = thresholds; }
+  [[nodiscard]] const Thresholds& thresholds() const noexcept { return thresholds_; }
   //! A safety hold: nothing is decided, the mode is Hold and X_t = `x_c`; the selection is kept.
   void hold(const Vec3& x_c) noexcept;
   //! One cycle: the executed path's class (Alg. 1), prediction (Sec. 6), mode and X_t.
@@ -144,6 +154,7 @@ class DecisionLayer {
 
   const TargetConfig* targets_config_;
   const SharedConfig* shared_config_;
+  Thresholds thresholds_;
   CandidateSet candidates_;    //!< holds the selection (CandidateSet::selected)
   MlpWorkspace workspace_;     //!< classifier scratch for the executed path
   bool shared_enabled_ = true;

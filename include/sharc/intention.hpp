@@ -101,6 +101,13 @@ class IntentionEstimator {
     return classifier_ ? &*classifier_ : nullptr;
   }
   [[nodiscard]] const IntentionConfig& config() const noexcept { return config_; }
+  //! Live change of the posterior filter's time constant, the decision margin and the no-contact time
+  //! (validated by the caller).
+  void set_thresholds(double posterior_time_constant, double decision_margin, double no_contact_time) noexcept {
+    config_.posterior_time_constant = posterior_time_constant;
+    config_.decision_margin = decision_margin;
+    config_.no_contact_time = no_contact_time;
+  }
 
  private:
   IntentionConfig config_;

@@ -86,6 +86,20 @@ class VariableAdmittance {
   //! One cycle: the operator force F_t [N] and the compliant velocity X_c' [m/s] and acceleration
   //! X_c'' [m/s^2] of the previous step give this cycle's damping and mass.
   void update(double dt, const Vec3& force_base, const Vec3& velocity, const Vec3& acceleration) noexcept;
+  //! Live change of m0 and c0 (validated by the caller); the constant law follows at its next update.
+  void set_nominal(const Vec3& mass, const Vec3& damping) noexcept {
+    mass_nominal_ = mass;
+    damping_nominal_ = damping;
+  }
+  //! Live change of the laws' gains and clamps (validated by the caller).
+  void set_gains(const DuchaineConfig& duchaine, const LecoursConfig& lecours) noexcept {
+    duchaine_ = duchaine;
+    lecours_ = lecours;
+  }
+  [[nodiscard]] const DuchaineConfig& duchaine() const noexcept { return duchaine_; }
+  [[nodiscard]] const LecoursConfig& lecours() const noexcept { return lecours_; }
+  [[nodiscard]] const Vec3& mass_nominal() const noexcept { return mass_nominal_; }
+  [[nodiscard]] const Vec3& damping_nominal() const noexcept { return damping_nominal_; }
   //! Holds the mass of axis `i` at `mass` [kg] this cycle (the energy tank refusing an increase).
   void hold_mass(int i, double mass) noexcept { mass_[i] = mass; }
 

@@ -37,7 +37,98 @@ Controller::Controller(const ControllerConfig& config, std::optional<MlpModel> m
       latch_(config_->safety),
       variable_(config_->admittance.law, config_->admittance.duchaine, config_->admittance.lecours,
                 config_->admittance.mass, config_->admittance.damping),
-      guard_(config_->tank, config_->admittance.mass) {}
+      guard_(config_->tank, config_->admittance.mass),
+      safety_(config_->safety),
+      live_(LiveParameters::of(*config_)),
+      mailbox_(live_) {}
+
+std::string Controller::set_live(std::string_view name, double value) {
+  return stage_live([&](LiveParameters& p) { return set_live_value(p, name, value); });
+}
+std::string Controller::set_live(std::string_view name, const Vec3& value) {
+  return stage_live([&](LiveParameters& p) { return set_live_value(p, name, value); });
+}
+std::string Controller::set_live(std::string_view name, bool value) {
+  return stage_live([&](LiveParameters& p) { return set_live_value(p, name, value); });
+}
+
+LiveParameters Controller::live() const noexcept {
+  LiveParameters in_force = live_;
+  in_force.mass = variable_.mass_nominal();
+  in_force.damping = variable_.damping_nominal();
+  in_force.max_velocity = safety_.max_velocity;
+  return in_force;
+}
+
+void Controller::take_live() noexcept {
+  LiveParameters next;
+  if (mailbox_->take(next)) apply_live(next);
+}
+
+void Controller::apply_live(const LiveParameters& next) noexcept {
+  const bool shared_changed = next.shared != live_.shared;
+  live_ = next;
+  DuchaineConfig duchaine = variable_.duchaine();
+  duchaine.alpha = next.duchaine_alpha;
+  duchaine.damping_min = next.duchaine_damping_min;
+  duchaine.damping_max = next.duchaine_damping_max;
+  LecoursConfig lecours = variable_.lecours();
+  lecours.alpha = next.lecours_alpha;
+  lecours.damping_min = next.lecours_damping_min;
+  lecours.damping_max = next.lecours_damping_max;
+  variable_.set_gains(duchaine, lecours);
+  intention_.set_thresholds(next.posterior_time_constant, next.decision_margin, next.no_contact_time);
+  decision_.set_thresholds({next.decision_time, next.belief_select, next.belief_switch, next.belief_release});
+  safety_.max_acceleration = next.max_acceleration;
+  if (next.max_velocity >= safety_.max_velocity) safety_.max_velocity = next.max_velocity;  // lowered: gradually
+  if (shared_changed) set_shared_enabled(next.shared);
+  admittance_ramp_ = true;
+}
+
+void Controller::lower_speed_limit(double dt) noexcept {
+  if (safety_.max_velocity <= live_.max_velocity) return;
+  // Above the speed the limit comes down at once; from there it follows the speed down at half the
+  // acceleration limit, so the envelope brakes within max_acceleration (no jump in X_c').
+  const double following = state_.velocity.norm() - 0.5 * safety_.max_acceleration * dt;
+  safety_.max_velocity = std::max(live_.max_velocity, std::min(safety_.max_velocity, following));
+}
+
+void Controller::step_admittance_toward(double dt, const Vec3& force_base) noexcept {
+  // The rule: each cycle the in-force (M, D) moves to the point (M, D) + s (target - (M, D)), s in
+  // [0, 1] as large as possible, at which the admittance's request (Eq. 6 with the nominal M and D)
+  // stays within what the parameters of the previous cycle ask on this cycle's state, or within 0.9
+  // of the envelope's acceleration and speed limits. An instant change that fits is taken at once
+  // (s = 1); one that would have the envelope brake or cap the motion comes in as the motion allows.
+  // Along the way D / M lies between its values at both ends, so D tau / M < 1 holds throughout.
+  const Vec3 m0 = variable_.mass_nominal();
+  const Vec3 d0 = variable_.damping_nominal();
+  if (m0 == live_.mass && d0 == live_.damping) {
+    admittance_ramp_ = false;
+    return;
+  }
+  constexpr double kShare = 0.9;
+  const Vec3& k = config_->admittance.stiffness;
+  const auto ask = [&](const Vec3& m, const Vec3& d) {
+    return admittance_acceleration(m, d, k, state_, desired_command_, force_base);
+  };
+  const Vec3 a_now = ask(m0, d0);
+  const double a_allowed = std::max(a_now.norm(), kShare * safety_.max_acceleration);
+  const double v_allowed = std::max((state_.velocity + a_now * dt).norm(), kShare * safety_.max_velocity);
+  const auto fits = [&](double s) {
+    const Vec3 a = ask(m0 + s * (live_.mass - m0), d0 + s * (live_.damping - d0));
+    return a.norm() <= a_allowed && (state_.velocity + a * dt).norm() <= v_allowed;
+  };
+  if (fits(1.0)) {
+    variable_.set_nominal(live_.mass, live_.damping);
+    return;
+  }
+  double lo = 0.0, hi = 1.0;  // fits(lo), !fits(hi)
+  for (int i = 0; i < 12; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (fits(mid) ? lo : hi) = mid;
+  }
+  variable_.set_nominal(m0 + lo * (live_.mass - m0), d0 + lo * (live_.damping - d0));
+}
 
 void Controller::initialise(const Pose& pose) noexcept {
   state_ = CompliantState{};
@@ -53,7 +144,7 @@ void Controller::initialise(const Pose& pose) noexcept {
   latch_.reset();
   wrench_.reset();
   variable_.reset();
-  guard_.reset(config_->admittance.mass);
+  guard_.reset(variable_.mass_nominal());
   initialised_ = true;
 }
 
@@ -85,14 +176,14 @@ void Controller::set_shared_enabled(bool enabled) noexcept { decision_.set_share
 bool Controller::request_tare() noexcept {
   if (!initialised_) return true;  // initialise() tares anyway (when configured)
   if (config_->wrench.tare_samples == 0) return true;  // taring disabled: nothing to do
-  if (!wrench_.taring() && wrench_.force_filtered_base().norm() > config_->safety.release_force) return false;
+  if (!wrench_.taring() && wrench_.force_filtered_base().norm() > safety_.release_force) return false;
   wrench_.request_tare();
   latch_.await_release();  // the new zero is checked like the first one
   return true;
 }
 
 bool Controller::check(const Input& input, double& dt) const noexcept {
-  const bool dt_ok = std::isfinite(input.dt) && input.dt > 0.0 && input.dt <= config_->safety.max_dt;
+  const bool dt_ok = std::isfinite(input.dt) && input.dt > 0.0 && input.dt <= safety_.max_dt;
   const bool pose_ok = all_finite(input.pose_measured) &&
                        std::abs(input.pose_measured.orientation.norm() - 1.0) < 0.1;
   const bool age_ok = std::isfinite(input.sample_age) && input.sample_age >= 0.0;
@@ -103,15 +194,18 @@ bool Controller::check(const Input& input, double& dt) const noexcept {
   // A hold still needs a step to decelerate over: the time that really elapsed when dt itself is usable
   // (capped at max_dt, like any stalled step), so the braking stays within max_acceleration for any
   // spacing of cycles; the nominal period only when dt is not a time at all.
-  dt = std::isfinite(input.dt) && input.dt > 0.0 ? std::min(input.dt, config_->safety.max_dt) : config_->period;
+  dt = std::isfinite(input.dt) && input.dt > 0.0 ? std::min(input.dt, safety_.max_dt) : config_->period;
   return false;
 }
 
 Status Controller::update(const Input& input, Output& output) noexcept {
   ++counters_.cycles;
+  // 0. Live parameters staged since the previous cycle.
+  take_live();
   // 1. Check the input; the first valid one initialises X_c at the measured pose.
   double dt = config_->period;
   const bool valid = check(input, dt);
+  lower_speed_limit(dt);
   if (!valid) ++counters_.invalid_inputs;
   if (!initialised_) {
     if (!valid) {
@@ -149,7 +243,7 @@ Status Controller::update(const Input& input, Output& output) noexcept {
 Findings Controller::preprocess(const Input& input, bool valid, double dt, Wrench& w_op) noexcept {
   Findings findings;
   findings.invalid_input = !valid;
-  findings.stale = valid && input.sample_age > config_->safety.stale_timeout;
+  findings.stale = valid && input.sample_age > safety_.stale_timeout;
   // Fresh valid samples only: a stale one would be filtered in again.
   if (valid && !findings.stale) {
     // A slightly non-unit quaternion would scale the rotated force (and weaken the overload check).
@@ -188,8 +282,8 @@ void Controller::resync_to_robot(const Pose& measured, double tracking_error) no
   // threshold is never met.
   constexpr double kRestSpeed = 1e-9;  // [m/s], [rad/s]: the hold's deceleration ends at zero
   const bool hold_moving = state_.velocity.norm() > kRestSpeed || state_.angular_velocity.norm() > kRestSpeed;
-  if (!hold_moving && tracking_error <= config_->safety.tracking_error_limit) return;
-  state_.position = measured.position.cwiseMax(config_->safety.workspace_min).cwiseMin(config_->safety.workspace_max);
+  if (!hold_moving && tracking_error <= safety_.tracking_error_limit) return;
+  state_.position = measured.position.cwiseMax(safety_.workspace_min).cwiseMin(safety_.workspace_max);
   state_.orientation = measured.orientation.normalized();
   motion_.reset(state_.position);
 }
@@ -203,7 +297,7 @@ Mode Controller::decide(bool ok, double dt, const Vec3& force_base) noexcept {
   // The motion the operator's force alone induces through the admittance (its free-motion speed), with
   // the damping the law has been applying (the nominal one for the constant law).
   const Vec3 operator_velocity =
-      clamp_norm(force_base.cwiseQuotient(variable_.damping().cwiseMax(1e-6)), config_->safety.max_velocity);
+      clamp_norm(force_base.cwiseQuotient(variable_.damping().cwiseMax(1e-6)), safety_.max_velocity);
   decision_.update(DecisionInput{dt, x_c, force_base, operator_velocity, guard_.tank().depleted()}, intention_);
   note_decision_events();
   return decision_.mode();
@@ -226,6 +320,7 @@ void Controller::generate_motion(Mode mode, double dt) noexcept {
 }
 
 Controller::Request Controller::admittance(double dt, const Wrench& w_op) noexcept {
+  if (admittance_ramp_) step_admittance_toward(dt, w_op.force);
   // The law's damping and mass for this cycle, from the force and the motion so far.
   variable_.update(dt, w_op.force, state_.velocity, state_.acceleration);
   const double mass_work = guard_.admit_mass(variable_, state_.velocity);
@@ -239,7 +334,7 @@ Controller::Request Controller::admittance(double dt, const Wrench& w_op) noexce
                          k.cwiseProduct(state_.position - desired_command_.position))
                             .cwiseQuotient(m);
   const PassivityGuard::Admitted admitted =
-      guard_.admit_autonomy(config_->safety, state_, m, mass_work, request, autonomy, w_op.force, dt);
+      guard_.admit_autonomy(safety_, state_, m, mass_work, request, autonomy, w_op.force, dt);
   return Request{admitted.acceleration, rotational_acceleration(config_->admittance, state_, w_op.torque, dt),
                  admitted.autonomy_force};
 }
@@ -247,7 +342,7 @@ Controller::Request Controller::admittance(double dt, const Wrench& w_op) noexce
 Controller::Request Controller::hold_request(double dt) noexcept {
   // The force the law was following is gone: start again from the nominal admittance.
   variable_.reset();
-  guard_.forget_mass(config_->admittance.mass);
+  guard_.forget_mass(variable_.mass_nominal());
   return Request{-state_.velocity / dt, -state_.angular_velocity / dt, Vec3::Zero()};
 }
 
@@ -270,17 +365,17 @@ void Controller::note_decision_events() noexcept {
 bool Controller::envelope(const Request& request, double dt, bool ok) noexcept {
   const Vec3& alpha_request = request.alpha;
   const CompliantState previous = state_;
-  const LimitedStep step = limit_translation(config_->safety, state_.position, state_.velocity,
+  const LimitedStep step = limit_translation(safety_, state_.position, state_.velocity,
                                              request.acceleration, dt);
   state_.velocity = step.velocity;
   state_.acceleration = step.acceleration;
   // The braking keeps the box; this guard only stops rounding from carrying the robot further out
   // than it already is (a robot started outside the box may move only inward, without a jump).
   const Vec3 position_next = state_.position + step.velocity * dt;
-  state_.position = position_next.cwiseMax(config_->safety.workspace_min.cwiseMin(state_.position))
-                        .cwiseMin(config_->safety.workspace_max.cwiseMax(state_.position));
-  const Vec3 alpha = clamp_norm(alpha_request, config_->safety.max_angular_acceleration);
-  const Vec3 omega = clamp_norm(state_.angular_velocity + alpha * dt, config_->safety.max_angular_velocity);
+  state_.position = position_next.cwiseMax(safety_.workspace_min.cwiseMin(state_.position))
+                        .cwiseMin(safety_.workspace_max.cwiseMax(state_.position));
+  const Vec3 alpha = clamp_norm(alpha_request, safety_.max_angular_acceleration);
+  const Vec3 omega = clamp_norm(state_.angular_velocity + alpha * dt, safety_.max_angular_velocity);
   const bool rot_saturated = (omega - (state_.angular_velocity + alpha_request * dt)).squaredNorm() > 1e-24;
   state_.angular_velocity = omega;
   state_.orientation = integrate_orientation(state_.orientation, omega, dt);
@@ -293,14 +388,14 @@ bool Controller::envelope(const Request& request, double dt, bool ok) noexcept {
     // Back to the last good state, then one hold step from it: decelerating within the limits keeps
     // the command continuous (zeroing the velocity would be an unbounded acceleration).
     state_ = previous;
-    const LimitedStep hold = limit_translation(config_->safety, state_.position, state_.velocity,
+    const LimitedStep hold = limit_translation(safety_, state_.position, state_.velocity,
                                                -state_.velocity / dt, dt);
     state_.velocity = hold.velocity;
     state_.acceleration = hold.acceleration;
     state_.position += hold.velocity * dt;
     state_.angular_velocity =
         state_.angular_velocity -
-        clamp_norm(state_.angular_velocity / dt, config_->safety.max_angular_acceleration) * dt;
+        clamp_norm(state_.angular_velocity / dt, safety_.max_angular_acceleration) * dt;
     state_.orientation = integrate_orientation(state_.orientation, state_.angular_velocity, dt);
     motion_.make_passive(state_.position);
     desired_command_ = motion_.desired();

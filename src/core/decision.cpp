@@ -25,6 +25,7 @@ DecisionLayer::DecisionLayer(const TargetConfig& targets, const SharedConfig& sh
                              const IntentionEstimator& intention)
     : targets_config_(&targets),
       shared_config_(&shared),
+      thresholds_{targets.decision_time, targets.belief_select, targets.belief_switch, targets.belief_release},
       candidates_(targets, intention),
       workspace_(intention.workspace()),
       shared_enabled_(shared.enabled) {}
@@ -145,7 +146,7 @@ int DecisionLayer::paper_rule(double dt) noexcept {
     unique_time_ = 0.0;
   }
   unique_time_ += dt;
-  return unique_time_ + 1e-12 >= targets_config_->decision_time ? index : -1;
+  return unique_time_ + 1e-12 >= thresholds_.decision_time ? index : -1;
 }
 
 void DecisionLayer::belief_rule(const Vec3& x_c) noexcept {
@@ -154,14 +155,14 @@ void DecisionLayer::belief_rule(const Vec3& x_c) noexcept {
   const auto& top = candidates_[static_cast<std::size_t>(best)];
   const int selected = candidates_.selected();
   if (selected < 0) {
-    if (armed_ && top.selectable && top.belief >= targets_config_->belief_select)
+    if (armed_ && top.selectable && top.belief >= thresholds_.belief_select)
       transition(DecisionEvent::Selected, x_c, best);
     return;
   }
   // The evidence turned: another candidate is now the operator's likely goal, or none is the selected one.
-  if (best != selected && top.selectable && top.belief >= targets_config_->belief_switch) {
+  if (best != selected && top.selectable && top.belief >= thresholds_.belief_switch) {
     transition(DecisionEvent::Switched, x_c, best);
-  } else if (candidates_[static_cast<std::size_t>(selected)].belief < targets_config_->belief_release) {
+  } else if (candidates_[static_cast<std::size_t>(selected)].belief < thresholds_.belief_release) {
     transition(DecisionEvent::Released, x_c);
   }
 }
@@ -196,7 +197,7 @@ void DecisionLayer::watch_opposite(const DecisionInput& in, bool predicting) noe
   if (phase_ == DecisionPhase::Executing && executed_.behaviour == Behaviour::Opposite &&
       shared_config_->restart_on_opposite && predicting) {
     opposite_time_ += in.dt;
-    if (opposite_time_ + 1e-12 >= targets_config_->decision_time) transition(DecisionEvent::Opposed, in.x_c);
+    if (opposite_time_ + 1e-12 >= thresholds_.decision_time) transition(DecisionEvent::Opposed, in.x_c);
   } else {
     opposite_time_ = 0.0;
   }

@@ -65,7 +65,11 @@ void VariableAdmittance::reset() noexcept {
 void VariableAdmittance::update(double dt, const Vec3& force_base, const Vec3& velocity,
                                 const Vec3& acceleration) noexcept {
   switch (law_) {
-    case AdmittanceLaw::Constant: return;
+    case AdmittanceLaw::Constant:
+      // m0 and c0, which change only live (a mass the tank held is asked for again).
+      mass_ = mass_nominal_;
+      damping_ = damping_nominal_;
+      return;
     case AdmittanceLaw::Duchaine: {
       // f' by a backward difference, low-passed with the exact discretisation of a first-order lag
       // (gain 1 - e^{-dt/T}): the operator force is already low-passed once, but its difference is not.

@@ -159,11 +159,15 @@ struct Fuzz {
       case Op::FaultBurst: {
         const int field = b.u8() % 6, axis = b.u8();
         double bad = b.value(1e3);
-        // A finite measured position far outside the box is not fuzzed: the controller starts where the
+        // A finite measured position outside the box is not fuzzed: the controller starts where the
         // robot says it is, and a tracking hold restarts the command on the robot (clamped into the box),
         // neither bounded by how far off the robot claims to be (docs/SAFETY.md, "How sharc is tested").
         // Such a position is NaN here instead, which the input check refuses.
-        if (field == 2 && std::isfinite(bad) && std::abs(bad) > 1.0) bad = std::numeric_limits<double>::quiet_NaN();
+        if (field == 2 && std::isfinite(bad)) {
+          const int k = axis % 3;
+          if (bad < config.safety.workspace_min[k] || bad > config.safety.workspace_max[k])
+            bad = std::numeric_limits<double>::quiet_NaN();
+        }
         const int n = 1 + b.u8() * 2;
         for (int i = 0; i < n; ++i) {
           Input in = input;

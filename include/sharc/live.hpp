@@ -51,6 +51,16 @@ struct LiveParameters {
   //! Writes these values into `config`.
   void apply_to(ControllerConfig& config) const;
 
+  //! The YAML key of the member named `member` ("damping" -> "admittance.damping", "shared" ->
+  //! "shared.enabled"), or "" if there is none: the adapters' keyword names.
+  [[nodiscard]] static std::string_view key_of(std::string_view member) noexcept {
+#define SHARC_LIVE_KEY(member_, type, section, field) \
+  if (member == #member_) return #section "." #field;
+    SHARC_LIVE_PARAMETERS(SHARC_LIVE_KEY)
+#undef SHARC_LIVE_KEY
+    return {};
+  }
+
   //! visitor(std::string_view name, T& value) for every live parameter; name is the YAML key
   //! ("admittance.damping", "shared.enabled").
   template <class Self, class Visitor>

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <variant>
 #include <vector>
 
 namespace sharc::python {
@@ -380,6 +381,58 @@ class PyController {
   }
   [[nodiscard]] const PyConfig& config() const { return config_; }
 
+  //! Live changes, all or none: dotted YAML keys in `changes`, the table's member names as keywords.
+  //! Safe while another thread runs replay(): the core stages them for the next cycle.
+  void set(const py::handle& changes, const py::kwargs& keywords) {
+    using Value = std::variant<double, Vec3, bool>;
+    std::vector<std::pair<std::string, Value>> values;
+    const auto add = [&](const std::string& key, const py::handle& v) {
+      if (py::isinstance<py::bool_>(v)) {
+        values.emplace_back(key, v.cast<bool>());
+      } else if (py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v)) {
+        values.emplace_back(key, v.cast<double>());
+      } else {
+        values.emplace_back(key, vec3(v, key));
+      }
+    };
+    if (!changes.is_none()) {
+      if (!py::isinstance<py::dict>(changes))
+        throw py::type_error("set: expected a dict of 'section.field' -> value, got " + std::string(py::repr(changes)));
+      for (const auto& [k, v] : changes.cast<py::dict>()) add(py::str(k), v);
+    }
+    for (const auto& [k, v] : keywords) {
+      const std::string member = py::str(k);
+      const std::string_view key = LiveParameters::key_of(member);
+      if (key.empty()) throw ConfigError(member, "not a live parameter");
+      add(std::string(key), v);
+    }
+    const std::string error = controller_->stage_live([&](LiveParameters& p) {
+      for (const auto& [key, value] : values) {
+        std::string e = std::visit([&](const auto& x) { return set_live_value(p, key, x); }, value);
+        if (!e.empty()) return e;
+      }
+      return std::string();
+    });
+    if (!error.empty()) {
+      const auto colon = error.find(": ");
+      throw ConfigError(error.substr(0, colon), colon == std::string::npos ? error : error.substr(colon + 2));
+    }
+  }
+  //! The live parameters the last cycle used, by YAML key.
+  [[nodiscard]] py::dict live() const {
+    py::dict out;
+    const LiveParameters in_force = controller_->live();
+    LiveParameters::visit(in_force, [&](std::string_view key, const auto& v) {
+      using T = std::remove_cvref_t<decltype(v)>;
+      if constexpr (std::is_same_v<T, Vec3>) {
+        out[py::str(std::string(key))] = to_numpy(v);
+      } else {
+        out[py::str(std::string(key))] = v;
+      }
+    });
+    return out;
+  }
+
  private:
   PyConfig config_;
   std::unique_ptr<Controller> controller_;
@@ -502,7 +555,15 @@ over and the same dict is returned, instead of new arrays (for sweeps: no fresh 
                     "Shared control on, or off (passive: pure admittance).")
       .def_property_readonly("candidates", &PyController::candidates)
       .def_property_readonly("class_names", &PyController::class_names, "The model's classes ([] without a model).")
-      .def_property_readonly("config", &PyController::config);
+      .def_property_readonly("config", &PyController::config)
+      .def("set", &PyController::set, py::arg("changes") = py::none(),
+           R"(Changes live parameters of the running controller, at its next update(): no reset, no re-tare.
+Names are the YAML keys ({'admittance.damping': 100, 'admittance.damping[1]': 90}) or, as keywords, the
+live table's names (damping=100, max_velocity=0.2, shared=False). All or none: a change the YAML would
+refuse (including the cross-field checks) raises sharc.ConfigError naming the field and changes nothing.
+M and D come in gradually when an instant change would shape the motion (docs/TUNING.md).)")
+      .def_property_readonly("live", &PyController::live,
+                             "The live parameters in force, by YAML key (M and D as far as they came).");
 
   m.def(
       "read_stream",

@@ -139,3 +139,39 @@ def test_enums_match_the_cli_text():
         "ok", "taring", "awaiting_release", "invalid_input", "stale_sensor", "protective_stop",
         "nonfinite_recovered", "tracking_error"]
     assert sharc.Mode(3) is sharc.Mode.PASSIVE and int(sharc.Behaviour.OPPOSITE) == 2
+
+
+def test_set_changes_the_running_controller_without_a_reset():
+    # D 255 -> 100 while pushing: the speed follows F / D (0.078 -> 0.2 m/s for 20 N), the counters
+    # go on, and a change the YAML refuses raises naming the field and changes nothing.
+    controller = sharc.Controller(PLAIN)
+    out = run_constant_force(controller, [0.0, 20.0, 0.0], 1.0, start=(0.5, -0.4, 0.4))
+    np.testing.assert_allclose(out.velocity, [0.0, 20.0 / 255.0, 0.0], atol=1e-9)
+    cycles = out.counters["cycles"]
+    controller.set(damping=100.0)
+    assert controller.live["admittance.damping"][0] == 255.0  # in force from the next update
+    position = out.position
+    for _ in range(2000):  # 20 time constants M / D
+        out = controller.update(position, [0.0, 20.0, 0.0])
+        position = out.position
+    np.testing.assert_allclose(out.velocity, [0.0, 0.2, 0.0], atol=1e-9)
+    assert out.counters["cycles"] == cycles + 2000
+    assert out.counters["saturated_cycles"] == 0
+    with pytest.raises(sharc.ConfigError) as info:
+        controller.set({"admittance.damping[1]": -1.0})
+    assert info.value.field == "admittance.damping[1]"
+    with pytest.raises(sharc.ConfigError) as info:
+        controller.set({"admittance.mass": 0.05})  # D tau / M = 100 * 0.001 / 0.05 >= 1
+    assert info.value.field.startswith("admittance.damping")
+    with pytest.raises(sharc.ConfigError) as info:
+        controller.set(damping=150.0, max_velocity=1.0)  # all or none
+    assert info.value.field == "safety.max_velocity"
+    with pytest.raises(sharc.ConfigError):
+        controller.set(stiffness=1.0)
+    out = controller.update(position, [0.0, 20.0, 0.0])
+    np.testing.assert_allclose(controller.live["admittance.damping"], [100.0, 100.0, 100.0])
+    np.testing.assert_allclose(controller.live["admittance.mass"], [10.0, 10.0, 10.0])
+    controller.set({"admittance.damping[0]": 255.0}, shared=False)
+    out = controller.update(out.position, [0.0, 20.0, 0.0])
+    np.testing.assert_allclose(controller.live["admittance.damping"], [255.0, 100.0, 100.0])
+    assert controller.live["shared.enabled"] is False

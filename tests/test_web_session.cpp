@@ -111,12 +111,14 @@ TEST(WebSession, HostileInputNeverGivesANonFiniteCommand) {
   EXPECT_TRUE(output_finite(s.output()));
 }
 
-TEST(WebSession, NewAdmittanceRestartsWithTheCandidatesAndMode) {
+TEST(WebSession, NewAdmittanceChangesTheRunningControllerKeepingCandidatesModeAndCounters) {
   Session s(bundled_config(), bundled_model());
   settle(s);
   const std::vector<Vec3> two{Vec3(0.6, 0.2, 0.3), Vec3(0.6, -0.2, 0.3)};
   ASSERT_EQ(s.set_candidates(two), "");
   s.set_shared(false);
+  settle(s);
+  const std::uint64_t cycles = s.output().counters.cycles;
   ASSERT_EQ(s.set_admittance(5.0, 100.0), "");
   EXPECT_EQ(s.config().admittance.mass, Vec3(5, 5, 5));
   EXPECT_EQ(s.config().admittance.damping, Vec3(100, 100, 100));
@@ -124,7 +126,11 @@ TEST(WebSession, NewAdmittanceRestartsWithTheCandidatesAndMode) {
   ASSERT_EQ(s.controller_candidates().size(), 2u);
   EXPECT_EQ(s.controller_candidates()[1].position, two[1]);
   s.advance(1);
-  EXPECT_EQ(s.output().status, Status::Taring);
+  // Changed in the running controller: no restart, no re-tare, the counters go on.
+  EXPECT_EQ(s.output().status, Status::Ok);
+  EXPECT_EQ(s.output().counters.cycles, cycles + 1);
+  EXPECT_EQ(s.output().mass, Vec3(5, 5, 5));
+  EXPECT_EQ(s.output().damping, Vec3(100, 100, 100));
 }
 
 TEST(WebSession, WatchModeReachesCandidatesInSharedMode) {

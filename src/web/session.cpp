@@ -26,6 +26,7 @@ Session::Session(const ControllerConfig& config, std::optional<MlpModel> model, 
     : options_(options),
       model_(std::move(model)),
       controller_(config, model_),
+      config_(controller_.config()),
       plant_(sensor_model(options.seed)),
       operator_(median_operator(options.seed)),
       rng_(options.seed),
@@ -55,14 +56,17 @@ void Session::set_watch(bool on) {
 void Session::set_shared(bool on) noexcept { controller_.set_shared_enabled(on); }
 
 std::string Session::set_admittance(double mass, double damping) {
-  ControllerConfig next = controller_.config();
-  next.admittance.mass = Vec3::Constant(mass);
-  next.admittance.damping = Vec3::Constant(damping);
-  return reconfigure(std::move(next));
+  const std::string error = controller_.stage_live([&](LiveParameters& p) {
+    p.mass = Vec3::Constant(mass);
+    p.damping = Vec3::Constant(damping);
+    return std::string();
+  });
+  if (error.empty()) controller_.live_accepted().apply_to(config_);
+  return error;
 }
 
 std::string Session::set_prediction(std::string_view rule) {
-  ControllerConfig next = controller_.config();
+  ControllerConfig next = config_;
   if (!prediction_rule_from_string(rule, next.targets.prediction))
     return "targets.prediction: '" + std::string(rule) + "' is not one of paper, belief";
   return reconfigure(std::move(next));
@@ -77,6 +81,7 @@ std::string Session::reconfigure(ControllerConfig next) {
     return e.what();
   }
   controller_ = Controller(next, model_);
+  config_ = controller_.config();
   restart_controller();
   return "";
 }

@@ -55,12 +55,13 @@ class Session {
   void set_watch(bool on);
   //! Shared (true) or passive (false, pure admittance) control.
   void set_shared(bool on) noexcept;
-  //! New virtual mass M [kg] and damping D [N s/m], the same on every axis. Returns "" when the core
-  //! accepts them (the controller then restarts at the current pose: taring and the release check
-  //! again), else the core's ConfigError text, leaving everything as it was.
+  //! New virtual mass M [kg] and damping D [N s/m], the same on every axis, changed in the running
+  //! controller (the core's live path: no restart, no re-tare, the counters go on). Returns "" when the
+  //! core accepts them, else the core's message naming the field, leaving everything as it was.
   std::string set_admittance(double mass, double damping);
   //! The target prediction rule by name ("paper" or "belief", targets.prediction). Returns "" when the
-  //! core knows it (the controller then restarts as for set_admittance), else why not.
+  //! core knows it (the rule is not a live parameter: the controller restarts at the current pose,
+  //! taring and checking the release again), else why not.
   std::string set_prediction(std::string_view rule);
   //! Replaces the candidates; returns "" or why they were refused (leaving the old ones).
   std::string set_candidates(std::span<const Vec3> positions);
@@ -79,7 +80,8 @@ class Session {
   //! The simulated operator's current goal (index into the candidates), -1: none.
   [[nodiscard]] int watch_goal() const noexcept { return watch_goal_; }
   [[nodiscard]] double time() const { return plant_.time(); }
-  [[nodiscard]] const ControllerConfig& config() const noexcept { return controller_.config(); }
+  //! The configuration in force: the controller's, with the live changes it accepted.
+  [[nodiscard]] const ControllerConfig& config() const noexcept { return config_; }
   [[nodiscard]] const std::vector<Vec3>& candidates() const noexcept { return candidates_; }
   //! The controller's view of them: virtual paths, classifications, selection.
   [[nodiscard]] std::span<const CandidateState> controller_candidates() const noexcept {
@@ -98,6 +100,7 @@ class Session {
   SessionOptions options_;
   std::optional<MlpModel> model_;
   Controller controller_;
+  ControllerConfig config_;  //!< controller_'s configuration with the accepted live changes
   sim::IdealPlant plant_;
   sim::Operator operator_;
   Rng rng_;

@@ -90,10 +90,9 @@ function applyCandidates(list) {
 }
 function applyAdmittance(mass, damping) {
   // The values go to the core as they are (NaN, Infinity and all): its validation decides, and its
-  // message is what the user reads.
+  // message is what the user reads. The running controller takes them (no restart): the history goes on.
   const err = session.setAdmittance(mass, damping);
   showError(err);
-  if (err === '') clearHistory();
   syncParams();
   return err;
 }

@@ -318,9 +318,14 @@ try {
   }
   s = await state();
   check(s.config.mass === 10 && s.config.damping === 255, '... and the admittance is unchanged');
+  const countersBefore = s.counters;
   const accepted = await typeInto('mass-text', '12.5');
   s = await state();
   check(accepted === '' && s.config.mass === 12.5, 'a valid M is accepted', `M = ${s.config.mass} kg`);
+  // The running controller takes it: no restart, no re-tare, the counters go on.
+  check(s.counters.cycles >= countersBefore.cycles && s.status !== 'taring' &&
+        Object.keys(countersBefore).every((k) => s.counters[k] >= countersBefore[k]),
+        'a slider does not reset the counters', `cycles ${countersBefore.cycles} -> ${s.counters.cycles}, status ${s.status}`);
   await typeInto('mass-text', '10');
 
   // The prediction rule: chosen from the selector and checked by the core, which also refuses a name

@@ -1,6 +1,7 @@
 // The simulated operator: minimum-jerk profiles, the user population, contact timing, and in closed loop
 // with the real controller the feature signatures of each Table 1 class.
 #include "sim/dataset.hpp"
+#include "sim/interface.hpp"
 #include "sim/operator.hpp"
 #include "sim/passive_session.hpp"
 
@@ -346,6 +347,100 @@ TEST(SimOperator, GoalDirectedReachArrivesAndDwellsWithoutOscillating) {
   EXPECT_GT(t_released, 0.0);
 }
 
+namespace {
+
+// A passive-mode reach behind an arm that follows the command `delay` [s] late (ideal plant, no
+// ripple); the operator has learned a response delay of `learned_delay` [s].
+struct DelayedReach {
+  double pending_error_rms = 0.0;  // |pending - (command - arm)| in the cruise [m]
+  double lag_rms = 0.0;            // |command - arm| in the cruise [m]
+  int reversals = 0;               // of the command's velocity along the move, in contact
+  double overshoot = 0.0;          // furthest the command went past the goal along the move [m]
+  bool done = false;
+};
+
+DelayedReach delayed_reach(double delay, double learned_delay, UserParams p = {}) {
+  ControllerConfig config = test_config();
+  config.shared.enabled = false;
+  p.load_model_error = 0.0;  // the operator's load model is the controller's admittance
+  Operator op(p, 3);
+  op.set_load(config.admittance.damping.x(), config.admittance.mass.x(), config.safety.max_velocity, learned_delay);
+  InterfaceConfig interface;
+  interface.profile = "custom";
+  interface.delay = delay;
+  InterfacePlant plant(std::make_unique<IdealPlant>(), interface, config.period);
+  const Pose start{Vec3(0.5, 0.0, 0.45), Quat::Identity()};
+  plant.reset(start);
+  Controller controller(config);
+  controller.reset(start);
+  Output out;
+  const Vec3 goal(0.55, 0.25, 0.30);
+  const Vec3 dir = (goal - start.position).normalized();
+  const double length = (goal - start.position).norm();
+  auto cycle = [&] {
+    const Wrench hand = op.step(plant.time(), RobotState{plant.pose().position, plant.twist().linear});
+    plant.step(config.period, hand);
+    controller.update(Input{config.period, plant.pose(), plant.sensed_wrench(), 0.0}, out);
+    plant.command(out.pose_command, out.twist_command);
+  };
+  for (int i = 0; i < 600; ++i) cycle();  // taring and release check
+  op.reach(goal, 0.5, plant.time());
+  DelayedReach r;
+  double last_speed = 0.0, err2 = 0.0, lag2 = 0.0;
+  int n = 0;
+  for (int i = 0; i < 30000 && op.phase() != Operator::Phase::Done; ++i) {
+    cycle();
+    const Vec3 lag = out.pose_command.position - plant.pose().position;
+    const double done_share = (out.pose_command.position - start.position).dot(dir) / length;
+    if (op.in_contact() && done_share > 0.2 && done_share < 0.7) {
+      err2 += (op.pending_displacement() - lag).squaredNorm();
+      lag2 += lag.squaredNorm();
+      ++n;
+    }
+    r.overshoot = std::max(r.overshoot, (out.pose_command.position - goal).dot(dir));
+    const double along = out.twist_command.linear.dot(dir);
+    if (op.in_contact() && std::abs(along) > 0.005 && along * last_speed < 0.0) ++r.reversals;
+    if (std::abs(along) > 0.005) last_speed = along;
+  }
+  r.done = op.phase() == Operator::Phase::Done;
+  r.pending_error_rms = n > 0 ? std::sqrt(err2 / n) : 1.0;
+  r.lag_rms = n > 0 ? std::sqrt(lag2 / n) : 0.0;
+  return r;
+}
+
+}  // namespace
+
+TEST(SimOperator, BehindADelayedArmTheEfferenceCopyIsTheCommandNotYetMade) {
+  // In passive mode the command moves only by the hand's force, so with an exact load model the
+  // displacement the operator expects and has not felt is the command's lead over the arm: at the
+  // cruise speed v about v * delay (0.28 s x ~0.1 m/s: ~3 cm).
+  const DelayedReach r = delayed_reach(0.28, 0.28);
+  EXPECT_GT(r.lag_rms, 0.01);
+  EXPECT_LT(r.pending_error_rms, 0.15 * r.lag_rms);
+  // Without a learned delay nothing is pending: the operator is the one of every other test.
+  Operator op(UserParams{}, 3);
+  EXPECT_EQ(op.pending_displacement(), Vec3::Zero());
+}
+
+TEST(SimOperator, AnOperatorWhoKnowsTheArmsDelayReachesItsGoalWithoutOscillating) {
+  // Behind 0.28 s of command-to-arm delay a user with a quick re-planning loop (the case study's
+  // user 6: K_h 380 N/m, stroke gain 0.43) who feels only the lagging handle re-plans from where it
+  // lags, overshoots the goal by centimetres and swings about it; acting on the handle as its own
+  // force will put it, the same user arrives as behind no delay.
+  const UserParams p = UserPopulation{}.draw(1, 2006);
+  const DelayedReach none = delayed_reach(0.0, 0.0, p);
+  const DelayedReach aware = delayed_reach(0.28, 0.28, p);
+  const DelayedReach unaware = delayed_reach(0.28, 0.0, p);
+  std::printf("overshoot [mm]: none %.1f, aware %.1f, unaware %.1f; reversals %d, %d, %d\n", 1e3 * none.overshoot,
+              1e3 * aware.overshoot, 1e3 * unaware.overshoot, none.reversals, aware.reversals, unaware.reversals);
+  EXPECT_GE(unaware.reversals, 6) << "the delayed loop this guards against";
+  EXPECT_GT(unaware.overshoot, 0.02);
+  EXPECT_TRUE(aware.done);
+  EXPECT_LE(aware.reversals, 2) << "the hand-admittance loop must not oscillate behind the delay";
+  EXPECT_LT(aware.overshoot, 0.005);
+  EXPECT_LE(aware.reversals, none.reversals + 2);
+}
+
 TEST(SimOperator, LongerReachesAreFasterAndLiftWhenAsked) {
   // Passive mode, the median user, reaches along the table (start and goal at the same height) of
   // 0.15 m and 0.6 m. With the real session's exponent (the default) the preferred speed grows as
@@ -630,3 +725,4 @@ TEST(SimOperator, ForceStatsByHand) {
   EXPECT_DOUBLE_EQ(s.quantiles[4], 4.0);
   EXPECT_DOUBLE_EQ(s.quantiles[1], 0.0);
 }
+

@@ -44,8 +44,10 @@ class CaseStudyOperator final : public GoalOperator {
     return operator_.step(t, RobotState{pose.position, twist.linear});
   }
   [[nodiscard]] bool finished() const override { return operator_.phase() == Operator::Phase::Done; }
-  //! The robot's admittance as the operator learned it (Operator::set_load).
-  void set_load(double damping, double mass, double max_speed) { operator_.set_load(damping, mass, max_speed); }
+  //! The robot's admittance and the arm's response delay as the operator learned them (Operator::set_load).
+  void set_load(double damping, double mass, double max_speed, double response_delay = 0.0) {
+    operator_.set_load(damping, mass, max_speed, response_delay);
+  }
   [[nodiscard]] const Operator& model() const noexcept { return operator_; }
 
  private:
@@ -56,18 +58,20 @@ class CaseStudyOperator final : public GoalOperator {
 
 //! Operator factory for run_case_study(): user `i` is population user case_study_population_id(i); the
 //! users have learned the robot of `controller` in passive mode (its admittance's x axis and its
-//! speed limit).
+//! speed limit) and, behind an interface, how long its arm takes to follow a command
+//! (`response_delay` [s], the interface's delay).
 [[nodiscard]] inline OperatorFactory case_study_operators(const CaseStudyConfig& config,
                                                           const ControllerConfig& controller = {},
                                                           std::uint64_t population_seed = 1,
-                                                          UserPopulation population = {}) {
+                                                          UserPopulation population = {},
+                                                          double response_delay = 0.0) {
   const double damping = controller.admittance.damping.x(), mass = controller.admittance.mass.x();
   const double max_speed = controller.safety.max_velocity;
-  return [config, population_seed, population, damping, mass, max_speed](
+  return [config, population_seed, population, damping, mass, max_speed, response_delay](
              int user, unsigned seed) -> std::unique_ptr<GoalOperator> {
     const UserParams params = population.draw(population_seed, case_study_population_id(user));
     auto op = std::make_unique<CaseStudyOperator>(params, seed, config.dwell_time, config.action_timeout);
-    op->set_load(damping, mass, max_speed);
+    op->set_load(damping, mass, max_speed, response_delay);
     return op;
   };
 }

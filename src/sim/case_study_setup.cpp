@@ -71,8 +71,8 @@ CaseStudyRun case_study_run(const io::ConfigDocument& doc, std::optional<MlpMode
   cs.interface = interface;
   cs.plant = plant_factory(overrides.plant == "mujoco", interface, cs.controller.period);
   // Held-out users: not those the default model was trained or tested on; the population of the
-  // document's `operator` section.
-  cs.make_operator = case_study_operators(cs.config, cs.controller, 1, population_config(doc));
+  // document's `operator` section, who have learned how long the arm behind `interface` lags.
+  cs.make_operator = case_study_operators(cs.config, cs.controller, 1, population_config(doc), interface.delay);
   return cs;
 }
 

@@ -182,10 +182,27 @@ Operator::Operator(const UserParams& params, std::uint64_t seed)
   load_factor_ = std::exp(params_.load_model_error * rng_.normal());
 }
 
-void Operator::set_load(double damping, double mass, double max_speed) {
+void Operator::set_load(double damping, double mass, double max_speed, double response_delay) {
   load_damping_ = std::max(0.0, damping);
   load_mass_ = std::max(0.0, mass);
   load_max_speed_ = std::max(1e-3, max_speed);
+  response_delay_ = std::isfinite(response_delay) ? std::max(0.0, response_delay) : 0.0;
+}
+
+void Operator::update_efference(double t, double dt) {
+  // The learned admittance M v' + D v = F driven by the hand's last force (semi-implicit Euler), at
+  // most the speed limit; what it commanded over the last response_delay the arm has yet to make.
+  const double damping = load_damping_ * load_factor_;
+  if (dt > 0.0) {
+    v_model_ = load_mass_ > 0.0 ? Vec3((v_model_ + dt / load_mass_ * last_force_) / (1.0 + dt * damping / load_mass_))
+                                : Vec3(damping > 0.0 ? Vec3(last_force_ / damping) : Vec3::Zero());
+    efference_.push_back(Efference{t, dt, clamp_norm(v_model_, load_max_speed_)});
+  }
+  while (!efference_.empty() && efference_.front().t <= t - response_delay_) efference_.pop_front();
+  pending_.setZero();
+  for (const Efference& e : efference_) pending_ += e.velocity * e.dt;
+  // The rate: commanded now, minus what the arm makes now (commanded one delay ago).
+  pending_rate_ = efference_.empty() ? Vec3::Zero() : Vec3(efference_.back().velocity - efference_.front().velocity);
 }
 
 Vec3 Operator::random_unit() {
@@ -599,9 +616,19 @@ void Operator::update_let_go(double t, double dt, const Vec3& x_seen) {
   let_go_until_ = t + params_.let_go_time * std::exp(0.5 * let_go_rng_.normal());
 }
 
-std::optional<Vec3> Operator::reach_force(double t, double dt, const Vec3& x_seen, const Vec3& v_seen,
-                                          const RobotState& robot, double tremor) {
-  // Goal-directed: intermittent re-planning, the learned load model and the arm's impedance.
+std::optional<Vec3> Operator::reach_force(double t, double dt, const Vec3& x_felt, const Vec3& v_felt,
+                                          const RobotState& robot_felt, double tremor) {
+  // Goal-directed: intermittent re-planning, the learned load model and the arm's impedance. Behind a
+  // response delay all of it acts on the handle as predicted (set_load); the arrival is judged on the
+  // handle as it is.
+  Vec3 x_seen = x_felt, v_seen = v_felt;
+  RobotState robot = robot_felt;
+  if (response_delay_ > 0.0) {
+    x_seen += pending_;
+    v_seen += pending_rate_;
+    robot.position += pending_;
+    robot.velocity += pending_rate_;
+  }
   if (t >= next_replan_) {
     replan(t, x_seen, v_seen);
     next_replan_ = t + params_.replan_interval * rng_.uniform(0.7, 1.3);
@@ -617,7 +644,7 @@ std::optional<Vec3> Operator::reach_force(double t, double dt, const Vec3& x_see
   }
   update_let_go(t, dt, x_seen);
   if (let_go_) {
-    if (reach_arrived(t, robot)) return std::nullopt;
+    if (reach_arrived(t, robot_felt)) return std::nullopt;
     // Off the handle, or resting on it with the touch force.
     if (!let_go_resting_) return Vec3::Zero();
     return Vec3(-params_.touch_force * Vec3::UnitZ() + 0.3 * tremor * tremor_axis_);
@@ -629,7 +656,7 @@ std::optional<Vec3> Operator::reach_force(double t, double dt, const Vec3& x_see
   Vec3 f = feedforward + params_.hand_stiffness * (x_plan_ - robot.position) +
            params_.hand_damping * (v_plan - robot.velocity);
   f += (params_.force_noise + params_.force_noise_ratio * feedforward.norm()) * fluctuation_ + tremor * tremor_axis_;
-  if (reach_arrived(t, robot)) return std::nullopt;
+  if (reach_arrived(t, robot_felt)) return std::nullopt;
   return f;
 }
 
@@ -648,6 +675,7 @@ Wrench Operator::step(double t, const RobotState& robot) {
   t_last_ = t;
   Vec3 v_seen;
   const Vec3 x_seen = sense(t, robot, v_seen);
+  if (response_delay_ > 0.0) update_efference(t, dt);
   advance_phase(t, x_seen);
   if (phase_ != Phase::Acting) {
     last_force_.setZero();

@@ -158,8 +158,12 @@ class Operator {
   //! The robot's admittance as the operator has learned it in passive mode (damping [N s/m] and mass
   //! [kg] along each axis; the paper authors' 255 N s/m and 10 kg by default) and the speed it will
   //! not exceed however hard it is pushed [m/s] (the safety limit, 0.25 m/s by default). The user's
-  //! own damping estimate is off by a factor drawn from load_model_error.
-  void set_load(double damping, double mass, double max_speed = 0.25);
+  //! own damping estimate is off by a factor drawn from load_model_error. `response_delay` [s]: how
+  //! long the arm has been felt to take to follow the admittance's command (0: at once). Behind such
+  //! a delay the operator acts on the handle as it will be once its own recent force has taken effect:
+  //! an efference copy of that force through the learned admittance over the last response_delay is
+  //! added to the felt position and velocity (a Smith predictor; Miall et al. 1993).
+  void set_load(double damping, double mass, double max_speed = 0.25, double response_delay = 0.0);
 
   //! Starts acting out `intention` about the planned segment `path` (cue at time `t` [s]). From hands
   //! off, contact begins after the reaction time; already in contact, the hand stays on and a rest
@@ -190,6 +194,9 @@ class Operator {
   [[nodiscard]] int strokes_planned() const noexcept { return strokes_total_; }
   //! reach(): the hand has let go (off the handle, or resting lightly on it) while carried.
   [[nodiscard]] bool letting_go() const noexcept { return let_go_; }
+  //! reach(): the displacement [m] the operator expects its own force to cause that the arm has not
+  //! yet made (zero without a response delay).
+  [[nodiscard]] const Vec3& pending_displacement() const noexcept { return pending_; }
   //! Last force returned [N].
   [[nodiscard]] const Vec3& last_force() const noexcept { return last_force_; }
 
@@ -204,6 +211,13 @@ class Operator {
   struct Stroke {
     Vec3 amplitude{Vec3::Zero()};
     double t0 = 0.0, mu = 0.0, sigma = 0.3;
+  };
+  //! One control step of the efference copy: the command velocity the learned admittance gives the
+  //! hand's force over (t - dt, t].
+  struct Efference {
+    double t;
+    double dt;
+    Vec3 velocity;
   };
   static constexpr double kProprioceptiveDelay = 0.06;  //!< [s]
   static constexpr double kAccelerationWindow = 0.05;   //!< [s]
@@ -223,6 +237,8 @@ class Operator {
   //! The hand's force while reaching; none once it lets go (arrived or given up).
   std::optional<Vec3> reach_force(double t, double dt, const Vec3& x_seen, const Vec3& v_seen,
                                   const RobotState& robot, double tremor);
+  //! The efference copy: records the last force's command velocity and updates pending_, pending_rate_.
+  void update_efference(double t, double dt);
   [[nodiscard]] Vec3 reach_wanted_velocity(const Vec3& v_plan, const Vec3& x_seen) const;
   // reach(): letting go while carried.
   [[nodiscard]] bool carried(const Vec3& x_seen) const;
@@ -302,6 +318,11 @@ class Operator {
   double load_mass_ = 10.0;           //!< [kg]
   double load_max_speed_ = 0.25;      //!< [m/s]
   double load_factor_ = 1.0;          //!< this user's error on it
+  double response_delay_ = 0.0;       //!< [s], the arm's lag behind the command as learned
+  std::deque<Efference> efference_;   //!< the last response_delay of the efference copy
+  Vec3 v_model_{Vec3::Zero()};        //!< the learned admittance's command velocity from the hand's force [m/s]
+  Vec3 pending_{Vec3::Zero()};        //!< displacement commanded by the hand's force, not yet made [m]
+  Vec3 pending_rate_{Vec3::Zero()};   //!< its rate [m/s]
   // Letting go while carried: its own random stream, so a user who is never carried (passive mode)
   // draws everything else as before.
   Rng let_go_rng_;

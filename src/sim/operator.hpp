@@ -40,6 +40,8 @@
 //!   for about let_go_time, either off the handle or resting on it with touch_force. It returns when
 //!   that time is up or as soon as the robot no longer carries it there, the grip closing again over
 //!   rise_time and the plan starting afresh from the handle (docs/SIMULATION.md).
+//!   Behind an arm that follows the command late (set_load's response_delay), all of this acts on the
+//!   handle as the operator's own force will have put it: a forward model of its own action.
 
 #include "sharc/parameters.hpp"
 #include "sharc/path.hpp"

@@ -711,8 +711,12 @@ TEST(CoreSafetyLimits, ABlockedArmHoldsAndRestartsFromTheRobotWithinTheEnvelope)
   }
   ASSERT_GE(cycles_to_hold, 0);
   EXPECT_EQ(rig.output.counters.tracking_holds, 1u);
-  // The gap grew at about v0 until it passed the limit (the speed was saturated or steady: v0 or more).
-  EXPECT_LE(cycles_to_hold * c.period * v0, c.safety.tracking_error_limit + v0 * c.period);
+  // The gap from the command's trail grew at about v0 until it passed the limit (the speed was saturated
+  // or steady: v0 or more): held within tracking_lag + limit / v0 of the block, plus one cycle and one of
+  // the trail's point spacings (docs/SAFETY.md).
+  const double spacing = c.safety.tracking_lag / static_cast<double>(CommandTrail::kPoints - 2);
+  EXPECT_LE(cycles_to_hold * c.period * v0,
+            c.safety.tracking_error_limit + v0 * (c.period + c.safety.tracking_lag + spacing));
   // The command restarted at the robot and moved on by at most one step.
   EXPECT_LE((rig.p() - blocked.position).norm(), rig.v().norm() * c.period * (1 + kRelTol) + 1e-15);
   // The hand lets go, the arm is free again: the hold releases.
@@ -726,6 +730,9 @@ TEST(CoreSafetyLimits, ABlockedArmHoldsAndRestartsFromTheRobotWithinTheEnvelope)
 // max_acceleration (found by the long property run: 72 m/s^2 in one cycle).
 TEST(CoreSafetyLimits, ATrackingHoldAtAWallStillBrakesWithinTheLimit) {
   ControllerConfig c = base_config();
+  // Checked against the last command (no trail), so the hold trips while the command still heads for
+  // the wall: the case the restart's stopping margin is for.
+  c.safety.tracking_lag = 0.0;
   Rig rig(c);
   rig.settle();
   rig.push(Vec3(60.0, 0.0, 0.0), 6.0);

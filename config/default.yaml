@@ -75,7 +75,7 @@ targets:  # target prediction, Sec. 6
   belief_switch: 0.9          # belief: another candidate this probable replaces the selected one
   belief_release: 0.15        # belief: a selected candidate less probable than this is given up
   evidence_force: 2           # both rules: a force F_t (after the deadband) below this says nothing of the goal: the belief keeps what it had, the paper rule's timer stops (docs/ARCHITECTURE.md) [N]
-  select_push_time: 0.3       # both rules: a selection needs F_t at least evidence_force for this long without a break [s]
+  select_push_time: 0.1       # both rules: a selection needs F_t at least evidence_force for this long without a break, and the candidate read Coinciding (docs/ARCHITECTURE.md) [s]
 
 target_learning:  # targets from demonstration: dwells become candidate places
   dwell_speed: 0.03        # a dwell: the measured speed (low-passed) stays below this (4.5 mm in dwell_time) ... [m/s]

@@ -363,3 +363,25 @@ TEST(DecisionLayer, ABriefPushSelectsNothing) {
     }
   }
 }
+
+TEST(DecisionLayer, ALoneCandidateIsSelectedOnlyWhileTheOperatorHeadsForIt) {
+  // With one candidate the belief is 1 whatever the evidence: the selection also needs the classifier
+  // to read the operator heading for it (Coinciding), as the paper's rule does.
+  for (const PredictionRule rule : {PredictionRule::Paper, PredictionRule::Belief}) {
+    ControllerConfig cfg = test::test_config();
+    cfg.targets.prediction = rule;
+    cfg.targets.candidates = {Vec3(1.2, 0.0, 0.0)};
+    Controller controller(cfg, test::rule_model());
+    test::Loop loop(controller);
+    // 10 N straight away from it for 3 s: the rule model reads Opposite (angle pi).
+    loop.run(3000, [](const Output&) { return Vec3(-10.0, 0.0, 0.0); });
+    EXPECT_DOUBLE_EQ(controller.candidates()[0].belief, 1.0) << to_string(rule);
+    EXPECT_EQ(loop.output.counters.targets_selected, 0u) << to_string(rule) << ": selected against the push";
+    // Let go (the next push starts a new decision where the robot is), then toward it: selected.
+    loop.run(500, [](const Output&) { return Vec3::Zero(); });
+    EXPECT_EQ(loop.output.counters.targets_selected, 0u) << to_string(rule);
+    loop.run(1000, [](const Output&) { return Vec3(10.0, 0.0, 0.0); },
+             [](const Output& o) { return o.selected_target >= 0; });
+    EXPECT_EQ(loop.output.selected_target, 0) << to_string(rule);
+  }
+}

@@ -95,7 +95,7 @@ TEST(CaseStudy, ShortRunMatchesItsGoldenDigest) {
   for (const unsigned char c : summary) digest = (digest ^ c) * 0x100000001b3ULL;
   char hex[32];
   std::snprintf(hex, sizeof hex, "0x%016llx", static_cast<unsigned long long>(digest));
-  EXPECT_STREQ(hex, "0x7548b11fae804a08") << "summary.json of the short run:\n" << summary;
+  EXPECT_STREQ(hex, "0xd73925cc16d0cd64") << "summary.json of the short run:\n" << summary;
 }
 
 TEST(CaseStudy, SummaryJsonMatchesThePrintedTable) {

@@ -73,8 +73,8 @@ using LearnedPlaces = std::vector<LearnedPlace>;
   P(belief_release, double, 0.15, "", between(0.0, 1.0), "belief: a selected candidate less probable than this is given up") \
   P(evidence_force, double, 2.0, "N", at_least(0.0),                                                       \
     "both rules: a force F_t (after the deadband) below this says nothing of the goal: the belief keeps what it had, the paper rule's timer stops (docs/ARCHITECTURE.md)") \
-  P(select_push_time, double, 0.3, "s", at_least(0.0),                                                     \
-    "both rules: a selection needs F_t at least evidence_force for this long without a break")
+  P(select_push_time, double, 0.1, "s", at_least(0.0),                                                     \
+    "both rules: a selection needs F_t at least evidence_force for this long without a break, and the candidate read Coinciding (docs/ARCHITECTURE.md)")
 
 struct TargetConfig {
   SHARC_PARAMETERS(SHARC_TARGET_PARAMETERS)

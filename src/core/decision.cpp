@@ -160,7 +160,10 @@ void DecisionLayer::belief_rule(const Vec3& x_c) noexcept {
   if (best < 0) return;
   const auto& top = candidates_[static_cast<std::size_t>(best)];
   const int selected = candidates_.selected();
-  const bool pushed = push_time_ + 1e-12 >= targets_config_->select_push_time;
+  // The belief weighs the candidates against each other; only the classifier says whether the operator
+  // heads for the winner now. Without that, a lone candidate (belief 1) would be chosen by any push.
+  const bool pushed = push_time_ + 1e-12 >= targets_config_->select_push_time &&
+                      top.classification.behaviour == Behaviour::Coinciding;
   if (selected < 0) {
     if (armed_ && pushed && top.selectable && top.belief >= thresholds_.belief_select)
       transition(DecisionEvent::Selected, x_c, best);

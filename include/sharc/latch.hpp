@@ -36,12 +36,21 @@ class CommandTrail {
   //! `x_measured` from the trail (with lag 0: from `x_c`).
   [[nodiscard]] double update(double dt, const Vec3& x_measured, const Vec3& x_c) noexcept;
 
+  //! The segments, one per slot of the ring, one array per coordinate so that a vector kernel reads
+  //! them as lanes: slot i runs from its point a to b, the next point (the newest: to X_c); `live`
+  //! is 1 for a slot on the trail, 0 for a free one.
+  struct Segments {
+    std::array<double, kPoints> ax{}, ay{}, az{}, bx{}, by{}, bz{}, live{};
+  };
+
  private:
   [[nodiscard]] std::size_t index(std::size_t k) const noexcept { return (first_ + k) % kPoints; }
+  void set_start(std::size_t slot, const Vec3& p) noexcept;
+  void set_end(std::size_t slot, const Vec3& p) noexcept;
 
   double lag_, spacing_;
   double clock_ = 0.0;  //!< [s] since reset
-  std::array<Vec3, kPoints> points_{};
+  Segments segments_{};
   std::array<double, kPoints> stamps_{};  //!< clock_ when each point was recorded [s]
   std::size_t first_ = 0, count_ = 0;     //!< the oldest point, and how many are held
 };

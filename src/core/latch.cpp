@@ -1,6 +1,9 @@
 #include "sharc/latch.hpp"
 
+#include "simd.hpp"
+
 #include <algorithm>
+#include <cmath>
 
 namespace sharc {
 
@@ -15,6 +18,53 @@ Status status_of(Latch l) noexcept {
   }
   return Status::AwaitingRelease;
 }
+using namespace simd;
+
+// The least squared distance of `x` from the live segments, `start` if none is nearer. Each lane
+// computes what Eigen computes for one segment, in its order and without fused multiply-adds, so
+// the result is the scalar loop's bit for bit (NaN distances are skipped, as std::min skips them).
+template <int W>
+[[gnu::always_inline]] inline double trail_nearest(const CommandTrail::Segments& s, const Vec3& x,
+                                                    double start) noexcept {
+  const double x0 = x.x(), x1 = x.y(), x2 = x.z();
+  Vd<W> best = splat<W>(start);
+  for (std::size_t i = 0; i < CommandTrail::kPoints; i += W) {
+    const Vd<W> ax = load<W>(s.ax.data() + i), ay = load<W>(s.ay.data() + i), az = load<W>(s.az.data() + i);
+    const Vd<W> abx = load<W>(s.bx.data() + i) - ax, aby = load<W>(s.by.data() + i) - ay,
+                abz = load<W>(s.bz.data() + i) - az;
+    const Vd<W> len2 = (abx * abx + aby * aby) + abz * abz;
+    const Vd<W> dx = x0 - ax, dy = x1 - ay, dz = x2 - az;
+    Vd<W> t = ((dx * abx + dy * aby) + dz * abz) / len2;
+    t = t < 0.0 ? splat<W>(0.0) : t;  // std::clamp(t, 0, 1), NaN passing through
+    t = 1.0 < t ? splat<W>(1.0) : t;
+    t = len2 > 0.0 ? t : splat<W>(0.0);
+    const Vd<W> ex = x0 - (ax + t * abx), ey = x1 - (ay + t * aby), ez = x2 - (az + t * abz);
+    const Vd<W> q = (ex * ex + ey * ey) + ez * ez;
+    best = (load<W>(s.live.data() + i) > 0.0) & (q < best) ? q : best;
+  }
+  double nearest = best[0];
+  for (int l = 1; l < W; ++l) nearest = best[l] < nearest ? best[l] : nearest;
+  return nearest;
+}
+
+using TrailFn = double (*)(const CommandTrail::Segments&, const Vec3&, double) noexcept;
+double trail_w2(const CommandTrail::Segments& s, const Vec3& x, double start) noexcept {
+  return trail_nearest<2>(s, x, start);
+}
+#ifdef SHARC_SIMD_X86_KERNELS
+// AVX, not AVX2: without FMA the compiler cannot fuse a multiply and an add.
+[[gnu::target("avx")]] double trail_w4(const CommandTrail::Segments& s, const Vec3& x, double start) noexcept {
+  return trail_nearest<4>(s, x, start);
+}
+#endif
+
+TrailFn trail_kernel() noexcept {
+#ifdef SHARC_SIMD_X86_KERNELS
+  if (choose_width() >= 4) return trail_w4;
+#endif
+  return trail_w2;
+}
+
 }  // namespace
 
 Status SafetyLatch::supervise(double dt, const Findings& f, Latch& tripped, bool& released) noexcept {
@@ -49,11 +99,25 @@ Status SafetyLatch::supervise(double dt, const Findings& f, Latch& tripped, bool
   return status_of(latch_);
 }
 
+void CommandTrail::set_start(std::size_t slot, const Vec3& p) noexcept {
+  segments_.ax[slot] = p.x();
+  segments_.ay[slot] = p.y();
+  segments_.az[slot] = p.z();
+}
+
+void CommandTrail::set_end(std::size_t slot, const Vec3& p) noexcept {
+  segments_.bx[slot] = p.x();
+  segments_.by[slot] = p.y();
+  segments_.bz[slot] = p.z();
+}
+
 void CommandTrail::reset(const Vec3& x_c) noexcept {
   clock_ = 0.0;
   first_ = 0;
   count_ = 1;
-  points_[0] = x_c;
+  segments_.live.fill(0.0);
+  segments_.live[0] = 1.0;
+  set_start(0, x_c);
   stamps_[0] = 0.0;
 }
 
@@ -63,29 +127,28 @@ double CommandTrail::update(double dt, const Vec3& x_measured, const Vec3& x_c) 
   if (count_ == 0) reset(x_c);
   if (clock_ - stamps_[index(count_ - 1)] >= spacing_) {
     if (count_ == kPoints) {
+      segments_.live[first_] = 0.0;
       first_ = index(1);
       --count_;
     }
-    points_[index(count_)] = x_c;
-    stamps_[index(count_)] = clock_;
+    set_end(index(count_ - 1), x_c);  // the newest segment ends at the new point
+    const std::size_t slot = index(count_);
+    set_start(slot, x_c);
+    segments_.live[slot] = 1.0;
+    stamps_[slot] = clock_;
     ++count_;
   }
   // One point at or before the trail's start is kept, so the segments cover the whole lag.
   while (count_ >= 2 && stamps_[index(1)] <= clock_ - lag_) {
+    segments_.live[first_] = 0.0;
     first_ = index(1);
     --count_;
   }
-  // The nearest point of the segments oldest -> ... -> newest -> x_c.
-  double nearest = (x_measured - x_c).norm();
-  for (std::size_t k = 0; k < count_; ++k) {
-    const Vec3& a = points_[index(k)];
-    const Vec3& b = k + 1 < count_ ? points_[index(k + 1)] : x_c;
-    const Vec3 ab = b - a;
-    const double len2 = ab.squaredNorm();
-    const double s = len2 > 0.0 ? std::clamp((x_measured - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    nearest = std::min(nearest, (x_measured - (a + s * ab)).norm());
-  }
-  return nearest;
+  // The nearest point of the segments oldest -> ... -> newest -> x_c: the squared distances, their
+  // minimum, and one square root (it is monotonic: the same as the least of the distances).
+  set_end(index(count_ - 1), x_c);
+  static const TrailFn widest = trail_kernel();
+  return std::sqrt(widest(segments_, x_measured, (x_measured - x_c).squaredNorm()));
 }
 
 }  // namespace sharc

@@ -226,13 +226,12 @@ template <int W>
 // partial sum, give four independent tanh chains.
 constexpr std::size_t kMaxLaneInputs = 8;
 
-template <int B>
+template <int B, std::size_t NIn>
 [[gnu::always_inline]] inline Vd<B> hidden_unit(const double* w0, std::size_t rp0, std::size_t n_in,
                                                  const Vd<B>* xv, std::size_t j) noexcept {
   Vd<B> z;
-  if (n_in == 3) {
-    z = splat<B>(w0[j]) + splat<B>(w0[rp0 + j]) * xv[0] + splat<B>(w0[2 * rp0 + j]) * xv[1] +
-        splat<B>(w0[3 * rp0 + j]) * xv[2];
+  if (NIn == 3 || (NIn == 0 && n_in == 3)) {
+    z = w0[j] + xv[0] * w0[rp0 + j] + xv[1] * w0[2 * rp0 + j] + xv[2] * w0[3 * rp0 + j];
   } else {
     Vd<B> a[4] = {splat<B>(w0[j]), splat<B>(0.0), splat<B>(0.0), splat<B>(0.0)};
     std::size_t c = 0;
@@ -244,13 +243,13 @@ template <int B>
   return tanh_fast<B>(z);
 }
 
-template <int B, std::size_t C>
+template <int B, std::size_t C, std::size_t NIn>
 [[gnu::always_inline]] inline void forward_lanes(const MlpClassifier::PackedLayer* layers, const double* packed,
                                                  const double* inputs, std::size_t n, double* posteriors,
                                                  std::size_t stride) noexcept {
   const MlpClassifier::PackedLayer& hidden = layers[0];
   const MlpClassifier::PackedLayer& output = layers[1];
-  const std::size_t n_in = std::min(hidden.cols, kMaxLaneInputs);
+  const std::size_t n_in = NIn > 0 ? NIn : std::min(hidden.cols, kMaxLaneInputs);
   // Standardised inputs, one vector per feature; unused lanes stay 0 and are never written back.
   double x[kMaxLaneInputs][B] = {};
   for (std::size_t i = 0; i < n; ++i)
@@ -269,19 +268,26 @@ template <int B, std::size_t C>
     acc[k][1] = acc[k][2] = acc[k][3] = splat<B>(0.0);
   }
   const std::size_t blocked = hidden.rows / 4 * 4;  // dense() adds the remainder to its first sum
+  // The hidden units a chunk at a time, then their terms of the output layer: the tanh chains need
+  // the registers the exp's constants take, the C x 4 sums need as many again; apart, neither spills.
+  constexpr std::size_t kChunk = 32;
   std::size_t j = 0;
-  for (; j < blocked; j += 4) {
-    Vd<B> h[4];
-    for (std::size_t u = 0; u < 4; ++u) h[u] = hidden_unit<B>(w0, rp0, n_in, xv, j + u);
-    for (std::size_t u = 0; u < 4; ++u) {
-      const double* column = w1 + (j + u + 1) * rp1;
-      for (std::size_t k = 0; k < classes; ++k) acc[k][u] += splat<B>(column[k]) * h[u];
+  for (; j < blocked; j += kChunk) {
+    const std::size_t chunk = std::min(kChunk, blocked - j);
+    Vd<B> h[kChunk];
+    for (std::size_t u = 0; u < chunk; ++u) h[u] = hidden_unit<B, NIn>(w0, rp0, n_in, xv, j + u);
+    for (std::size_t u0 = 0; u0 < chunk; u0 += 4) {
+      for (std::size_t u = 0; u < 4; ++u) {
+        const double* column = w1 + (j + u0 + u + 1) * rp1;
+        for (std::size_t k = 0; k < classes; ++k) acc[k][u] += h[u0 + u] * column[k];
+      }
     }
   }
+  j = blocked;
   for (; j < hidden.rows; ++j) {
-    const Vd<B> h = hidden_unit<B>(w0, rp0, n_in, xv, j);
+    const Vd<B> h = hidden_unit<B, NIn>(w0, rp0, n_in, xv, j);
     const double* column = w1 + (j + 1) * rp1;
-    for (std::size_t k = 0; k < classes; ++k) acc[k][0] += splat<B>(column[k]) * h;
+    for (std::size_t k = 0; k < classes; ++k) acc[k][0] += h * column[k];
   }
   // Softmax per lane, as softmax() computes it.
   Vd<B> l[kSlots];
@@ -306,15 +312,18 @@ template <int B, std::size_t C>
   }
 }
 
-// The lanes for the paper's four classes (Table 1), or for any other count.
+// The lanes for the paper's shape (three inputs, four classes: Table 1) with both known at compile time,
+// or for any other count.
 template <int B>
 [[gnu::always_inline]] inline void forward_lanes(const MlpClassifier::PackedLayer* layers, const double* packed,
                                                  const double* inputs, std::size_t n, double* posteriors,
                                                  std::size_t stride) noexcept {
-  if (layers[1].rows == 4) {
-    forward_lanes<B, 4>(layers, packed, inputs, n, posteriors, stride);
+  if (layers[1].rows == 4 && layers[0].cols == 3) {
+    forward_lanes<B, 4, 3>(layers, packed, inputs, n, posteriors, stride);
+  } else if (layers[1].rows == 4) {
+    forward_lanes<B, 4, 0>(layers, packed, inputs, n, posteriors, stride);
   } else {
-    forward_lanes<B, 0>(layers, packed, inputs, n, posteriors, stride);
+    forward_lanes<B, 0, 0>(layers, packed, inputs, n, posteriors, stride);
   }
 }
 

@@ -40,7 +40,7 @@ template <int W>
     t = len2 > 0.0 ? t : splat<W>(0.0);
     const Vd<W> ex = x0 - (ax + t * abx), ey = x1 - (ay + t * aby), ez = x2 - (az + t * abz);
     const Vd<W> q = (ex * ex + ey * ey) + ez * ez;
-    best = (load<W>(s.live.data() + i) > 0.0) & (q < best) ? q : best;
+    best = ((load<W>(s.live.data() + i) > 0.0) & (q < best)) ? q : best;
   }
   double nearest = best[0];
   for (int l = 1; l < W; ++l) nearest = best[l] < nearest ? best[l] : nearest;
@@ -52,15 +52,22 @@ double trail_w2(const CommandTrail::Segments& s, const Vec3& x, double start) no
   return trail_nearest<2>(s, x, start);
 }
 #ifdef SHARC_SIMD_X86_KERNELS
-// AVX, not AVX2: without FMA the compiler cannot fuse a multiply and an add.
+// This file is compiled with -ffp-contract=off (CMakeLists.txt): no multiply and add is fused, in any
+// of the kernels.
 [[gnu::target("avx")]] double trail_w4(const CommandTrail::Segments& s, const Vec3& x, double start) noexcept {
   return trail_nearest<4>(s, x, start);
+}
+[[gnu::target("avx512f,avx512dq,avx512vl")]] double trail_w8(const CommandTrail::Segments& s, const Vec3& x,
+                                                             double start) noexcept {
+  return trail_nearest<8>(s, x, start);
 }
 #endif
 
 TrailFn trail_kernel() noexcept {
 #ifdef SHARC_SIMD_X86_KERNELS
-  if (choose_width() >= 4) return trail_w4;
+  const int width = choose_width();
+  if (width >= 8) return trail_w8;
+  if (width >= 4) return trail_w4;
 #endif
   return trail_w2;
 }

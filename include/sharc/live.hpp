@@ -120,9 +120,12 @@ class LiveMailbox {
     if (state_.load(std::memory_order_acquire) == kFull) box->post(slot_);
     return box;
   }
+  //! Control side: whether a posted change waits (it may still be being written).
+  [[nodiscard]] bool pending() const noexcept { return state_.load(std::memory_order_relaxed) == kFull; }
   //! Control side: takes a posted change into `out`; false if there is none (or the slot is being
   //! written this instant: the change is then taken next cycle).
   bool take(LiveParameters& out) noexcept {
+    if (!pending()) return false;  // the usual case, without the locked compare-exchange
     int full = kFull;
     if (!state_.compare_exchange_strong(full, kReading, std::memory_order_acquire)) return false;
     out = slot_;

@@ -70,6 +70,7 @@ LiveParameters Controller::live() const noexcept {
 }
 
 void Controller::take_live() noexcept {
+  if (!mailbox_->pending()) return;
   LiveParameters next;
   if (mailbox_->take(next)) apply_live(next);
 }

@@ -131,21 +131,23 @@ void IntentionEstimator::update_state(double dt, const Features& features, const
   update_states(dt, 1, &features, raw, states);
 }
 
-void IntentionEstimator::update_states(double dt, std::size_t count, const Features* features, const double* raw,
-                                       ClassificationState* const* states) const noexcept {
-  const std::size_t n = classifier_ ? classifier_->num_classes() : 0;
+namespace {
+
+// The posterior filter, the hysteresis, the class -> behaviour step and the no-contact gate of
+// update_states() for `count` paths; N is the number of classes when known at compile time (0: `n`),
+// so that the paper's four are unrolled.
+template <std::size_t N>
+void filter_states(const IntentionConfig& config, const Behaviour* behaviour_of_class, std::size_t n_classes,
+                   double dt, std::size_t count, const Features* features, const double* raw,
+                   ClassificationState* const* states) noexcept {
+  const std::size_t n = N > 0 ? N : n_classes;
   // The filter's gain for a path that has a previous posterior; a fresh one takes the new at once.
-  const double k_filter =
-      config_.posterior_time_constant <= 0.0 ? 1.0 : dt / (config_.posterior_time_constant + dt);
+  const double k_filter = config.posterior_time_constant <= 0.0 ? 1.0 : dt / (config.posterior_time_constant + dt);
   for (std::size_t i = 0; i < count; ++i) {
     ClassificationState& state = *states[i];
     const double* p = raw + kMaxClasses * i;
     state.features = features[i];
     state.no_force_time = features[i].force_norm > 0.0 ? 0.0 : state.no_force_time + dt;
-    if (!classifier_) {
-      state.behaviour = Behaviour::None;
-      continue;
-    }
     // A model with extreme (finite) parameters can overflow to inf - inf = NaN: such a classification
     // carries no information, and must not poison the filter.
     bool finite = true;
@@ -170,13 +172,34 @@ void IntentionEstimator::update_states(double dt, std::size_t count, const Featu
     // Hysteresis against chatter (docs/LEARNING.md 6f): near-equal posteriors, as at low force where the
     // angle is noise, do not flip the decision back and forth; a clear change still does at once.
     const auto decided = static_cast<std::size_t>(state.decided);
-    if (fresh || config_.decision_margin <= 0.0 || state.decided < 0 || decided >= n ||
-        state.posteriors[best] > state.posteriors[decided] + config_.decision_margin)
+    if (fresh || config.decision_margin <= 0.0 || state.decided < 0 || decided >= n ||
+        state.posteriors[best] > state.posteriors[decided] + config.decision_margin)
       state.decided = static_cast<int>(best);
-    state.behaviour = behaviour_of_class_[static_cast<std::size_t>(state.decided)];
+    state.behaviour = behaviour_of_class[static_cast<std::size_t>(state.decided)];
     // Not touching (docs/LEARNING.md): a force inside the deadband for no_contact_time carries no intention.
-    if (config_.no_contact_time > 0.0 && state.no_force_time + 1e-12 >= config_.no_contact_time)
+    if (config.no_contact_time > 0.0 && state.no_force_time + 1e-12 >= config.no_contact_time)
       state.behaviour = Behaviour::Accompany;
+  }
+}
+
+}  // namespace
+
+void IntentionEstimator::update_states(double dt, std::size_t count, const Features* features, const double* raw,
+                                       ClassificationState* const* states) const noexcept {
+  if (!classifier_) {
+    for (std::size_t i = 0; i < count; ++i) {
+      ClassificationState& state = *states[i];
+      state.features = features[i];
+      state.no_force_time = features[i].force_norm > 0.0 ? 0.0 : state.no_force_time + dt;
+      state.behaviour = Behaviour::None;
+    }
+    return;
+  }
+  const std::size_t n = classifier_->num_classes();
+  if (n == 4) {
+    filter_states<4>(config_, behaviour_of_class_.data(), n, dt, count, features, raw, states);
+  } else {
+    filter_states<0>(config_, behaviour_of_class_.data(), n, dt, count, features, raw, states);
   }
 }
 

@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstddef>
+#include <limits>
 
 namespace sharc {
 
@@ -37,11 +38,12 @@ class CommandTrail {
   [[nodiscard]] double update(double dt, const Vec3& x_measured, const Vec3& x_c) noexcept;
 
   //! The segments, one per slot of the ring, one array per coordinate so that a vector kernel reads
-  //! them as lanes: slot i runs from its point a to b, the next point (the newest: to X_c); `live`
-  //! is 1 for a slot on the trail, 0 for a free one.
+  //! them as lanes: slot i runs from its point a to b, the next point (the newest: to X_c); `off` is
+  //! added to a slot's squared distance: 0 on the trail, +inf for a free slot.
   struct Segments {
-    std::array<double, kPoints> ax{}, ay{}, az{}, bx{}, by{}, bz{}, live{};
+    std::array<double, kPoints> ax{}, ay{}, az{}, bx{}, by{}, bz{}, off{};
   };
+  static constexpr double kFree = std::numeric_limits<double>::infinity();
 
  private:
   [[nodiscard]] std::size_t index(std::size_t k) const noexcept { return (first_ + k) % kPoints; }

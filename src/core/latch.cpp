@@ -20,7 +20,7 @@ Status status_of(Latch l) noexcept {
 }
 using namespace simd;
 
-// The least squared distance of `x` from the live segments, `start` if none is nearer. Each lane
+// The least squared distance of `x` from the segments on the trail, `start` if none is nearer. Each lane
 // computes what Eigen computes for one segment, in its order and without fused multiply-adds, so
 // the result is the scalar loop's bit for bit (NaN distances are skipped, as std::min skips them).
 template <int W>
@@ -40,7 +40,8 @@ template <int W>
     t = len2 > 0.0 ? t : splat<W>(0.0);
     const Vd<W> ex = x0 - (ax + t * abx), ey = x1 - (ay + t * aby), ez = x2 - (az + t * abz);
     const Vd<W> q = (ex * ex + ey * ey) + ez * ez;
-    best = ((load<W>(s.live.data() + i) > 0.0) & (q < best)) ? q : best;
+    const Vd<W> q_live = q + load<W>(s.off.data() + i);  // +inf on a free slot
+    best = q_live < best ? q_live : best;
   }
   double nearest = best[0];
   for (int l = 1; l < W; ++l) nearest = best[l] < nearest ? best[l] : nearest;
@@ -122,8 +123,8 @@ void CommandTrail::reset(const Vec3& x_c) noexcept {
   clock_ = 0.0;
   first_ = 0;
   count_ = 1;
-  segments_.live.fill(0.0);
-  segments_.live[0] = 1.0;
+  segments_.off.fill(kFree);
+  segments_.off[0] = 0.0;
   set_start(0, x_c);
   stamps_[0] = 0.0;
 }
@@ -134,20 +135,20 @@ double CommandTrail::update(double dt, const Vec3& x_measured, const Vec3& x_c) 
   if (count_ == 0) reset(x_c);
   if (clock_ - stamps_[index(count_ - 1)] >= spacing_) {
     if (count_ == kPoints) {
-      segments_.live[first_] = 0.0;
+      segments_.off[first_] = kFree;
       first_ = index(1);
       --count_;
     }
     set_end(index(count_ - 1), x_c);  // the newest segment ends at the new point
     const std::size_t slot = index(count_);
     set_start(slot, x_c);
-    segments_.live[slot] = 1.0;
+    segments_.off[slot] = 0.0;
     stamps_[slot] = clock_;
     ++count_;
   }
   // One point at or before the trail's start is kept, so the segments cover the whole lag.
   while (count_ >= 2 && stamps_[index(1)] <= clock_ - lag_) {
-    segments_.live[first_] = 0.0;
+    segments_.off[first_] = kFree;
     first_ = index(1);
     --count_;
   }

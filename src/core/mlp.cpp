@@ -296,9 +296,12 @@ template <int B, std::size_t C, std::size_t NIn>
   Vd<B> max_logit = l[0];
   for (std::size_t k = 1; k < classes; ++k) max_logit = l[k] > max_logit ? l[k] : max_logit;
   // softmax()'s shift, per lane: 0 when every logit of the lane is within +-kNoShiftBound.
-  Vu<B> fits = l[0] >= -kNoShiftBound;  // comparisons give all-ones lanes where true
-  for (std::size_t k = 0; k < classes; ++k) fits &= (l[k] >= -kNoShiftBound) & (l[k] <= kNoShiftBound);
-  const Vd<B> shift = fits ? splat<B>(0.0) : max_logit;
+  // (One comparison per select: GCC turns an AND of AVX-512 comparison masks under ?: into a scalar loop.)
+  Vd<B> shift = splat<B>(0.0);
+  for (std::size_t k = 0; k < classes; ++k) {
+    shift = l[k] >= -kNoShiftBound ? shift : max_logit;  // NaN: shifted, as softmax() does
+    shift = l[k] <= kNoShiftBound ? shift : max_logit;
+  }
   Vd<B> sum = splat<B>(0.0);
   for (std::size_t k = 0; k < classes; ++k) {
     l[k] = exp_bounded<B>(clamp<B>(l[k] - shift, -708.0, 708.0));
@@ -306,9 +309,10 @@ template <int B, std::size_t C, std::size_t NIn>
   }
   const Vd<B> inv_sum = 1.0 / sum;
   for (std::size_t k = 0; k < classes; ++k) {
+    const Vd<B> q = l[k] * inv_sum;
     double p[B];
-    store<B>(p, l[k] * inv_sum);
-    for (std::size_t i = 0; i < n; ++i) posteriors[i * stride + k] = p[i] < 1e-300 ? 0.0 : p[i];
+    store<B>(p, q < 1e-300 ? splat<B>(0.0) : q);
+    for (std::size_t i = 0; i < n; ++i) posteriors[i * stride + k] = p[i];
   }
 }
 

@@ -18,7 +18,7 @@ wrench:  # preprocessing of the F/T reading (sensor frame -> base frame)
 
 admittance:  # the admittance law, Eq. 2 / Eq. 6
   mass: [10, 10, 10]                       # virtual mass M per base axis (authors: 10) [kg]
-  damping: [255, 255, 255]                 # virtual damping D per base axis (authors: 255); free-motion speed = F / D [N s/m]
+  damping: [255, 255, 255]                 # virtual damping D per base axis (authors: 255); free-motion speed = F / D; 0 would leave a released robot coasting [N s/m]
   stiffness: [0, 0, 0]                     # virtual stiffness K per base axis; 0 for co-manipulation (Sec. 3) [N/m]
   rotation_enabled: [false, false, false]  # rotational admittance per tool axis, driven by the measured torque; a disabled axis holds
   rotational_inertia: [1, 1, 1]            # rotational inertia per tool axis (authors: 1) [kg m^2]

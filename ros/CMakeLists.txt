@@ -2,7 +2,7 @@
 # iiwa and operator behind the same topics). Plain CMake against the ROS packages' own cmake configs
 # (Debian ships them under /usr); built only when they are found, so the core never needs ROS.
 
-set(SHARC_ROS_PACKAGES roscpp std_msgs geometry_msgs std_srvs visualization_msgs)
+set(SHARC_ROS_PACKAGES roscpp std_msgs geometry_msgs std_srvs visualization_msgs dynamic_reconfigure)
 set(_missing "")
 foreach(pkg ${SHARC_ROS_PACKAGES})
   find_package(${pkg} QUIET)
@@ -55,9 +55,37 @@ foreach(pkg ${SHARC_ROS_PACKAGES})
   target_link_libraries(sharc_ros_deps INTERFACE ${${pkg}_LIBRARIES})
 endforeach()
 
-# The testable pieces: message conversions, status/markers, the `ros:` config section.
-add_library(sharc_ros STATIC src/messages.cpp src/ros_config.cpp src/input_checks.cpp)
+# dynamic_reconfigure for the live parameters, without catkin: sharc_ros_live_cfg writes the .cfg from
+# SHARC_LIVE_PARAMETERS (so it cannot differ from the table), and the .cfg, a Python script, runs
+# Debian's generator with the arguments catkin's macro would pass (templates, docs, C++ and Python
+# output directories). The generated sharc/LiveConfig.h includes dynamic_reconfigure's message headers,
+# which the loop above has patched like the others.
+add_executable(sharc_ros_live_cfg src/live_cfg_main.cpp)
+target_link_libraries(sharc_ros_live_cfg PRIVATE sharc_core sharc_warnings)
+set(SHARC_ROS_RECONFIGURE_DIR ${CMAKE_CURRENT_BINARY_DIR}/reconfigure)
+set(_live_cfg ${SHARC_ROS_RECONFIGURE_DIR}/Live.cfg)
+set(_live_header ${SHARC_ROS_RECONFIGURE_DIR}/include/sharc/LiveConfig.h)
+add_custom_command(OUTPUT ${_live_cfg}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${SHARC_ROS_RECONFIGURE_DIR}
+  COMMAND sharc_ros_live_cfg ${_live_cfg}
+  DEPENDS sharc_ros_live_cfg
+  COMMENT "sharc: dynamic_reconfigure description of the live parameters"
+  VERBATIM)
+add_custom_command(OUTPUT ${_live_header}
+  COMMAND /usr/bin/python3 ${_live_cfg} ${dynamic_reconfigure_BASE_DIR} ${SHARC_ROS_RECONFIGURE_DIR}/share
+          ${SHARC_ROS_RECONFIGURE_DIR}/include/sharc ${SHARC_ROS_RECONFIGURE_DIR}/python
+  DEPENDS ${_live_cfg} ${dynamic_reconfigure_BASE_DIR}/templates/ConfigType.h.template
+  COMMENT "sharc: sharc/LiveConfig.h from the live parameters' .cfg"
+  VERBATIM)
+add_custom_target(sharc_ros_live_config DEPENDS ${_live_header})
+
+# The testable pieces: message conversions, status/markers, the `ros:` config section, the live
+# parameters' dynamic_reconfigure server.
+add_library(sharc_ros STATIC src/messages.cpp src/ros_config.cpp src/input_checks.cpp src/live_reconfigure.cpp
+                             src/target_services.cpp)
+add_dependencies(sharc_ros sharc_ros_live_config)
 target_include_directories(sharc_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(sharc_ros SYSTEM PUBLIC ${SHARC_ROS_RECONFIGURE_DIR}/include)
 target_link_libraries(sharc_ros PUBLIC sharc_io sharc_core sharc_ros_deps Threads::Threads PRIVATE sharc_warnings)
 target_compile_definitions(sharc_ros PUBLIC SHARC_ROS_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/default.yaml")
 
@@ -116,4 +144,11 @@ if(SHARC_BUILD_TESTS)
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/ros_hardening.sh $<TARGET_FILE:sharc_node>
                    $<TARGET_FILE:sharc_ros_state_burst> ${PROJECT_SOURCE_DIR})
   set_tests_properties(ros_hardening PROPERTIES TIMEOUT 360 RUN_SERIAL TRUE)
+
+  # Live tuning through dynamic_reconfigure and the learned targets' services, on sharc_sim_node's
+  # operator (ideal plant), across a restart of both nodes.
+  add_test(NAME ros_live
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/ros_live.sh $<TARGET_FILE:sharc_node>
+                   $<TARGET_FILE:sharc_sim_node> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(ros_live PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
 endif()

@@ -27,6 +27,9 @@ extra_pkgs=(
   ros-core-dev libroscpp-dev catkin libgeometry-msgs-dev libvisualization-msgs-dev
   libstd-srvs-dev librosbag-dev python3-roslaunch rosout python3-rosnode python3-rostopic
   python3-rospy python3-std-msgs python3-geometry-msgs python3-std-srvs python3-visualization-msgs  # ROS test
+  # sharc_node's live parameters: the generator script and message headers (libdynamic-...-dev), and
+  # dynparam, which sets them (there is no rqt in Debian 12); the ROS test calls dynparam
+  libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
   clang libfuzzer-14-dev libclang-rt-14-dev
   clang-tidy-14            # the function-size check (scripts/check_function_size.sh, ctest -L lint)
   python3-matplotlib       # the figure of examples/python/quickstart.py (it prints a table without); sharc.study's figures

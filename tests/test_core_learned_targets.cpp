@@ -279,6 +279,20 @@ TEST(LearnedTargets, BothPutsTheGivenFirstAndTeachingPromotesAtOnce) {
   EXPECT_EQ(controller.candidates()[2].position, Vec3(-0.2, 0.0, 0.0));
   EXPECT_TRUE(controller.set_candidates(std::vector<Vec3>{Vec3(0.5, 0.5, 0.0), Vec3(0.6, 0.5, 0.0)}));
   EXPECT_EQ(controller.candidates().size(), 4u);
+  // Which are learned: the two given ones first, then the two promoted places; none beyond the end.
+  EXPECT_FALSE(controller.candidate_learned(0));
+  EXPECT_FALSE(controller.candidate_learned(1));
+  EXPECT_TRUE(controller.candidate_learned(2));
+  EXPECT_TRUE(controller.candidate_learned(3));
+  EXPECT_FALSE(controller.candidate_learned(4));
+  cfg.targets.source = TargetSource::Learned;
+  Controller learned_only(cfg, test::rule_model());
+  ASSERT_EQ(learned_only.candidates().size(), 1u);
+  EXPECT_TRUE(learned_only.candidate_learned(0));
+  cfg.targets.source = TargetSource::Given;
+  Controller given_only(cfg, test::rule_model());
+  ASSERT_EQ(given_only.candidates().size(), 1u);
+  EXPECT_FALSE(given_only.candidate_learned(0));
 }
 
 TEST(LearnedTargets, AWrongLearnedCandidateCostsNoMoreThanTheSameWrongTypedOne) {

@@ -441,6 +441,7 @@ TEST(RosCycle, ACycleNeverAllocates) {
   ControllerConfig config = cycle_config();
   config.wrench.tare_samples = 5;
   config.safety.release_force = 2.0;  // the tare under a push below is refused
+  config.targets.source = TargetSource::Both;  // dwells, teaching and the learned candidates on the path
   Rig rig(config);
   const Vec3 goal = rig.cycle.controller().candidates()[1].position;
   const Vec3 none = Vec3::Zero();
@@ -466,6 +467,19 @@ TEST(RosCycle, ACycleNeverAllocates) {
     if (i == 380) rig.cycle.select_request.store(1);
     if (i == 385) rig.cycle.select_request.store(9);
     if (i == 200 || i == 390) rig.tare();
+    // The target services' requests, and a live change (staged off the loop, where it may allocate:
+    // only the loop's side of it is counted).
+    if (i == 320) rig.cycle.targets.teach.request.store(1);
+    if (i == 330) rig.cycle.targets.save.request.store(1);
+    if (i == 340) rig.cycle.targets.forget.request.store(1);
+    if (i == 250) {
+      g_counting.store(false);
+      EXPECT_EQ(rig.cycle.stage_live([](LiveParameters& p) {
+        p.damping = Vec3::Constant(100.0);
+        return std::string();
+      }), "");
+      g_counting.store(true);
+    }
     if (i >= 460 && i < 470) {
       rig.pose_arrives(rig.pose, "pose in frame 'world', expected 'iiwa_link_0'");
       rig.wrench_arrives(none);
@@ -483,6 +497,10 @@ TEST(RosCycle, ACycleNeverAllocates) {
   EXPECT_TRUE(stale);
   EXPECT_TRUE(refused);
   EXPECT_GE(rig.step().rejected_requests, 2U);  // the bad selection and the tare under a push
+  EXPECT_EQ(rig.cycle.targets.teach.reply_seq.load(), 1U);
+  EXPECT_EQ(static_cast<TargetReply>(rig.cycle.targets.teach.reply.load()), TargetReply::Done);
+  EXPECT_EQ(rig.cycle.targets.forget.reply_seq.load(), 1U);
+  EXPECT_EQ(rig.step().live.damping, Vec3::Constant(100.0));
 }
 
 }  // namespace

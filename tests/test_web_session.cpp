@@ -85,7 +85,8 @@ TEST(WebSession, HostileInputNeverGivesANonFiniteCommand) {
   EXPECT_FALSE(s.grabbing());
   // The core's own messages, and nothing changed.
   EXPECT_EQ(s.set_admittance(nan, 255.0).rfind("admittance.mass[0]: must be > 0 [kg]", 0), 0u);
-  EXPECT_EQ(s.set_admittance(10.0, -1.0).rfind("admittance.damping[0]: must be >= 0", 0), 0u);
+  EXPECT_EQ(s.set_admittance(10.0, -1.0).rfind("admittance.damping[0]: must be > 0", 0), 0u);
+  EXPECT_EQ(s.set_admittance(10.0, 0.0).rfind("admittance.damping[0]: must be > 0", 0), 0u);
   EXPECT_EQ(s.set_admittance(0.1, 255.0).rfind("admittance.damping[0]: damping * period / mass = 2.55", 0), 0u);
   EXPECT_EQ(s.config().admittance.mass, Vec3(10, 10, 10));
   const std::vector<Vec3> bad{Vec3(0.5, nan, 0.3)};
@@ -95,8 +96,8 @@ TEST(WebSession, HostileInputNeverGivesANonFiniteCommand) {
   EXPECT_NE(s.set_candidates(too_many).find("at most 32"), std::string::npos);
   EXPECT_EQ(s.advance(-5).steps, 0);
   EXPECT_EQ(s.advance(1 << 30).steps, Session::kMaxStepsPerAdvance);
-  // Extremes the core accepts: a feather-light, undamped handle, yanked from far away.
-  ASSERT_EQ(s.set_admittance(1e-300, 0.0), "");
+  // Extremes the core accepts: a feather-light, all but undamped handle, yanked from far away.
+  ASSERT_EQ(s.set_admittance(1e-300, 1e-300), "");
   settle(s);
   s.grab(5.0, -5.0);
   for (int i = 0; i < 30; ++i) {
@@ -244,4 +245,55 @@ TEST(WebSession, TheIiwaStackInterfaceDelaysTheHandleAndRipplesIt) {
   EXPECT_LT(y_peak, 0.0025);
   ASSERT_EQ(s.set_interface("none"), "");
   EXPECT_EQ(s.options().interface, "none");
+}
+
+TEST(WebSession, LearnedPlacesFromTheHandsStopsAreShownAndOutliveARestart) {
+  Session s(bundled_config(), bundled_model());
+  EXPECT_NE(s.set_target_source("typed").find("targets.source"), std::string::npos);
+  ASSERT_EQ(s.set_target_source("both"), "");
+  EXPECT_EQ(s.config().targets.source, TargetSource::Both);
+  s.set_shared(false);  // pure admittance: the mouse alone moves the handle
+  settle(s);
+  const Vec3 start = s.handle();
+  const Vec3 place = start + Vec3(0.15, 0.10, 0.0);
+  // Two stops at the place, with a trip back to the start between: a dwell each, the second promotes it.
+  for (const Vec3& to : {place, start, place}) {
+    s.grab(to.x(), to.y());
+    run(s, 2.5);
+  }
+  s.release();
+  run(s, 0.5);
+  // The hand's spring (k = options().spring_stiffness) pulls the handle into the spot at k d / D, so the
+  // speed falls below target_learning.dwell_speed, and the dwell begins, dwell_speed D / k short of it
+  // (2.55 cm); the place is where the handle stood then.
+  const double short_of = s.config().target_learning.dwell_speed * s.config().admittance.damping.x() /
+                          s.options().spring_stiffness;
+  const double tolerance = short_of + 0.01;
+  int near_place = -1;
+  for (std::size_t i = 0; i < s.learned_places().size(); ++i)
+    if ((s.learned_places()[i].position - place).head<2>().norm() < tolerance) near_place = static_cast<int>(i);
+  std::string where;
+  for (const PlaceState& p : s.learned_places())
+    where += " (" + std::to_string(p.position.x()) + ", " + std::to_string(p.position.y()) + ") " +
+             std::to_string(p.visits);
+  ASSERT_GE(near_place, 0) << s.learned_places().size() << " learned places, none at the place:" << where;
+  EXPECT_TRUE(s.learned_places()[static_cast<std::size_t>(near_place)].promoted);
+  EXPECT_GE(s.learned_places()[static_cast<std::size_t>(near_place)].visits, 2U);
+  // The controller's candidates: the four given ones first, then the promoted places, marked.
+  const auto candidates = s.controller_candidates();
+  ASSERT_GT(candidates.size(), 4U);
+  for (std::size_t i = 0; i < candidates.size(); ++i) EXPECT_EQ(s.candidate_learned(i), i >= 4) << i;
+  bool place_is_candidate = false;
+  for (std::size_t i = 4; i < candidates.size(); ++i)
+    place_is_candidate = place_is_candidate || (candidates[i].position - place).head<2>().norm() < tolerance;
+  EXPECT_TRUE(place_is_candidate);
+  EXPECT_EQ(s.candidates().size(), 4U) << "the given ones stay the given ones";
+  // A restart of the controller (the rule is not live) keeps what was learned.
+  const std::size_t learned = s.learned_places().size();
+  ASSERT_EQ(s.set_prediction("paper"), "");
+  EXPECT_EQ(s.learned_places().size(), learned);
+  EXPECT_EQ(s.controller_candidates().size(), candidates.size());
+  ASSERT_EQ(s.set_target_source("given"), "");
+  EXPECT_EQ(s.controller_candidates().size(), 4U);
+  EXPECT_FALSE(s.candidate_learned(0));
 }

@@ -11,8 +11,8 @@ namespace sharc {
 // name, type, default, unit, bounds, description
 #define SHARC_ADMITTANCE_PARAMETERS(P)                                                                   \
   P(mass, Vec3, (Vec3(10.0, 10.0, 10.0)), "kg", above(0.0), "virtual mass M per base axis (authors: 10)") \
-  P(damping, Vec3, (Vec3(255.0, 255.0, 255.0)), "N s/m", at_least(0.0),                                 \
-    "virtual damping D per base axis (authors: 255); free-motion speed = F / D")                        \
+  P(damping, Vec3, (Vec3(255.0, 255.0, 255.0)), "N s/m", above(0.0),                                    \
+    "virtual damping D per base axis (authors: 255); free-motion speed = F / D; 0 would leave a released robot coasting") \
   P(stiffness, Vec3, Vec3::Zero(), "N/m", at_least(0.0), "virtual stiffness K per base axis; 0 for co-manipulation (Sec. 3)") \
   P(rotation_enabled, AxisFlags, (AxisFlags{false, false, false}), "", finite(),                          \
     "rotational admittance per tool axis, driven by the measured torque; a disabled axis holds")        \

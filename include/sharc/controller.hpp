@@ -203,6 +203,13 @@ class Controller {
   [[nodiscard]] std::span<const CandidateState> candidates() const noexcept { return decision_.candidates().states(); }
   //! The learned places (the attached store's, or the controller's own).
   [[nodiscard]] const LearnedTargetStore& learned_targets() const noexcept { return store(); }
+  //! Whether candidate `index` (of candidates()) is a learned place rather than a given one: with
+  //! targets.source learned every candidate is, with both those after the given ones.
+  [[nodiscard]] bool candidate_learned(std::size_t index) const noexcept {
+    const TargetSource source = config_->targets.source;
+    return index < candidates().size() &&
+           (source == TargetSource::Learned || (source == TargetSource::Both && index >= given_count_));
+  }
   [[nodiscard]] const DwellDetector& dwell_detector() const noexcept { return dwell_; }
 
  private:

@@ -26,11 +26,21 @@ py::dict counters_dict(const Counters& c) {
   return d;
 }
 
-py::list candidates_list(std::span<const CandidateState> states, std::size_t num_classes) {
+// Whether each candidate is a learned place (targets.source learned or both).
+std::vector<char> learned_flags(const Controller& controller, std::span<const CandidateState> states) {
+  std::vector<char> flags(states.size(), 0);
+  for (std::size_t i = 0; i < states.size(); ++i) flags[i] = controller.candidate_learned(i) ? 1 : 0;
+  return flags;
+}
+
+py::list candidates_list(std::span<const CandidateState> states, std::size_t num_classes,
+                         const std::vector<char>& learned) {
   py::list l;
-  for (const CandidateState& c : states) {
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    const CandidateState& c = states[i];
     py::dict d;
     d["position"] = to_numpy(c.position);
+    d["learned"] = i < learned.size() && learned[i] != 0;
     d["belief"] = c.belief;
     d["selectable"] = c.selectable;
     d["selected"] = c.selected;
@@ -50,6 +60,7 @@ py::list candidates_list(std::span<const CandidateState> states, std::size_t num
 struct StepOutput {
   Output output;
   std::vector<CandidateState> candidates;
+  std::vector<char> learned;  //!< per candidate: a learned place
 };
 
 // Marks a controller in use, so that a second thread (a replay runs without the GIL) is refused
@@ -220,6 +231,7 @@ class PyController {
     StepOutput out;
     controller_->update(in, out.output);
     out.candidates.assign(out.output.candidates.begin(), out.output.candidates.end());
+    out.learned = learned_flags(*controller_, out.output.candidates);
     out.output.candidates = {};
     return out;
   }
@@ -373,7 +385,31 @@ class PyController {
   }
   [[nodiscard]] py::list candidates() {
     InUse guard(busy_);  // not while a replay in another thread updates them
-    return candidates_list(controller_->candidates(), num_classes());
+    return candidates_list(controller_->candidates(), num_classes(),
+                           learned_flags(*controller_, controller_->candidates()));
+  }
+  //! The learned places (targets from demonstration), in store order.
+  [[nodiscard]] py::list learned_places() {
+    InUse guard(busy_);
+    py::list l;
+    for (const PlaceState& p : controller_->learned_targets().places()) {
+      py::dict d;
+      d["position"] = to_numpy(p.position);
+      d["visits"] = p.visits;
+      d["idle"] = p.idle;
+      d["confidence"] = p.confidence;
+      d["promoted"] = p.promoted;
+      l.append(d);
+    }
+    return l;
+  }
+  bool teach_target() {
+    InUse guard(busy_);
+    return controller_->teach_target();
+  }
+  void forget_targets() {
+    InUse guard(busy_);
+    controller_->forget_learned_targets();
   }
   [[nodiscard]] const PyConfig& config() const { return config_; }
 
@@ -453,7 +489,7 @@ py::object to_python_value(const StepOutput&, const Features& f) {
 }
 py::object to_python_value(const StepOutput& s, const Posteriors&) { return posteriors_of(s.output); }
 py::object to_python_value(const StepOutput& s, std::span<const CandidateState>) {
-  return candidates_list(s.candidates, s.output.num_classes);
+  return candidates_list(s.candidates, s.output.num_classes, s.learned);
 }
 py::object to_python_value(const StepOutput&, const Counters& c) { return counters_dict(c); }
 template <class Enum>
@@ -596,6 +632,12 @@ over and the same dict is returned, instead of new arrays (for sweeps: no fresh 
       .def_property("shared_enabled", &PyController::shared_enabled, &PyController::set_shared_enabled,
                     "Shared control on, or off (passive: pure admittance).")
       .def_property_readonly("candidates", &PyController::candidates)
+      .def_property_readonly("learned_places", &PyController::learned_places,
+                             R"(The learned places (targets.source learned or both): position [m], visits, idle [s],
+confidence, promoted (a selectable candidate); a candidate that is one has "learned": True.)")
+      .def("teach_target", &PyController::teach_target,
+           "Makes the last measured position a learned candidate at once; False before any valid update().")
+      .def("forget_targets", &PyController::forget_targets, "Forgets every learned place.")
       .def_property_readonly("class_names", &PyController::class_names, "The model's classes ([] without a model).")
       .def_property_readonly("config", &PyController::config)
       .def("set", &PyController::set, py::arg("changes") = py::none(),

@@ -209,3 +209,29 @@ def test_set_changes_the_running_controller_without_a_reset():
     out = controller.update(out.position, [0.0, 20.0, 0.0])
     np.testing.assert_allclose(controller.live["admittance.damping"], [255.0, 100.0, 100.0])
     assert controller.live["shared.enabled"] is False
+
+
+def test_learned_places_are_shown_and_marked_among_the_candidates():
+    # A session that starts with one learned place (promoted: 2 visits), beside one given candidate;
+    # teaching adds the measured position at once, forgetting removes both learned ones.
+    d = dict(PLAIN, targets={"source": "both", "candidates": [[0.5, 0.3, 0.4]],
+                             "learned": [{"position": [0.6, -0.2, 0.35], "visits": 2, "idle": 0.0}]})
+    controller = sharc.Controller(d)
+    places = controller.learned_places
+    assert len(places) == 1 and places[0]["visits"] == 2 and places[0]["promoted"] is True
+    np.testing.assert_allclose(places[0]["position"], [0.6, -0.2, 0.35])
+    assert [c["learned"] for c in controller.candidates] == [False, True]
+    assert controller.teach_target() is False  # no measured pose yet
+    out = controller.update([0.45, 0.1, 0.3], [0.0, 0.0, 0.0])
+    assert [c["learned"] for c in out.candidates] == [False, True]
+    assert controller.teach_target() is True
+    assert len(controller.learned_places) == 2
+    np.testing.assert_allclose(controller.learned_places[1]["position"], [0.45, 0.1, 0.3])
+    assert [c["learned"] for c in controller.candidates] == [False, True, True]
+    controller.forget_targets()
+    assert controller.learned_places == []
+    assert [c["learned"] for c in controller.candidates] == [False]
+    # With the given targets only, a learned place is kept but never a candidate.
+    given = sharc.Controller(dict(d, targets=dict(d["targets"], source="given")))
+    assert [c["learned"] for c in given.candidates] == [False]
+    assert len(given.learned_places) == 1

@@ -7,6 +7,8 @@
   <!-- Intention classifier (sharc-mlp JSON); empty: no intention estimation, targets only by
        ~select_target. -->
   <arg name="model" default=""/>
+  <!-- The learned places: loaded at start when the file exists, written by ~save_targets (docs/ROS.md). -->
+  <arg name="targets_file" default=""/>
   <arg name="rviz" default="false"/>
   <arg name="record" default="false"/>
   <arg name="bag_prefix" default="sharc"/>
@@ -15,6 +17,7 @@
     <param name="config" value="$(arg config)"/>
     <param name="overlay" value="$(arg overlay)"/>
     <param name="model" value="$(arg model)"/>
+    <param name="targets_file" value="$(arg targets_file)"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find sharc)/rviz/sharc.rviz"/>

@@ -13,6 +13,7 @@
   <arg name="config" default="$(find sharc)/config/default.yaml"/>
   <arg name="overlay" default="$(find sharc)/config/sim.yaml"/>
   <arg name="model" default="$(find sharc)/config/rule_model.json"/>
+  <arg name="targets_file" default=""/>
   <arg name="sim_rt_priority" default="60"/>
   <arg name="rviz" default="false"/>
   <arg name="record" default="false"/>
@@ -36,6 +37,7 @@
     <arg name="config" value="$(arg config)"/>
     <arg name="overlay" value="$(arg overlay)"/>
     <arg name="model" value="$(arg model)"/>
+    <arg name="targets_file" value="$(arg targets_file)"/>
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="record" value="$(arg record)"/>
     <arg name="bag_prefix" value="$(arg bag_prefix)"/>

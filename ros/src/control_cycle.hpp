@@ -7,6 +7,7 @@
 
 #include "input_checks.hpp"
 #include "snapshot.hpp"
+#include "target_requests.hpp"
 #include "triple_buffer.hpp"
 
 #include "sharc/controller.hpp"
@@ -38,6 +39,7 @@ class ControlCycle {
                StampPolicy stamps = StampPolicy::Arrival)
       : watchdog_s_(config.safety.stale_timeout), stamps_(stamps), controller_(config, std::move(model)) {
     snap_.shared_enabled = controller_.shared_enabled();
+    snap_.live = controller_.live();
   }
 
   // ---- producer side -----------------------------------------------------------------------------
@@ -52,6 +54,15 @@ class ControlCycle {
   std::atomic<std::uint32_t> tare_reply_seq{0};
   std::atomic<TareReply> tare_reply{TareReply::Accepted};
   std::atomic<double> tare_reply_force_N{0.0};
+  TargetRequests targets;  //!< teach, forget, save (the target services)
+
+  //! Live parameters, from any thread but the loop's (Controller::stage_live: validated there, taken in
+  //! at the top of the next cycle).
+  template <class Change>
+  std::string stage_live(Change&& change) {
+    return controller_.stage_live(std::forward<Change>(change));
+  }
+  [[nodiscard]] LiveParameters live_accepted() const { return controller_.live_accepted(); }
 
   // ---- loop side ---------------------------------------------------------------------------------
   //! Runs one cycle. `now()` returns the CycleTime and is called *after* the newest samples are taken,
@@ -96,6 +107,8 @@ class ControlCycle {
       const Status status = controller_.update(input_, output_);
       if (status != Status::InvalidInput) started_ = true;
       copy_output(output_, snap);
+      copy_learned(controller_, snap);
+      snap.live = controller_.live();
       snap.controller_ran = true;
       last_ns_ = t.monotonic_ns;
     }
@@ -157,6 +170,7 @@ class ControlCycle {
         refuse(RequestKind::SelectTarget, Refusal::NoSuchCandidate, sel);
       }
     }
+    targets.apply(controller_, started_, input_.pose_measured.position);
     if (candidates_in.update()) {
       const CandidateList& c = candidates_in.front();
       if (controller_.set_candidates(std::span<const Vec3>(c.positions_base.data(), c.count))) {

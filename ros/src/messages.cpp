@@ -269,9 +269,34 @@ void write_status_json(const CycleSnapshot& snap, const StatusContext& ctx, cons
                           {"features", features(c.features)},
                           {"belief", c.belief},
                           {"selectable", c.selectable},
-                          {"selected", c.selected}});
+                          {"selected", c.selected},
+                          {"learned", c.learned}});
   }
   j["candidates"] = candidates;
+  json places = json::array();
+  std::size_t promoted = 0;
+  for (std::size_t i = 0; i < snap.num_learned; ++i) {
+    const PlaceState& p = snap.learned_places[i];
+    promoted += p.promoted ? 1 : 0;
+    places.push_back({{"position", vec3(p.position)},
+                      {"visits", p.visits},
+                      {"idle", p.idle},
+                      {"confidence", p.confidence},
+                      {"promoted", p.promoted}});
+  }
+  j["learned"] = {{"places", places}, {"promoted", promoted}};
+  json in_force = json::object();
+  LiveParameters::visit(snap.live, [&](std::string_view key, const auto& value) {
+    if constexpr (std::is_same_v<std::remove_cvref_t<decltype(value)>, Vec3>)
+      in_force[std::string(key)] = vec3(value);
+    else
+      in_force[std::string(key)] = value;
+  });
+  j["live"] = {{"in_force", in_force},
+               {"changes_accepted", node.live.accepted},
+               {"changes_refused", node.live.refused},
+               {"last_refused", empty(node.live.last_refused) ? json(nullptr)
+                                                              : json(std::string(view(node.live.last_refused)))}};
   j["rejected_requests"] = snap.rejected_requests + node.requests_refused;
   j["requests"] = {{"refused_by_controller", snap.rejected_requests},
                    {"refused_by_node", node.requests_refused},
@@ -306,8 +331,8 @@ Rgba behaviour_colour(Behaviour b) noexcept {
 
 MarkerBuilder::MarkerBuilder(std::string frame_id, double lifetime_s)
     : frame_id_(std::move(frame_id)), lifetime_(lifetime_s) {
-  // 3 markers per candidate, X_t, the force, and deletions of up to every candidate's 3.
-  array_.markers.reserve(6 * kMaxCandidates + 2);
+  // 3 markers per candidate and 2 per learned place, X_t, the force, and deletions of up to all of them.
+  array_.markers.reserve(10 * kMaxCandidates + 2);
 }
 
 visualization_msgs::Marker& MarkerBuilder::next(const char* ns, int id, int type, const ros::Time& stamp) {
@@ -373,7 +398,7 @@ const visualization_msgs::MarkerArray& MarkerBuilder::build(const CycleSnapshot&
     Marker& label = next("labels", id, Marker::TEXT_VIEW_FACING, stamp);
     pose_to_msg(Pose{c.position_base + Vec3(0.0, 0.0, 0.06), Quat::Identity()}, label.pose);
     label.scale.z = 0.03;  // text height [m]
-    label.text = "T" + std::to_string(i) + " " + std::string(to_string(c.behaviour)) +
+    label.text = (c.learned ? "L" : "T") + std::to_string(i) + " " + std::string(to_string(c.behaviour)) +
                  format(" %.0f%%", 100.0 * c.belief) + (c.selected ? " *" : "");
     colour(label, Rgba{1.0F, 1.0F, 1.0F, 1.0F}, alpha);
   }
@@ -385,6 +410,30 @@ const visualization_msgs::MarkerArray& MarkerBuilder::build(const CycleSnapshot&
     }
   }
   previous_candidates_ = snap.num_candidates;
+
+  // Learned places: a teal cube (a given candidate is a sphere), opaque once promoted to a candidate,
+  // its label the visit count.
+  for (std::size_t i = 0; i < snap.num_learned; ++i) {
+    const PlaceState& p = snap.learned_places[i];
+    const int id = static_cast<int>(i);
+    const float alpha = p.promoted ? 0.9F : 0.35F;
+    Marker& cube = next("learned_places", id, Marker::CUBE, stamp);
+    pose_to_msg(Pose{p.position, Quat::Identity()}, cube.pose);
+    cube.scale.x = cube.scale.y = cube.scale.z = 0.03;
+    colour(cube, Rgba{0.0F, 0.75F, 0.7F, 1.0F}, alpha);
+    Marker& text = next("learned_labels", id, Marker::TEXT_VIEW_FACING, stamp);
+    pose_to_msg(Pose{p.position - Vec3(0.0, 0.0, 0.04), Quat::Identity()}, text.pose);
+    text.scale.z = 0.025;
+    text.text = "learned, " + std::to_string(p.visits) + (p.visits == 1 ? " visit" : " visits") + (p.promoted ? "" : " (not yet a candidate)");
+    colour(text, Rgba{0.0F, 0.9F, 0.85F, 1.0F}, alpha);
+  }
+  for (std::size_t i = snap.num_learned; i < previous_learned_; ++i) {
+    for (const char* ns : {"learned_places", "learned_labels"}) {
+      Marker& m = next(ns, static_cast<int>(i), Marker::CUBE, stamp);
+      m.action = Marker::DELETE;
+    }
+  }
+  previous_learned_ = snap.num_learned;
 
   Marker& target = next("x_target", 0, Marker::SPHERE, stamp);
   pose_to_msg(Pose{snap.x_target, Quat::Identity()}, target.pose);

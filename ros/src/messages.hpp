@@ -56,11 +56,18 @@ struct StreamStats {
   std::array<std::uint64_t, kNumStampVerdicts> stamp_counts{};  //!< by StampVerdict (index 0: ok)
   double last_lag_s = 0.0;  //!< node wall clock at arrival - header.stamp of the newest message [s]
 };
+//! Live parameter changes asked for (dynamic_reconfigure), as the spinner thread saw them.
+struct LiveStats {
+  std::uint64_t accepted = 0;  //!< changes the core accepted (in force from the next cycle)
+  std::uint64_t refused = 0;   //!< changes the core refused: nothing changed
+  FaultText last_refused{};    //!< the newest refusal, naming the field
+};
 //! The callbacks' own counts (fixed size: handed to the publisher through a triple buffer).
 struct NodeStats {
   StreamStats pose, wrench;
   std::uint64_t requests_refused = 0;  //!< refused in the callbacks (frame, size, values)
   FaultText last_refused{};            //!< the newest of them, as logged
+  LiveStats live{};
 };
 
 //! Why the node holds, from the snapshot's status ("" when not holding), and what releases the hold
@@ -102,8 +109,9 @@ struct Rgba {
 [[nodiscard]] Rgba behaviour_colour(Behaviour b) noexcept;
 
 //! Builds the rviz picture of one cycle: per candidate a sphere (larger when selected, faint when not
-//! selectable), the virtual path as an arrow from the decision start, a text label, all coloured by
-//! the class of that candidate's path; plus X_t and the operator force at the commanded position.
+//! selectable), the virtual path as an arrow from the decision start, a text label ("T0" given, "L2"
+//! learned), all coloured by the class of that candidate's path; per learned place a teal cube with
+//! its visit count (faint until promoted); plus X_t and the operator force at the commanded position.
 //! Markers of candidates that disappeared are deleted. The array's capacity is reserved up front.
 class MarkerBuilder {
  public:
@@ -120,6 +128,7 @@ class MarkerBuilder {
   visualization_msgs::MarkerArray array_;
   std::size_t used_ = 0;
   std::size_t previous_candidates_ = 0;
+  std::size_t previous_learned_ = 0;
 };
 
 //! Fills a posteriors message (layout label: the class names) without reallocating once sized.

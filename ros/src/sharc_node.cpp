@@ -20,6 +20,8 @@
 #include "control_cycle.hpp"
 #include "flood_gate.hpp"
 #include "input_checks.hpp"
+#include "live_reconfigure.hpp"
+#include "target_services.hpp"
 #include "io/config_yaml.hpp"
 #include "io/error.hpp"
 #include "io/model_json.hpp"
@@ -59,7 +61,7 @@ namespace {
 class SharcNode {
  public:
   SharcNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const ControllerConfig& config, const RosConfig& ros_cfg,
-            std::optional<MlpModel> model)
+            std::optional<MlpModel> model, const std::string& targets_file)
       : ros_cfg_(ros_cfg),
         checks_(input_checks(ros_cfg, config)),
         period_s_(config.period),
@@ -88,6 +90,13 @@ class SharcNode {
     select_sub_ = pnh.subscribe("select_target", 1, &SharcNode::on_select, this);
     shared_srv_ = pnh.advertiseService("set_shared", &SharcNode::on_set_shared, this);
     tare_srv_ = pnh.advertiseService("tare", &SharcNode::on_tare, this);
+    // Live parameters (dynamic_reconfigure) and the learned targets' services: live_reconfigure.hpp,
+    // target_services.hpp. Both run on the spinner thread; the counts go to ~status with NodeStats.
+    live_ = std::make_unique<LiveReconfigure>(pnh, cycle_, [this](const LiveStats& s) {
+      node_stats_.live = s;
+      node_stats_out_.write(node_stats_);
+    });
+    target_services_ = std::make_unique<TargetServices>(pnh, cycle_, config, targets_file, period_s_);
     // The callbacks' flood summaries, on the spinner thread that owns their gates.
     flush_timer_ = nh.createWallTimer(ros::WallDuration(ros_cfg.log_period / 4.0), &SharcNode::flush_input_logs, this);
 
@@ -464,6 +473,8 @@ class SharcNode {
   std::atomic<bool> started_{false};        // loop -> spinner (log wording only)
 
   TripleBuffer<CycleSnapshot> outbox_;
+  std::unique_ptr<LiveReconfigure> live_;
+  std::unique_ptr<TargetServices> target_services_;
   std::atomic<bool> failed_{false};
   LoopThreads threads_;  // control_loop() and publish_loop()
 
@@ -499,9 +510,10 @@ int main(int argc, char** argv) {
     const ros1::RosConfig ros_cfg = ros1::ros_config(doc);
     ControllerConfig config = io::controller_config(doc);
     ros1::apply_ros_config(ros_cfg, config);
+    const std::string targets_file = ros1::load_targets_file(pnh, config);
     std::optional<MlpModel> model;
     if (!model_path.empty()) model = io::load_model(model_path).model;
-    node = std::make_unique<ros1::SharcNode>(nh, pnh, config, ros_cfg, std::move(model));
+    node = std::make_unique<ros1::SharcNode>(nh, pnh, config, ros_cfg, std::move(model), targets_file);
   } catch (const io::InputError& e) {
     ROS_FATAL("sharc_node: %s", e.what());
     return 2;

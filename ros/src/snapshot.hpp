@@ -50,6 +50,7 @@ struct CandidateSnapshot {
   double belief = 0.0;                 //!< P(the operator heads for it)
   bool selectable = false;
   bool selected = false;
+  bool learned = false;                //!< a learned place (targets.source learned or both), not a given one
 };
 
 //! Timing of the control loop since start.
@@ -129,6 +130,9 @@ struct CycleSnapshot : Output {
   std::array<CandidateSnapshot, kMaxCandidates> candidate_copies{};
   std::size_t num_candidates = 0;
   LoopStats loop{};
+  LiveParameters live{};             //!< the live parameters this cycle used (M, D as far as they came)
+  std::array<PlaceState, kMaxCandidates> learned_places{};  //!< the learned places (target_requests.hpp)
+  std::size_t num_learned = 0;
 };
 
 //! Copies the controller's output into `snap` (the per-cycle part; the caller sets the rest).

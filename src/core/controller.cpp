@@ -66,6 +66,7 @@ LiveParameters Controller::live() const noexcept {
   in_force.mass = variable_.mass_nominal();
   in_force.damping = variable_.damping_nominal();
   in_force.max_velocity = safety_.max_velocity;
+  in_force.shared = decision_.shared_enabled();  // set_shared_enabled() switches it too
   return in_force;
 }
 

@@ -32,12 +32,15 @@ sim::Operator median_operator(std::uint64_t seed) { return sim::Operator(sim::Us
 Session::Session(const ControllerConfig& config, std::optional<MlpModel> model, const SessionOptions& options)
     : options_(options),
       model_(std::move(model)),
+      learned_(config.target_learning),
       controller_(config, model_),
       config_(controller_.config()),
       plant_(robot(options.seed, options.interface, config.period)),
       operator_(median_operator(options.seed)),
       rng_(options.seed),
       candidates_(config.targets.candidates) {
+  (void)learned_.load(config.targets.learned);  // validated with `config`
+  controller_.attach_target_store(&learned_);
   reset();
 }
 
@@ -90,6 +93,13 @@ std::string Session::set_interface(std::string_view profile) {
   return "";
 }
 
+std::string Session::set_target_source(std::string_view source) {
+  ControllerConfig next = config_;
+  if (!target_source_from_string(source, next.targets.source))
+    return "targets.source: '" + std::string(source) + "' is not one of given, learned, both";
+  return reconfigure(std::move(next));
+}
+
 std::string Session::reconfigure(ControllerConfig next) {
   next.targets.candidates = candidates_;
   next.shared.enabled = controller_.shared_enabled();
@@ -99,6 +109,7 @@ std::string Session::reconfigure(ControllerConfig next) {
     return e.what();
   }
   controller_ = Controller(next, model_);
+  controller_.attach_target_store(&learned_);
   config_ = controller_.config();
   restart_controller();
   return "";

@@ -49,6 +49,12 @@ class Session {
 
   //! `config` must be valid (throws ConfigError otherwise); its candidates are the initial ones.
   Session(const ControllerConfig& config, std::optional<MlpModel> model, const SessionOptions& options = {});
+  // The controller points at learned_: a copy or a move would leave it pointing at the old session's.
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+  Session(Session&&) = delete;
+  Session& operator=(Session&&) = delete;
+  ~Session() = default;
 
   //! The mouse holds the handle, the spring's other end at (x, y) [m], base frame. A non-finite
   //! position lets go.
@@ -69,6 +75,10 @@ class Session {
   //! The robot's interface by profile name ("none", "iiwa_stack"). Returns "" when known (the session
   //! then restarts at the start pose, as reset()), else why not, leaving everything as it was.
   std::string set_interface(std::string_view profile);
+  //! Where the candidates come from by name ("given", "learned", "both": targets.source). Returns "" when
+  //! the core knows it (not a live parameter: the controller restarts at the current pose, as for the
+  //! prediction rule; the learned places are kept), else why not.
+  std::string set_target_source(std::string_view source);
   //! Replaces the candidates; returns "" or why they were refused (leaving the old ones).
   std::string set_candidates(std::span<const Vec3> positions);
   //! Back to the start pose, with the current candidates, settings and mode.
@@ -94,6 +104,10 @@ class Session {
     return controller_.candidates();
   }
   [[nodiscard]] const SessionOptions& options() const noexcept { return options_; }
+  //! The learned places (targets from demonstration): kept across the controller's restarts.
+  [[nodiscard]] std::span<const PlaceState> learned_places() const noexcept { return learned_.places(); }
+  //! Whether controller candidate `index` is a learned place rather than one of candidates().
+  [[nodiscard]] bool candidate_learned(std::size_t index) const noexcept { return controller_.candidate_learned(index); }
 
  private:
   //! Replaces the controller by one with `next` (with the current candidates and mode) if the core
@@ -105,6 +119,7 @@ class Session {
 
   SessionOptions options_;
   std::optional<MlpModel> model_;
+  LearnedTargetStore learned_;  //!< outlives controller_ (a new one on each reconfigure)
   Controller controller_;
   ControllerConfig config_;  //!< controller_'s configuration with the accepted live changes
   sim::InterfacePlant plant_;

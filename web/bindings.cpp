@@ -224,6 +224,14 @@ class WebSession {
       return e.what();
     }
   }
+  std::string set_target_source(const std::string& source) {
+    if (!session_) return error_;
+    try {
+      return session_->set_target_source(source);
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+  }
   //! `xyz`: a flat array [x0, y0, z0, x1, ...] of numbers.
   std::string set_candidates(const val& xyz) {
     if (!session_) return error_;
@@ -269,8 +277,10 @@ class WebSession {
     for (const auto& n : classes_) classes.call<void>("push", n);
     o.set("classes", classes);
     val cands = val::array();
+    std::size_t index = 0;
     for (const CandidateState& cs : s.controller_candidates()) {
       val k = val::object();
+      k.set("learned", s.candidate_learned(index++));
       k.set("position", vec3(cs.position));
       k.set("start", vec3(cs.virtual_path.start));
       k.set("behaviour", name(cs.classification.behaviour));
@@ -281,11 +291,22 @@ class WebSession {
       cands.call<void>("push", k);
     }
     o.set("candidates", cands);
+    val learned = val::array();
+    for (const PlaceState& p : s.learned_places()) {
+      val k = val::object();
+      k.set("position", vec3(p.position));
+      k.set("visits", p.visits);
+      k.set("confidence", p.confidence);
+      k.set("promoted", p.promoted);
+      learned.call<void>("push", k);
+    }
+    o.set("learned", learned);
     val cfg = val::object();
     cfg.set("period", c.period);
     cfg.set("mass", c.admittance.mass.x());
     cfg.set("damping", c.admittance.damping.x());
     cfg.set("prediction", std::string(to_string(c.targets.prediction)));
+    cfg.set("target_source", std::string(to_string(c.targets.source)));
     cfg.set("interface", s.options().interface);
     cfg.set("belief_select", c.targets.belief_select);
     cfg.set("belief_release", c.targets.belief_release);
@@ -378,6 +399,7 @@ EMSCRIPTEN_BINDINGS(sharc_web) {
       .function("setAdmittance", &WebSession::set_admittance)
       .function("setPrediction", &WebSession::set_prediction)
       .function("setInterface", &WebSession::set_interface)
+      .function("setTargetSource", &WebSession::set_target_source)
       .function("setCandidates", &WebSession::set_candidates)
       .function("reset", &WebSession::reset)
       .function("advance", &WebSession::advance)

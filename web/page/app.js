@@ -104,6 +104,18 @@ function applyPrediction(rule) {
   syncParams();
   return err;
 }
+function applyTargetSource(source) {
+  // Not a live parameter: the controller restarts at the current pose; the learned places stay.
+  const err = session.setTargetSource(source);
+  showError(err);
+  if (err === '') clearHistory();
+  syncParams();
+  return err;
+}
+// The candidates placed here (the given ones come first; learned ones follow and are not edited).
+function givenPositions() {
+  return st.candidates.filter((c) => !c.learned).map((c) => c.position.slice());
+}
 function applyInterface(profile) {
   // The session restarts at the start pose behind the new interface.
   const err = session.setInterface(profile);
@@ -115,6 +127,7 @@ function applyInterface(profile) {
 function syncParams() {
   const s = session.state();
   $('prediction').value = s.config.prediction;
+  $('target-source').value = s.config.target_source;
   $('interface').value = s.config.interface;
   $('mass').value = s.config.mass;
   $('damping').value = s.config.damping;
@@ -164,6 +177,7 @@ function wireControls() {
   $('damping').addEventListener('input', () => { $('damping-text').value = $('damping').value; });
   $('prediction').addEventListener('change', () => applyPrediction($('prediction').value));
   $('interface').addEventListener('change', () => applyInterface($('interface').value));
+  $('target-source').addEventListener('change', () => applyTargetSource($('target-source').value));
   $('mass-text').addEventListener('change', () => applyAdmittance(parseField($('mass-text').value), st.config.damping));
   $('damping-text').addEventListener('change', () => applyAdmittance(st.config.mass, parseField($('damping-text').value)));
 
@@ -180,6 +194,7 @@ function nearestCandidate(px, py, radius) {
   let best = -1;
   let bestD = radius;
   st.candidates.forEach((c, i) => {
+    if (c.learned) return;  // learned ones move with the operator's stops, not the mouse
     const [sx, sy] = toScreen(c.position[0], c.position[1]);
     const d = Math.hypot(sx - px, sy - py);
     if (d <= bestD) { best = i; bestD = d; }
@@ -201,7 +216,7 @@ function onPointerDown(ev) {
     const k = nearestCandidate(px, py, 14);
     if (k >= 0) {
       pointer = { kind: 'candidate', id: ev.pointerId, index: k, moved: false };
-      candidateDraft = st.candidates.map((c) => c.position.slice());
+      candidateDraft = givenPositions();
     } else {
       pointer = { kind: 'click', id: ev.pointerId, px, py, moved: false };
     }
@@ -231,7 +246,7 @@ function onPointerUp(ev) {
   if (pointer.kind === 'click' && !pointer.moved) {
     const [x, y] = toWorld(px, py);
     if (inside(x, y)) {
-      const list = st.candidates.map((c) => c.position);
+      const list = givenPositions();
       list.push([x, y, st.config.start[2]]);
       applyCandidates(list);
     }
@@ -251,7 +266,7 @@ function onDoubleClick(ev) {
   const [px, py] = canvasPoint(ev);
   const k = nearestCandidate(px, py, 14);
   if (k < 0) return;
-  applyCandidates(st.candidates.filter((_, i) => i !== k).map((c) => c.position));
+  applyCandidates(givenPositions().filter((_, i) => i !== k));
 }
 
 // ---- drawing -------------------------------------------------------------------------------------
@@ -337,7 +352,7 @@ function drawScene() {
   ctx.restore();
 
   // Virtual paths, from the decision start to each candidate, coloured by their class.
-  const shown = candidateDraft ?? st.candidates.map((c) => c.position);
+  const shown = st.candidates.map((c, i) => (candidateDraft && !c.learned ? candidateDraft[i] : c.position));
   st.candidates.forEach((c, i) => {
     const [sx, sy] = toScreen(c.start[0], c.start[1]);
     const [ex, ey] = toScreen(shown[i][0], shown[i][1]);
@@ -383,10 +398,28 @@ function drawScene() {
     ctx.fillStyle = '#111827';
     ctx.textAlign = 'left';
     ctx.font = '13px system-ui, sans-serif';
-    ctx.fillText(`#${i}${c.selected ? ' target' : ''}`, sx + 18, sy - 8);
+    ctx.fillText(`#${i}${c.learned ? ' learned' : ''}${c.selected ? ' target' : ''}`, sx + 18, sy - 8);
     ctx.fillStyle = '#6d28d9';
     ctx.font = '12px system-ui, sans-serif';
     ctx.fillText(`belief ${belief.toFixed(2)}`, sx + 18, sy + 7);
+  });
+
+  // Learned places: a teal square frame each (candidates are discs), with its visit count under the
+  // candidate's labels; dashed and faint until promoted to a candidate.
+  (st.learned ?? []).forEach((p) => {
+    const [sx, sy] = toScreen(p.position[0], p.position[1]);
+    ctx.globalAlpha = p.promoted ? 1 : 0.6;
+    ctx.strokeStyle = '#0d9488';
+    ctx.lineWidth = 2.5;
+    ctx.setLineDash(p.promoted ? [] : [3, 3]);
+    ctx.strokeRect(sx - 13, sy - 13, 26, 26);
+    ctx.setLineDash([]);
+    ctx.fillStyle = '#0f766e';
+    ctx.font = '12px system-ui, sans-serif';
+    ctx.textAlign = 'left';
+    ctx.fillText(`${p.visits} visit${p.visits === 1 ? '' : 's'}${p.promoted ? '' : ' (not yet a candidate)'}`,
+                 sx + 18, sy + 21);
+    ctx.globalAlpha = 1;
   });
 
   // X_t of the motion generator, while it pulls.

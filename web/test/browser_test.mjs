@@ -308,7 +308,8 @@ try {
     ['mass-text', 'abc', 'admittance.mass[0]: must be > 0 [kg]'],
     ['mass-text', '1e999', 'admittance.mass[0]: must be > 0 [kg]'],
     ['mass-text', '-4', 'admittance.mass[0]: must be > 0 [kg]'],
-    ['damping-text', 'NaN', 'admittance.damping[0]: must be >= 0 [N s/m]'],
+    ['damping-text', 'NaN', 'admittance.damping[0]: must be > 0 [N s/m]'],
+    ['damping-text', '0', 'admittance.damping[0]: must be > 0 [N s/m]'],
     ['mass-text', '0.1', 'admittance.damping[0]: damping * period / mass = 2.550000 >= 1: the discrete admittance'],
   ];
   for (const [field, text, message] of hostile) {
@@ -385,7 +386,36 @@ try {
   s = await state();
   check(s.candidates.length === 4, 'a double-click removes it', `${s.candidates.length} candidates`);
 
-  // 8. A yank far beyond the force limit: a protective stop, never a NaN; released, it recovers.
+  // 8. Learned targets: with targets.source both, two stops of the hand at a spot make it a candidate,
+  // shown as learned beside the given ones; back to given, only those remain.
+  await page.select('#target-source', 'both');
+  await waitOk();
+  s = await state();
+  check(s.config.target_source === 'both' && s.candidates.length === 4, 'the targets can also be learned',
+        `targets.source ${s.config.target_source}, ${s.candidates.length} candidates`);
+  if (s.shared) await click('shared');  // passive: only the hand moves the arm
+  const home = [s.handle[0], s.handle[1]];
+  const spot = [home[0] + 0.15, home[1] + 0.1];
+  const at = (p) => ({ origin: [0, 0], P: [0, 0, 0, 0], offset: p });
+  for (const to of [spot, home, spot]) await drag(at(to), 2.5);
+  s = await state();
+  // The dwell begins as the spring's pull over D falls below dwell_speed: dwell_speed D / k short of
+  // the spot (2.55 cm with the bundled values; tests/test_web_session.cpp works it out).
+  const near = (p) => Math.hypot(p[0] - spot[0], p[1] - spot[1]) < 0.0355;
+  const place = s.learned.find((p) => near(p.position));
+  check(place !== undefined && place.promoted && place.visits >= 2, 'two stops at a spot make it a learned place',
+        s.learned.map((p) => `(${fmt(p.position)}) ${p.visits} visits${p.promoted ? ', promoted' : ''}`).join('; '));
+  check(s.candidates.slice(0, 4).every((c) => !c.learned) && s.candidates.slice(4).some((c) => c.learned && near(c.position)),
+        '... and a candidate, marked learned after the given ones',
+        s.candidates.map((c) => `(${fmt(c.position)})${c.learned ? ' learned' : ''}`).join('; '));
+  await page.select('#target-source', 'given');
+  await waitOk();
+  s = await state();
+  check(s.candidates.length === 4 && s.candidates.every((c) => !c.learned), '... and only the given ones with given targets',
+        `${s.candidates.length} candidates`);
+  if (!s.shared) await click('shared');
+
+  // 9. A yank far beyond the force limit: a protective stop, never a NaN; released, it recovers.
   s = await drag(pull([0.6, -0.6]), 0.8);
   const stopped = (await page.evaluate(() => window.sharcPage.frames())).some((f) => f.status === 'protective_stop');
   check(stopped, 'a yank above the 140 N force limit makes a protective stop');

@@ -2,13 +2,14 @@
 """Live tuning and learned targets on a running session (started by ros_live.sh): sharc_sim_node with the
 ideal plant and its simulated operator, and sharc_node with the rule model and targets.source: both.
 
-Session 1, passive mode (pure admittance, M a + D v = F - deadband):
+Session 1, passive mode (pure admittance, M v' + D v = F - deadband):
   1. while the operator pushes toward a far goal, `dynparam set` changes D from 255 to 100 N s/m and
-     back; in each phase the free-motion speed follows (|F| - deadband) / D within 5 % (median over the
-     quasi-static samples of ~status: |M a| at most 5 % of the force, no limit shaping the motion);
-  2. between the two changes, a refused value (damping_x = 0: D must be > 0) leaves D as it is, the
-     refusal shows in ~status (live.changes_refused, live.last_refused naming admittance.damping[0])
-     and in the log, and `dynparam get` reports the value in force;
+     back; the statuses, split by the D they report, make three phases, and in each the free-motion
+     speed follows (|F| - deadband) / D within 5 % (median over the passive samples of the speed the push
+     settles at, v + (M / D) v' along the motion);
+  2. a refused value (damping_x = 0: D must be > 0) leaves D as it is, the refusal shows in ~status
+     (live.changes_refused, live.last_refused naming admittance.damping[0]) and in the log, and
+     `dynparam get` reports the value in force;
   3. at the goal, ~teach_target makes the measured position a learned candidate: ~status shows it
      (candidates[k].learned, learned.places promoted); ~save_targets writes ~targets_file.
 Session 2, both nodes restarted with the same ~targets_file, shared mode:
@@ -33,8 +34,10 @@ from std_srvs.srv import SetBool, Trigger
 
 DYNPARAM = "/usr/lib/dynamic_reconfigure/dynparam"  # Debian's python3-dynamic-reconfigure
 PYTHON = "/usr/bin/python3"
-START = [0.5, 0.0, 0.45]
-GOAL = [0.75, 0.5, 0.3]  # 0.58 m from the start, 0.32 m from the nearest given candidate
+# A reach of 0.9 m across the workspace box, so that both `dynparam set` (a second or more each on a
+# loaded machine: the client is a Python program) fit into one push.
+START = [0.35, -0.3, 0.45]
+GOAL = [0.75, 0.5, 0.3]  # 0.32 m from the nearest given candidate
 FIGURES = {}
 
 
@@ -142,21 +145,45 @@ def speed_ratios(statuses, damping, deadband):
     return settled, quasi_static
 
 
-def set_damping(rec, d):
+def dynparam_start(*args):
+    """`dynparam` in the background: its start-up (a second or more) overlaps the sampling."""
+    return subprocess.Popen([PYTHON, DYNPARAM, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def dynparam_done(proc, what):
+    out, err = proc.communicate(timeout=30)
+    assert proc.returncode == 0, f"dynparam {what} failed ({proc.returncode}): {err.strip()}"
+
+
+def set_damping_while_pushing(rec, d):
+    """Starts `dynparam set` for D = d on every axis; returns once the loop uses it (~status "damping")."""
     t0 = time.monotonic()
-    dynparam("set", "/sharc", json.dumps({"damping_x": d, "damping_y": d, "damping_z": d}))
-    rec.wait(f"damping {d} in force", lambda st, sim: all(abs(x - d) <= 1e-6 * d for x in st["damping"]), 5.0)
+    proc = dynparam_start("set", "/sharc", json.dumps({"damping_x": d, "damping_y": d, "damping_z": d}))
+    rec.wait(f"damping {d} in force", lambda st, sim: all(x == d for x in st["damping"]), 15.0)
+    dynparam_done(proc, f"set damping {d}")
     return time.monotonic() - t0
 
 
-def phase(rec, name, damping, deadband, seconds):
-    t0 = time.monotonic()
-    time.sleep(seconds)
-    sim = rec.sim
-    assert sim["distance_to_goal"] > 0.05, f"the robot reached the goal during phase {name}: the test ran too slowly"
-    window = rec.between(t0, time.monotonic())
-    settled, quasi_static = speed_ratios(window, damping, deadband)
-    assert len(settled) >= 10, f"phase {name}: only {len(settled)} samples of passive motion of {len(window)}"
+def phases(statuses, order):
+    """Splits the statuses by the damping in force: consecutive runs of the values in `order`; statuses
+    with another damping (M and D on their way) belong to none."""
+    runs = [[] for _ in order]
+    k = 0
+    for s in statuses:
+        d = s["damping"]
+        if k + 1 < len(order) and all(x == order[k + 1] for x in d):
+            k += 1
+        if all(x == order[k] for x in d):
+            runs[k].append(s)
+    return runs
+
+
+def check_phase(name, statuses, damping, deadband, min_samples=10):
+    settled, quasi_static = speed_ratios(statuses, damping, deadband)
+    assert len(settled) >= min_samples, (
+        f"phase {name}: only {len(settled)} samples of passive motion of {len(statuses)}: " +
+        "; ".join(f"{s['status']} {s['mode']} F {norm(s['force_measured']):.2f} v {norm(s['velocity_command']):.4f} "
+                  f"saturated {s['saturated']}" for s in statuses))
     med = statistics.median(settled)
     FIGURES[f"settled_speed_over_F_by_D_{name}"] = round(med, 4)
     FIGURES[f"quasi_static_speed_over_F_by_D_{name}"] = (round(statistics.median(quasi_static), 4)
@@ -170,6 +197,7 @@ def start(args, rec, tag):
     rec.reset()
     log = os.path.join(args.workdir, f"{tag}.log")
     rospy.set_param("/sharc_sim/operator_target", GOAL)  # a list: the command line's _name:= takes scalars only
+    rospy.set_param("/sharc_sim/start_position", START)
     sim = Proc([args.sim, "__name:=sharc_sim", f"_config:={args.config}", f"_overlay:={args.overlay}", "_plant:=ideal",
                 "_operator_start_delay:=-1"], log)
     node = Proc([args.node, "__name:=sharc", f"_config:={args.config}", f"_overlay:={args.overlay}",
@@ -193,13 +221,15 @@ def session_live_and_teach(args, rec, deadband):
         rec.wait("passive mode", lambda st, sim: not st["shared"] and st["mode"] == "passive", 5.0)
 
         service("/sharc_sim/operator_enabled", SetBool, True)
-        rec.wait("the operator pushing", lambda st, sim: norm(st["velocity_command"]) > 0.03, 15.0)
-        phase(rec, "255_before", 255.0, deadband, 0.5)
-        FIGURES["set_100_s"] = round(set_damping(rec, 100.0), 3)
-        phase(rec, "100", 100.0, deadband, 0.5)
-
-        FIGURES["set_255_s"] = round(set_damping(rec, 255.0), 3)
-        phase(rec, "255_after", 255.0, deadband, 0.5)
+        t_push = rec.wait("the operator pushing", lambda st, sim: norm(st["velocity_command"]) > 0.03, 15.0)
+        time.sleep(0.3)
+        FIGURES["set_100_s"] = round(set_damping_while_pushing(rec, 100.0), 3)
+        FIGURES["set_255_s"] = round(set_damping_while_pushing(rec, 255.0), 3)
+        time.sleep(0.6)
+        assert rec.sim["distance_to_goal"] > 0.05, "the robot reached the goal before D was back: the test ran too slowly"
+        runs = phases(rec.between(t_push, time.monotonic()), [255.0, 100.0, 255.0])
+        for name, run, d in zip(["255_before", "100", "255_after"], runs, [255.0, 100.0, 255.0]):
+            check_phase(name, run, d, deadband)
 
         # A refused value: D must be > 0. dynparam gets no error text; the node logs it and ~status says it.
         refused_before = rec.status()["live"]["changes_refused"]

@@ -121,6 +121,7 @@ safety:  # the safety envelope, enforced inside the loop
   max_dt: 0.1                       # a time step above this is invalid input [s]
   tracking_error_limit: 0.05        # a measured position this far from the command's trail holds and re-synchronises to the robot; 0 = off [m]
   tracking_lag: 0.35                # the trail: where the command was over this long (the robot's driver may lag it so much); 0 = the last command [s]
+  measured_position_margin: 0.1     # a measured position farther than this outside the workspace box is a sensor fault: invalid input, the command holds [m]
 
 case_study:  # the simulated case study of Sec. 7 (sharc case-study)
   objects:                  # positions of the objects to pick (1 to 8) [m]

@@ -49,10 +49,17 @@ class Monitor {
     }
   };
 
-  explicit Monitor(const ControllerConfig& c) : c_(c) {}
+  explicit Monitor(const ControllerConfig& c) : c_(c), s_(c.safety) {}
+
+  //! The speed and acceleration limits in force from this cycle on (Controller::live(): lowered by a
+  //! live change); never above the configuration's, which stay the bound.
+  void set_limits_in_force(double max_velocity, double max_acceleration) {
+    s_.max_velocity = std::min(c_.safety.max_velocity, max_velocity);
+    s_.max_acceleration = std::min(c_.safety.max_acceleration, max_acceleration);
+  }
 
   void check(const Input& in, const Output& o, long step) {
-    const SafetyConfig& s = c_.safety;
+    const SafetyConfig& s = s_;
     check_counters(o.counters, step);
     if (!output_finite(o)) {
       note(counts_.nonfinite, step, "non-finite output");
@@ -75,9 +82,10 @@ class Monitor {
                num(dt_prev_) + " s, p = " + vec(p) + ", v_prev = " + vec(v_prev));
     if ((p.array() < s.workspace_min.array()).any() || (p.array() > s.workspace_max.array()).any())
       note(counts_.workspace, step, "p = " + vec(p) + " outside the workspace");
-    // In a tracking hold the command may restart from the measured pose of a robot inside the box,
-    // clamped into the box and back from each wall the velocity heads for by its stopping distance, and
-    // move on from there by at most |v| dt. Anywhere else it is a jump.
+    // In a tracking hold the command may restart from the measured pose of a robot in the box or
+    // within safety.measured_position_margin of it (farther is a sensor fault), clamped into the box
+    // and back from each wall the velocity heads for by its stopping distance, and move on from there
+    // by at most |v| dt. Anywhere else it is a jump.
     Vec3 lo = s.workspace_min, hi = s.workspace_max;
     for (int i = 0; i < 3; ++i) {
       const double d_stop = v_prev[i] * v_prev[i] / (2.0 * s.max_acceleration / std::sqrt(3.0));
@@ -85,9 +93,8 @@ class Monitor {
       if (v_prev[i] < 0.0) lo[i] = std::min(s.workspace_max[i], lo[i] + d_stop);
     }
     const Vec3 robot_in_box = in.pose_measured.position.cwiseMax(lo).cwiseMin(hi);
-    const bool robot_inside = (in.pose_measured.position.array() >= s.workspace_min.array()).all() &&
-                              (in.pose_measured.position.array() <= s.workspace_max.array()).all();
-    const bool resynced = o.latch == Latch::TrackingError && robot_inside &&
+    const bool robot_near = distance_outside_workspace(s, in.pose_measured.position) <= s.measured_position_margin;
+    const bool resynced = o.latch == Latch::TrackingError && robot_near &&
                           (p - robot_in_box).norm() <= v.norm() * dt * (1 + kRelTol) + 1e-15;
     if (have_prev_ && !resynced && (p - p_prev_).norm() > v.norm() * dt * (1 + kRelTol) + 1e-15)
       note(counts_.jump, step, "position moved " + num((p - p_prev_).norm()) + " m at |v| dt = " +
@@ -137,6 +144,7 @@ class Monitor {
   }
 
   ControllerConfig c_;
+  SafetyConfig s_;  //!< c_.safety with the limits in force
   Counts counts_{};
   std::string first_;
   bool have_prev_ = false;

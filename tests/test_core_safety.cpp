@@ -790,6 +790,72 @@ TEST(CoreSafetyLimits, StartingOutsideTheWorkspaceDoesNotJump) {
 
 
 
+// A measured pose far outside the box during a tracking hold is a sensor fault: the command brakes
+// where it is (InvalidInput) instead of restarting at the box's nearest point, which would pull the
+// command, and the arm behind it, across the gap in one cycle (the core fuzzer found 0.38 m).
+TEST(CoreSafetyLimits, AMeasuredPoseFarOutsideTheBoxInATrackingHoldIsASensorFault) {
+  ControllerConfig c = base_config();
+  Rig rig(c);
+  rig.settle();
+  rig.push(Vec3(20.0, 0.0, 0.0), 0.5);
+  ASSERT_GT(rig.v().norm(), 0.05);
+  const Pose blocked = rig.output.pose_command;
+  for (int i = 0; i < 5000 && rig.output.status != Status::TrackingError; ++i) {
+    rig.input.pose_measured = blocked;
+    rig.input.wrench_sensor.force = Vec3(20.0, 0.0, 0.0);
+    rig.controller.update(rig.input, rig.output);
+    rig.monitor.check(rig.input, rig.output, rig.steps++);
+  }
+  ASSERT_EQ(rig.output.status, Status::TrackingError);
+  // A command still moving, so the hold is braking; then the position reads 1 m beyond the +x wall,
+  // and 2 mm past the margin below the -z wall.
+  rig.input.pose_measured = blocked;
+  rig.controller.update(rig.input, rig.output);
+  rig.monitor.check(rig.input, rig.output, rig.steps++);
+  const Vec3 held = rig.output.pose_command.position;
+  const double margin = c.safety.measured_position_margin;
+  for (const Vec3& garbage : {Vec3(c.safety.workspace_max.x() + 1.0, held.y(), held.z()),
+                              Vec3(held.x(), held.y(), c.safety.workspace_min.z() - margin - 0.002)}) {
+    const Vec3 before = rig.output.pose_command.position;
+    const std::uint64_t invalid_before = rig.output.counters.invalid_inputs;
+    for (int i = 0; i < 20; ++i) {
+      rig.input.pose_measured = blocked;
+      rig.input.pose_measured.position = garbage;
+      EXPECT_EQ(rig.controller.update(rig.input, rig.output), Status::InvalidInput) << garbage.transpose();
+      rig.monitor.check(rig.input, rig.output, rig.steps++);
+    }
+    EXPECT_EQ(rig.output.counters.invalid_inputs, invalid_before + 20);
+    // Braking from where it was: at most the speed limit's distance in 20 cycles, not to the wall.
+    EXPECT_LE((rig.output.pose_command.position - before).norm(), 20 * c.safety.max_velocity * c.period);
+    // The reading comes back: the tracking hold goes on from the robot.
+    rig.input.pose_measured = blocked;
+    EXPECT_EQ(rig.controller.update(rig.input, rig.output), Status::TrackingError);
+    rig.monitor.check(rig.input, rig.output, rig.steps++);
+  }
+  // Within the margin the pose is the robot's: the hold restarts on it, clamped into the box.
+  rig.input.pose_measured = blocked;
+  rig.input.pose_measured.position.z() = c.safety.workspace_min.z() - 0.5 * margin;
+  EXPECT_EQ(rig.controller.update(rig.input, rig.output), Status::TrackingError);
+  rig.monitor.check(rig.input, rig.output, rig.steps++);
+  EXPECT_GE(rig.p().z(), c.safety.workspace_min.z());
+  EXPECT_LE(rig.p().z(), c.safety.workspace_min.z() + 0.01);
+  // The arm is free again and the hand lets go: the hold releases.
+  for (int i = 0; i < 2000 && rig.output.status != Status::Ok; ++i) rig.step(Vec3::Zero());
+  EXPECT_EQ(rig.output.status, Status::Ok);
+  expect_no_violations(rig.monitor);
+}
+
+// The same bound at the start: a first pose beyond it initialises nothing; one within it does.
+TEST(CoreSafetyLimits, AFirstPoseFarOutsideTheBoxIsNeverCommanded) {
+  const ControllerConfig c = base_config();
+  const double margin = c.safety.measured_position_margin;
+  Rig far(c, std::nullopt, Vec3(c.safety.workspace_max.x() + margin + 0.001, 0.0, 0.5));
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(far.step(Vec3::Zero()), Status::InvalidInput);
+  Rig near(c, std::nullopt, Vec3(c.safety.workspace_max.x() + margin - 0.001, 0.0, 0.5));
+  EXPECT_NE(near.step(Vec3::Zero()), Status::InvalidInput);
+  EXPECT_NEAR(near.p().x(), c.safety.workspace_max.x() + margin - 0.001, 1e-12);
+}
+
 // ---------------------------------------------------------------------------------------------------
 // Property test at scale.
 

@@ -24,7 +24,9 @@ namespace sharc {
   P(tracking_error_limit, double, 0.05, "m", at_least(0.0),                                                 \
     "a measured position this far from the command's trail holds and re-synchronises to the robot; 0 = off") \
   P(tracking_lag, double, 0.35, "s", in(0.0, 2.0),                                                         \
-    "the trail: where the command was over this long (the robot's driver may lag it so much); 0 = the last command")
+    "the trail: where the command was over this long (the robot's driver may lag it so much); 0 = the last command") \
+  P(measured_position_margin, double, 0.10, "m", above(0.0),                                                \
+    "a measured position farther than this outside the workspace box is a sensor fault: invalid input, the command holds")
 
 struct SafetyConfig {
   SHARC_PARAMETERS(SHARC_SAFETY_PARAMETERS)
@@ -32,6 +34,9 @@ struct SafetyConfig {
   //! Bounds, and that the box is non-empty, release_force < force_limit and max_dt >= `period` [s].
   void validate(double period) const;
 };
+
+//! Euclidean distance of `position` from the workspace box [m]; 0 inside it.
+[[nodiscard]] double distance_outside_workspace(const SafetyConfig& config, const Vec3& position) noexcept;
 
 //! Result of one limited integration step.
 struct LimitedStep {

@@ -247,8 +247,13 @@ bool Controller::request_tare() noexcept {
 
 bool Controller::check(const Input& input, double& dt) const noexcept {
   const bool dt_ok = std::isfinite(input.dt) && input.dt > 0.0 && input.dt <= safety_.max_dt;
+  // A measured position far outside the box is no robot's that followed a command inside it: taken,
+  // it would start the command there, or a tracking hold would restart the command at the box's
+  // nearest point, a step of that size for the arm in one cycle.
   const bool pose_ok = all_finite(input.pose_measured) &&
-                       std::abs(input.pose_measured.orientation.norm() - 1.0) < 0.1;
+                       std::abs(input.pose_measured.orientation.norm() - 1.0) < 0.1 &&
+                       distance_outside_workspace(config_->safety, input.pose_measured.position) <=
+                           config_->safety.measured_position_margin;
   const bool age_ok = std::isfinite(input.sample_age) && input.sample_age >= 0.0;
   if (dt_ok && pose_ok && age_ok && all_finite(input.wrench_sensor)) {
     dt = input.dt;

@@ -20,6 +20,10 @@ void SafetyConfig::validate(double period) const {
   }
 }
 
+double distance_outside_workspace(const SafetyConfig& config, const Vec3& position) noexcept {
+  return (config.workspace_min - position).cwiseMax(position - config.workspace_max).cwiseMax(0.0).norm();
+}
+
 LimitedStep limit_translation(const SafetyConfig& config, const Vec3& position, const Vec3& velocity,
                               const Vec3& acceleration_requested, double dt) noexcept {
   // Per-axis braking budget a/sqrt(3): three axes braking at once stay within |a| <= a_max.

@@ -116,4 +116,11 @@ if(SHARC_BUILD_TESTS)
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/ros_hardening.sh $<TARGET_FILE:sharc_node>
                    $<TARGET_FILE:sharc_ros_state_burst> ${PROJECT_SOURCE_DIR})
   set_tests_properties(ros_hardening PROPERTIES TIMEOUT 360 RUN_SERIAL TRUE)
+
+  # sharc_node + sharc_sim_node for 60 s under a steady mix of faults on relayed state topics
+  # (tests/ros_soak.py); gates on envelope violations and unreleased holds only, and prints the rates,
+  # latencies and memory. The 10-minute run: scripts/ros_soak.sh.
+  add_test(NAME ros_soak
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/ros_soak.sh $<TARGET_FILE_DIR:sharc_node> ${PROJECT_SOURCE_DIR} 60 ideal)
+  set_tests_properties(ros_soak PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()

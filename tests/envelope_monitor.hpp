@@ -34,7 +34,8 @@ inline double elapsed_dt(const ControllerConfig& c, const Input& in) {
   return std::isfinite(in.dt) && in.dt > 0.0 ? in.dt : c.period;
 }
 
-// Checks every output against the envelope: finite, |v| <= v_max, |dv/dt| <= a_max, inside the box,
+// Checks every output against the envelope: finite, |v| <= v_max, |dv/dt| <= a_max, inside the box
+// (or, for a session that started outside it, never further out),
 // position continuous (moves at most |v| dt; in a tracking hold it may move onto the robot), the same for the rotation, a unit orientation; in a hold
 // (any status but Ok) the speed does not grow; the counters never decrease (call counters_reset()
 // after Controller::reset()).
@@ -80,7 +81,13 @@ class Monitor {
       note(counts_.acceleration, step,
            "|a| = " + num((v - v_prev).norm() / dt) + " m/s^2 at dt = " + num(dt) + " s, previous dt = " +
                num(dt_prev_) + " s, p = " + vec(p) + ", v_prev = " + vec(v_prev));
-    if ((p.array() < s.workspace_min.array()).any() || (p.array() > s.workspace_max.array()).any())
+    // The box, widened to the first command of a session that started outside it (within
+    // measured_position_margin: a robot handed over there); it never moves further out.
+    if (!have_prev_) {
+      box_min_ = s.workspace_min.cwiseMin(p);
+      box_max_ = s.workspace_max.cwiseMax(p);
+    }
+    if ((p.array() < box_min_.array()).any() || (p.array() > box_max_.array()).any())
       note(counts_.workspace, step, "p = " + vec(p) + " outside the workspace");
     // In a tracking hold the command may restart from the measured pose of a robot in the box or
     // within safety.measured_position_margin of it (farther is a sensor fault), clamped into the box
@@ -149,6 +156,7 @@ class Monitor {
   std::string first_;
   bool have_prev_ = false;
   Vec3 v_prev_{Vec3::Zero()}, w_prev_{Vec3::Zero()}, p_prev_{Vec3::Zero()};
+  Vec3 box_min_{Vec3::Zero()}, box_max_{Vec3::Zero()};
   double dt_prev_ = 0.0;
   double max_accel_ = 0.0;
   bool have_counters_ = false;

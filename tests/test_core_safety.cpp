@@ -782,9 +782,9 @@ TEST(CoreSafetyLimits, StartingOutsideTheWorkspaceDoesNotJump) {
   EXPECT_GE(rig.p().z(), start_m.z());
   rig.push(Vec3(0.0, 0.0, 60.0), 1.0);
   EXPECT_GE(rig.p().z(), rig.config.safety.workspace_min.z());
-  // Every limit but the box (it started outside) held throughout.
+  // Every limit held throughout, the box as the monitor widens it to the start (never further out).
   const auto& n = rig.monitor.counts();
-  EXPECT_EQ(n.nonfinite + n.velocity + n.acceleration + n.jump + n.angular + n.nonfinite_recovered, 0)
+  EXPECT_EQ(n.nonfinite + n.velocity + n.acceleration + n.workspace + n.jump + n.angular + n.nonfinite_recovered, 0)
       << rig.monitor.first();
 }
 

@@ -6,6 +6,7 @@
 //!               ~hand_wrench (ground truth, base frame), ~status (JSON)
 //!   services    ~pause_wrench (SetBool: true stops the wrench stream, to exercise the watchdog)
 //!               ~operator_enabled (SetBool: the hand grabs / lets go of the handle)
+//!   subscribes  ~operator_goal (Point, base frame: where the hand heads from its next grab on)
 //! The physics runs at ~physics_rate on absolute deadlines (wall-clock paced); the hand is the
 //! goal-directed operator heading for ~operator_target: src/sim/operator.hpp's Operator::reach. The
 //! robot's interface (~interface, else the document's `interface` section) delays the commands and
@@ -22,6 +23,7 @@
 #include "sim/plant.hpp"
 #include "triple_buffer.hpp"
 
+#include <geometry_msgs/Point.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <ros/ros.h>
@@ -32,6 +34,7 @@
 
 #include <atomic>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 
 namespace sharc::ros1 {
@@ -54,6 +57,8 @@ struct SimState {
   Wrench hand_base{};
   bool hand_on = false;
   bool status_due = false;
+  Vec3 goal_base{Vec3::Zero()};
+  int goal_index = -1;
 };
 
 double number(const XmlRpc::XmlRpcValue& v) {
@@ -159,6 +164,7 @@ class SimNode {
     status_pub_ = pnh.advertise<std_msgs::String>("status", 10);
     pause_srv_ = pnh.advertiseService("pause_wrench", &SimNode::on_pause, this);
     hand_srv_ = pnh.advertiseService("operator_enabled", &SimNode::on_operator, this);
+    goal_sub_ = pnh.subscribe("operator_goal", 1, &SimNode::on_goal, this);
     // The frames sharc_node expects (the same document configures both); "" there means any.
     pose_msg_.header.frame_id = ros_cfg.pose_frame().empty() ? frame_id_ : ros_cfg.pose_frame();
     // The sensor frame (= tool frame, sensor_to_tool identity).
@@ -208,6 +214,17 @@ class SimNode {
     return true;
   }
 
+  void on_goal(const geometry_msgs::Point::ConstPtr& msg) {
+    const Vec3 goal(msg->x, msg->y, msg->z);
+    if (!goal.allFinite()) {
+      ROS_WARN("sharc_sim_node: ~operator_goal (%g, %g, %g) refused: not finite", goal.x(), goal.y(), goal.z());
+      return;
+    }
+    const std::lock_guard<std::mutex> lock(goal_mutex_);
+    goal_request_ = goal;
+    goal_requested_ = true;
+  }
+
   // A simulated robot that stalls looks like a sensor dropout to the controller: on a busy machine the
   // physics and its publisher can run SCHED_FIFO (~rt_priority), below sharc_node's loop.
   void realtime(int priority, const char* what) const {
@@ -243,7 +260,18 @@ class SimNode {
       }
       const Pose pose = plant_->pose();
       const Vec3 velocity = plant_->twist().linear;
-      if (hand_on && !was_on) operator_->reach(goal_base_, 1e9, t, 0.02, operator_give_up_s_);
+      if (hand_on && !was_on) {
+        // A new goal is taken at a grab; never waited for (the staging side holds the lock briefly).
+        if (goal_mutex_.try_lock()) {
+          if (goal_requested_) {
+            goal_base_ = goal_request_;
+            goal_index_ = -1;
+            goal_requested_ = false;
+          }
+          goal_mutex_.unlock();
+        }
+        operator_->reach(goal_base_, 1e9, t, 0.02, operator_give_up_s_);
+      }
       if (!hand_on && was_on) operator_->release();
       const Wrench hand = operator_->step(t, sim::RobotState{pose.position, velocity});
       plant_->step(dt, hand);
@@ -256,6 +284,8 @@ class SimNode {
         out.sensed_sensor = plant_->sensed_wrench();
         out.hand_base = hand;
         out.hand_on = hand_on;
+        out.goal_base = goal_base_;
+        out.goal_index = goal_index_;
         out.status_due = tick - last_status_tick >= static_cast<std::uint64_t>(status_every_);
         if (out.status_due) last_status_tick = tick;
         state_out_.commit();
@@ -294,10 +324,10 @@ class SimNode {
                                    {"interface", interface_name_},
                                    {"hand_enabled", st.hand_on},
                                    {"wrench_paused", wrench_paused_.load()},
-                                   {"goal", vec3(goal_base_)},
-                                   {"goal_index", goal_index_},
+                                   {"goal", vec3(st.goal_base)},
+                                   {"goal_index", st.goal_index},
                                    {"position", vec3(x)},
-                                   {"distance_to_goal", (goal_base_ - x).norm()},
+                                   {"distance_to_goal", (st.goal_base - x).norm()},
                                    {"hand_force", vec3(st.hand_base.force)}};
     status_msg_.data = status.dump();
     status_pub_.publish(status_msg_);
@@ -309,8 +339,11 @@ class SimNode {
   std::unique_ptr<sim::Plant> plant_;
   std::unique_ptr<sim::Operator> operator_;
   double operator_give_up_s_ = 60.0;
-  Vec3 goal_base_{Vec3::Zero()};
+  Vec3 goal_base_{Vec3::Zero()};  // physics thread (and the constructor)
   int goal_index_ = -1;
+  std::mutex goal_mutex_;         // guards the two below: ~operator_goal -> physics thread
+  Vec3 goal_request_{Vec3::Zero()};
+  bool goal_requested_ = false;
   double physics_rate_ = 1000.0;
   int state_every_ = 5;
   int status_every_ = 100;
@@ -325,7 +358,7 @@ class SimNode {
   TripleBuffer<SimState> state_out_;
   LoopThreads threads_;  // loop() and publish_loop()
 
-  ros::Subscriber command_sub_;
+  ros::Subscriber command_sub_, goal_sub_;
   ros::Publisher pose_pub_, wrench_pub_, hand_pub_, status_pub_;
   ros::ServiceServer pause_srv_, hand_srv_;
   geometry_msgs::PoseStamped pose_msg_;

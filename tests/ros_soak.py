@@ -10,19 +10,22 @@ in, at random, one fault at a time:
   stamp       header stamps off by up to +-10 s, for 1-20 messages
   frame       the wrench in another frame, for 0.1-1 s
   pose_stop   the pose frozen (re-sent with fresh stamps), for 0.5-3 s: a blocked arm
-  services    a burst of ~set_shared toggles, ~tare calls, ~candidates sets and ~select_target
+  services    a burst of ~set_shared toggles, ~candidates sets and ~select_target, and ~tare calls
+              while nobody touches the handle
 The simulated operator grabs the handle for 3-8 s, heading for a new goal each time (~operator_goal: a
 candidate or a point in the box), and lets go for 1-3 s (~operator_enabled), so latched holds can
 release. The command topic is never touched: the checker reads the commands as the
 robot does, and computes from them alone (positions and header stamps) the envelope: finite, speed,
-acceleration, inside the workspace box; a jump is excused only where a tracking hold restarted the
-command on a measured pose the relay sent (clamped into the box). At the end the faults stop, the hand
+acceleration, inside the workspace box; a jump or kink is excused only where the command lands on a
+measured pose the relay sent (clamped into the box) within 0.1 s of a status in a tracking hold (the
+hold restarts the command on the robot and follows it while it decelerates). At the end the faults stop, the hand
 lets go and the node must come back to `ok`.
 
 Printed as one JSON line ("soak: {...}"): violations, holds entered and released (by status), RSS of
 sharc_node after the warm-up and at the end, command rate and p99 jitter (header stamps), the node's
 latency from a wrench's relay to the first command stamped after it (p50/p99/max; measured at this
-process, so it includes the transport), log lines per minute. The exit status gates on violations and
+process, so it includes the transport both ways; a wrench superseded before any cycle took it is not
+counted), log lines per minute. The exit status gates on violations and
 unreleased holds only (--gate-figures also on RSS growth < 1 MiB, rate within 1 %, latency p99 < one
 period)."""
 
@@ -93,6 +96,8 @@ class Soak:
         self.violations = {"nonfinite": 0, "velocity": 0, "acceleration": 0, "workspace": 0}
         self.first_violation = None
         self.status = None
+        self.last_status = {}
+        self.raw_wrench_time, self.raw_pose_time = 0.0, 0.0  # monotonic arrival of the simulator's newest
         self.status_time = 0.0
         self.tracking_stamps = []  # stamps of statuses in a tracking hold
         self.restarts = []         # stamps of the jumps excused as a tracking hold's restart
@@ -103,7 +108,10 @@ class Soak:
         self.log_samples = []
         self.measuring = False
         self.latencies = []
+        self.last_used_wrench = None
+        self.largest_excused_m = 0.0
         self.service_errors = 0
+        self.hand_on, self.hand_off_since = False, time.monotonic()
         self.path_m, self.moving_s = 0.0, 0.0  # how far and how long the command moved (above 1 cm/s)
 
         self.pose_pub = rospy.Publisher("/iiwa/state/CartesianPose", PoseStamped, queue_size=50, tcp_nodelay=True)
@@ -157,6 +165,7 @@ class Soak:
 
     def on_pose(self, m):
         now = time.monotonic()
+        self.raw_pose_time = now
         kind = self.active(now)
         if kind == "drop_both":
             return
@@ -178,6 +187,7 @@ class Soak:
 
     def on_wrench(self, m):
         now = time.monotonic()
+        self.raw_wrench_time = now
         kind = self.active(now)
         if kind in ("drop_both", "drop_wrench"):
             return
@@ -196,13 +206,17 @@ class Soak:
         self.violations[what] += 1
         if self.first_violation is None:
             self.first_violation = f"{what}: {detail}"
+        if sum(self.violations.values()) <= 20:
+            print(f"soak: violation {what}: {detail}", flush=True)
 
     def restart_on_robot(self, stamp, p):
         """A tracking hold may restart the command on a measured pose the relay sent, clamped into the box
         (that a tracking hold was on is checked at the end: its status may arrive after the command)."""
         with self.lock:
             poses = list(self.relayed_poses)
-        for _, q in poses:
+        for w, q in poses:
+            if w < stamp - 0.2:  # the node's newest pose at the cycle, or one held back by a delay fault
+                continue
             c = [min(max(q[i], self.box_min[i]), self.box_max[i]) for i in range(3)]
             if math.dist(c, p) <= 0.02 + self.v_max * 2 * self.period:  # the stopping margin, a step on
                 return True
@@ -218,9 +232,11 @@ class Soak:
             if self.measuring:
                 self.stamps.append(stamp)
                 self.arrivals.append(arrival)
-                # The newest wrench relayed before this cycle's stamp: the one the cycle used.
+                # The newest wrench relayed before this cycle's stamp: the one the cycle took (counted at
+                # the first cycle that took it; later ones reuse it while no newer one comes, e.g. in a drop).
                 i = bisect.bisect_right(self.wrench_wall, stamp) - 1
-                if i >= 0 and stamp - self.wrench_wall[i] < 0.05:
+                if i >= 0 and self.wrench_wall[i] != self.last_used_wrench:
+                    self.last_used_wrench = self.wrench_wall[i]
                     self.latencies.append(arrival - self.wrench_wall[i])
                 if len(self.wrench_wall) > 4000:
                     del self.wrench_wall[:2000]
@@ -240,17 +256,24 @@ class Soak:
             if self.measuring:
                 self.path_m += speed * dt
                 self.moving_s += dt if speed > 0.01 else 0.0
-            if speed > self.v_max * (1 + REL_TOL) + ABS_V:
-                if self.restart_on_robot(stamp, p):
-                    self.jump_excused += 1
-                    self.restarts.append((stamp, f"|v| {speed:.4f} m/s at {stamp:.3f} onto a relayed pose, {p}"))
-                    self.prev = (stamp, p, None)  # the velocity state is the controller's, not the jump's
-                    return
-                self.violation("velocity", f"|v| {speed:.4f} m/s at {stamp:.3f} (dt {dt * 1e3:.2f} ms, to {p})")
-            elif v0 is not None:
-                acc = math.sqrt(sum((v[i] - v0[i]) ** 2 for i in range(3))) / dt
-                if acc > self.a_max * (1 + REL_TOL) + ABS_A:
-                    self.violation("acceleration", f"|a| {acc:.3f} m/s^2 at {stamp:.3f} (dt {dt * 1e3:.2f} ms)")
+            acc = (math.sqrt(sum((v[i] - v0[i]) ** 2 for i in range(3))) / dt) if v0 is not None else 0.0
+            fast = speed > self.v_max * (1 + REL_TOL) + ABS_V
+            sharp = acc > self.a_max * (1 + REL_TOL) + ABS_A
+            what = (f"|v| {speed:.4f} m/s, |a| {acc:.3f} m/s^2 at {stamp:.3f} (dt {dt * 1e3:.2f} ms, "
+                    f"from {tuple(round(x, 5) for x in p0)} to {tuple(round(x, 5) for x in p)})")
+            if (fast or sharp) and self.restart_on_robot(stamp, p):
+                # In a tracking hold the command follows the robot (a restart, or the measured pose while the
+                # hold decelerates): where the robot is, not a motion asked of it. Checked at the end against
+                # the statuses; the velocity state from here on is the controller's, not the jump's.
+                self.jump_excused += 1
+                self.largest_excused_m = max(self.largest_excused_m, speed * dt)
+                self.restarts.append((stamp, "velocity" if fast else "acceleration", what))
+                self.prev = (stamp, p, None)
+                return
+            if fast:
+                self.violation("velocity", what)
+            elif sharp:
+                self.violation("acceleration", what)
             self.prev = (stamp, p, v)
         else:
             self.prev = (stamp, p, None)
@@ -263,7 +286,7 @@ class Soak:
             with self.lock:
                 self.tracking_stamps.append(d.get("stamp", time.time()))
         with self.lock:
-            self.status, self.status_time = s, time.monotonic()
+            self.status, self.status_time, self.last_status = s, time.monotonic(), d
             if not d.get("commanding"):
                 return
             if s != "ok" and not self.in_hold:
@@ -287,8 +310,12 @@ class Soak:
             for _ in range(self.rng.randint(2, 10)):
                 shared(self.rng.random() < 0.5)
             shared(True)
-            for _ in range(self.rng.randint(1, 3)):
-                tare()
+            # Taring takes whatever the sensor reads as its zero: only with nobody touching the handle
+            # (docs/SAFETY.md). A hand resting on it below release_force would be accepted as the zero,
+            # and the hold after it could never release once the hand is off.
+            if time.monotonic() - self.hand_off_since > 0.5 and not self.hand_on:
+                for _ in range(self.rng.randint(1, 3)):
+                    tare()
         except rospy.ServiceException:
             self.service_errors += 1
         for _ in range(self.rng.randint(1, 5)):
@@ -380,6 +407,9 @@ class Soak:
                     self.goal_pub.publish(Point(*g))
                     time.sleep(0.05)
                 self.operator(hand_on)
+                self.hand_on = hand_on
+                if not hand_on:
+                    self.hand_off_since = now
                 t_hand = now + (self.rng.uniform(3.0, 8.0) if hand_on else self.rng.uniform(1.0, 3.0))
             if now >= t_fault:
                 self.next_fault()
@@ -393,14 +423,16 @@ class Soak:
         # The end: no more faults, the hand lets go; every hold must release.
         self.fault, self.nan_left, self.stamp_left = None, 0, 0
         self.operator(False)
+        self.hand_on = False
         self.restore_candidates()
         released = self.wait_for(lambda: self.status == "ok" and not self.in_hold, 10.0)
         time.sleep(0.5)
-        # A restart is excused only within 0.5 s of a status in a tracking hold.
-        for t, what in self.restarts:
-            i = bisect.bisect_left(self.tracking_stamps, t - 0.5)
-            if i >= len(self.tracking_stamps) or self.tracking_stamps[i] > t + 0.5:
-                self.violation("velocity", what + " without a tracking hold")
+        # Following the robot is excused only within 0.1 s of a status in a tracking hold (statuses come at
+        # 20 Hz and at once on every change).
+        for t, kind, what in self.restarts:
+            i = bisect.bisect_left(self.tracking_stamps, t - 0.1)
+            if i >= len(self.tracking_stamps) or self.tracking_stamps[i] > t + 0.1:
+                self.violation(kind, what + " onto a relayed pose, without a tracking hold")
         with self.lock:
             stamps, arrivals, lat = list(self.stamps), list(self.arrivals), list(self.latencies)
         gaps = [b - a_ for a_, b in zip(stamps, stamps[1:]) if b > a_]
@@ -411,7 +443,8 @@ class Soak:
             "seed": a.seed,
             "violations": self.violations,
             "first_violation": self.first_violation,
-            "tracking_restarts_excused": self.jump_excused,
+            "tracking_follow_excused": self.jump_excused,
+            "largest_excused_step_m": round(self.largest_excused_m, 4),
             "command_path_m": round(self.path_m, 2),
             "command_moving_s": round(self.moving_s, 1),
             "holds_entered": self.holds_entered,
@@ -440,6 +473,13 @@ class Soak:
             ok = ok and report["rss_growth_kib"] is not None and report["rss_growth_kib"] < 1024
             ok = ok and abs(report["command_rate_hz"] - a.rate) <= 0.01 * a.rate
             ok = ok and report["latency_ms"]["p99"] < self.period * 1e3
+        if not released:
+            now = time.monotonic()
+            d = self.last_status
+            print("soak: not released; the simulator's last wrench %.3f s ago, last pose %.3f s ago; last status: %s"
+                  % (now - self.raw_wrench_time, now - self.raw_pose_time,
+                     json.dumps({k: d.get(k) for k in ("status", "hold", "watchdog", "wrench_age", "pose_age", "input",
+                                                        "force_measured", "latch", "release_elapsed")})), flush=True)
         if not ok:
             print("soak: FAILED" + (f" (first violation: {self.first_violation})" if self.first_violation else
                                     f" (holds entered {self.holds_entered}, released {self.holds_released}, "

@@ -81,4 +81,10 @@ timeout $(( seconds + 180 )) "${nice[@]}" "$python" "$(cd "$(dirname "$0")" && p
   --duration "$seconds" --warmup "$warmup" --config "$config" --rate 100 --node-pid "$node_pid" "$@"
 status=$?
 set -e
+if [ "$status" != 0 ]; then
+  for p in "${pids[@]}"; do
+    kill -0 "$p" 2>/dev/null && echo "pid $p alive: $(tr '\0' ' ' < /proc/$p/cmdline | cut -c1-60)" ||
+      echo "pid $p is gone"
+  done
+fi
 exit $status

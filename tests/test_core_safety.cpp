@@ -845,6 +845,41 @@ TEST(CoreSafetyLimits, AMeasuredPoseFarOutsideTheBoxInATrackingHoldIsASensorFaul
   expect_no_violations(rig.monitor);
 }
 
+// An acceleration limit lowered live while the motion heads for a wall: taken at once, the wall
+// limiter would stop the motion within a cycle (160 m/s^2, found by reasoning about the fuzzer's
+// LiveSet); it comes in as the motion can brake within it, and every cycle keeps the limits in force.
+TEST(CoreSafetyLimits, AnAccelerationLimitLoweredNearAWallComesInAsTheMotionBrakes) {
+  ControllerConfig c = base_config();
+  Rig rig(c);
+  rig.settle();
+  const auto step_in_force = [&](const Vec3& force_N) {
+    rig.input.wrench_sensor.force = force_N;
+    rig.controller.update(rig.input, rig.output);
+    const LiveParameters in_force = rig.controller.live();
+    rig.monitor.set_limits_in_force(in_force.max_velocity, in_force.max_acceleration);
+    rig.monitor.check(rig.input, rig.output, rig.steps++);
+    rig.input.pose_measured = rig.output.pose_command;
+    return in_force.max_acceleration;
+  };
+  for (int i = 0; i < 10000 && rig.p().x() < c.safety.workspace_max.x() - 0.01; ++i) step_in_force(Vec3(120.0, 0.0, 0.0));
+  ASSERT_GT(rig.v().x(), 0.1);
+  ASSERT_EQ(rig.controller.set_live("safety.max_acceleration", 0.05), "");
+  double a_prev = c.safety.max_acceleration;
+  for (int i = 0; i < 3000; ++i) {
+    const double a = step_in_force(Vec3(120.0, 0.0, 0.0));
+    EXPECT_LE(a, a_prev) << "cycle " << i;  // the limit in force only comes down
+    a_prev = a;
+  }
+  // Stopped at the wall, inside the box, with the lowered limit in force.
+  EXPECT_LE(rig.p().x(), c.safety.workspace_max.x());
+  EXPECT_NEAR(rig.v().norm(), 0.0, 1e-9);
+  EXPECT_DOUBLE_EQ(rig.controller.live().max_acceleration, 0.05);
+  expect_no_violations(rig.monitor);
+  // Away from walls, a lowered limit is in force at once.
+  ASSERT_EQ(rig.controller.set_live("safety.max_acceleration", 0.02), "");
+  EXPECT_DOUBLE_EQ(step_in_force(Vec3::Zero()), 0.02);
+}
+
 // The same bound at the start: a first pose beyond it initialises nothing; one within it does.
 TEST(CoreSafetyLimits, AFirstPoseFarOutsideTheBoxIsNeverCommanded) {
   const ControllerConfig c = base_config();

@@ -45,22 +45,23 @@ TEST(RosConfig, InputChecksAndLoggingKeys) {
   EXPECT_DOUBLE_EQ(d.log_period, 1.0);
   const RosConfig c = ros_config(io::parse_yaml(
       "ros:\n  frame_id: base\n  state_pose_frame: ''\n  state_wrench_frame: ft_sensor\n  stamp_policy: sensor\n"
-      "  stamp_tolerance: 0.02\n  max_reach: 1.2\n  workspace_margin: 0.3\n  log_period: 2\n",
+      "  stamp_tolerance: 0.02\n  max_reach: 1.2\n  log_period: 2\n",
       "t.yaml"));
   EXPECT_EQ(c.pose_frame(), "");  // any frame
   EXPECT_EQ(c.state_wrench_frame, "ft_sensor");
   EXPECT_EQ(c.stamp_policy, StampPolicy::Sensor);
   ControllerConfig core;
+  core.safety.measured_position_margin = 0.3;
   apply_ros_config(c, core);
   const InputChecks k = input_checks(c, core);
   EXPECT_DOUBLE_EQ(k.stamp_tolerance_s, 0.02);
   EXPECT_DOUBLE_EQ(k.max_reach_m, 1.2);
-  EXPECT_DOUBLE_EQ(k.workspace_margin_m, 0.3);
+  EXPECT_DOUBLE_EQ(k.workspace_margin_m, 0.3);  // the core's bound: declared once
   EXPECT_DOUBLE_EQ(k.stamp_late_s, core.safety.stale_timeout);
   EXPECT_TRUE(k.workspace_max.isApprox(core.safety.workspace_max));
   EXPECT_DOUBLE_EQ(c.log_period, 2.0);
   for (const char* bad : {"ros:\n  stamp_policy: header\n", "ros:\n  max_reach: 0\n", "ros:\n  log_period: -1\n",
-                          "ros:\n  workspace_margin: -0.1\n", "ros:\n  state_wrench_frame: 'a b'\n"})
+                          "ros:\n  workspace_margin: 0.5\n", "ros:\n  state_wrench_frame: 'a b'\n"})
     EXPECT_THROW((void)ros_config(io::parse_yaml(bad, "t.yaml")), io::InputError) << bad;
 }
 

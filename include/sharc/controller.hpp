@@ -179,7 +179,8 @@ class Controller {
   //! `change(LiveParameters&)` edits the last accepted values and returns "" or a refusal; the result is
   //! validated like the YAML (check_live) and, if it passes, taken in at the top of the next update().
   //! Returns "" or the message naming the field; a refused change changes nothing. M and D are then
-  //! brought in by the rule of step_admittance_toward(), the speed limit by lower_speed_limit().
+  //! brought in by the rule of step_admittance_toward(), the speed limit by lower_speed_limit(), a lower
+  //! acceleration limit by lower_acceleration_limit().
   template <class Change>
   std::string stage_live(Change&& change) {
     return mailbox_->stage(*config_, std::forward<Change>(change));
@@ -191,7 +192,8 @@ class Controller {
   std::string set_live(std::string_view name, bool value);
   //! The last accepted live values (staging side; in force from the next cycle, M and D on their way).
   [[nodiscard]] LiveParameters live_accepted() const { return mailbox_->accepted(); }
-  //! The live values this cycle used (control thread): M and D and the speed limit as far as they came.
+  //! The live values this cycle used (control thread): M and D and the speed and acceleration limits as
+  //! far as they came.
   [[nodiscard]] LiveParameters live() const noexcept;
 
   //! The configuration the controller was built from (the live part as it started: see live()).
@@ -230,6 +232,8 @@ class Controller {
   void apply_live(const LiveParameters& next) noexcept;
   //! Moves the in-force M and D toward the live target without letting the change shape the motion.
   void step_admittance_toward(double dt, const Vec3& force_base) noexcept;
+  //! A lowered acceleration limit comes in as far as every axis can still brake for its wall within it.
+  void lower_acceleration_limit() noexcept;
   //! A lowered speed limit follows the speed down within the acceleration limit.
   void lower_speed_limit(double dt) noexcept;
   // The stages of update(), in order.

@@ -19,6 +19,6 @@ ros:
   stamp_policy: arrival        # sample ages from arrival times; `sensor`: from header.stamp, for a robot
                                # whose clock is synchronised with this machine's
   stamp_tolerance: 0.05        # stamps this far ahead of the node's clock are still accepted [s]
-  max_reach: 1.4               # a measured position farther from the base is refused [m]
-  workspace_margin: 0.5        # ... as is one farther outside the workspace box [m]
+  max_reach: 1.4               # a measured position farther from the base is refused [m] (and one
+                               # farther than safety.measured_position_margin outside the box)
   log_period: 1.0              # each kind of log line at most once per period, the rest summarised [s]

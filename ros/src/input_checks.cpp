@@ -116,7 +116,7 @@ Verdict check_pose_message(std::string_view frame_id, std::int64_t stamp_ns, std
     v.refused = FaultKind::Reach;
     say(v.text,
         "pose.position (%g, %g, %g) m is %.3f m outside the workspace box (safety.workspace_min/max), "
-        "beyond ros.workspace_margin %.3f m",
+        "beyond safety.measured_position_margin %.3f m",
         p.x(), p.y(), p.z(), d, c.workspace_margin_m);
     return v;
   }

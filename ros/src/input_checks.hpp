@@ -68,7 +68,7 @@ struct InputChecks {
   double stamp_tolerance_s = 0.05;
   double stamp_late_s = 0.1;
   double max_reach_m = 1.4;         //!< |position| from the base origin
-  double workspace_margin_m = 0.5;  //!< distance outside the workspace box
+  double workspace_margin_m = 0.10;  //!< distance outside the workspace box (safety.measured_position_margin)
   Vec3 workspace_min{-0.85, -0.85, 0.10};
   Vec3 workspace_max{0.85, 0.85, 1.20};
 };

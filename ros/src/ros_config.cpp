@@ -137,7 +137,7 @@ InputChecks input_checks(const RosConfig& ros, const ControllerConfig& config) {
   c.stamp_tolerance_s = ros.stamp_tolerance;
   c.stamp_late_s = config.safety.stale_timeout;
   c.max_reach_m = ros.max_reach;
-  c.workspace_margin_m = ros.workspace_margin;
+  c.workspace_margin_m = config.safety.measured_position_margin;  // the core's bound, named by the node
   c.workspace_min = config.safety.workspace_min;
   c.workspace_max = config.safety.workspace_max;
   return c;

@@ -65,10 +65,8 @@ enum class RosName : std::uint8_t {
     "a stamp up to this far ahead of the node's wall clock is accepted (clock offset, jitter)")                    \
   P(max_reach, max_reach, double, 1.4, "m", above(0.0), None,                                                      \
     "a measured position farther from the base origin is refused (e.g. millimetres sent as metres); the iiwa 14 "  \
-    "reaches about 1.3 m from `iiwa_link_0` straight up")                                                          \
-  P(workspace_margin, workspace_margin, double, 0.5, "m", at_least(0.0), None,                                     \
-    "... as is one farther than this outside the workspace box `safety.workspace_min/max` (a robot handed over "   \
-    "a little outside is still served: the core moves it only inward)")                                            \
+    "reaches about 1.3 m from `iiwa_link_0` straight up; so is one farther than `safety.measured_position_margin` " \
+    "outside the workspace box")                                                                                   \
   P(log_period, log_period, double, 1.0, "s", above(0.0), None,                                                    \
     "each kind of log line at most once per period; the rest is counted and summarised")
 

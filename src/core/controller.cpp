@@ -66,6 +66,7 @@ LiveParameters Controller::live() const noexcept {
   in_force.mass = variable_.mass_nominal();
   in_force.damping = variable_.damping_nominal();
   in_force.max_velocity = safety_.max_velocity;
+  in_force.max_acceleration = safety_.max_acceleration;
   return in_force;
 }
 
@@ -88,10 +89,28 @@ void Controller::apply_live(const LiveParameters& next) noexcept {
   variable_.set_gains(duchaine, lecours);
   intention_.set_thresholds(next.posterior_time_constant, next.decision_margin, next.no_contact_time);
   decision_.set_thresholds({next.decision_time, next.belief_select, next.belief_switch, next.belief_release});
-  safety_.max_acceleration = next.max_acceleration;
-  if (next.max_velocity >= safety_.max_velocity) safety_.max_velocity = next.max_velocity;  // lowered: gradually
+  // Raised: at once (never above the start-up limits, check_live). Lowered: as the motion allows.
+  if (next.max_acceleration >= safety_.max_acceleration) safety_.max_acceleration = next.max_acceleration;
+  if (next.max_velocity >= safety_.max_velocity) safety_.max_velocity = next.max_velocity;
   if (shared_changed) set_shared_enabled(next.shared);
   admittance_ramp_ = true;
+}
+
+void Controller::lower_acceleration_limit() noexcept {
+  if (safety_.max_acceleration <= live_.max_acceleration) return;
+  // The wall limiter keeps each axis under the braking curve v^2 <= 2 (a / sqrt(3)) d of the limit in
+  // force; a lower limit taken at once would put a motion near a wall above its curve, and the limiter
+  // would stop it within a cycle (160 m/s^2 from 0.18 m/s 1 cm before a wall, limit lowered to 0.05).
+  // The limit comes down only as far as every axis stays under the lower curve: at once where the motion
+  // allows it, else as the motion brakes or turns away.
+  double needed = live_.max_acceleration;
+  for (int i = 0; i < 3; ++i) {
+    const double v = state_.velocity[i];
+    if (v == 0.0) continue;
+    const double d = v > 0.0 ? safety_.workspace_max[i] - state_.position[i] : state_.position[i] - safety_.workspace_min[i];
+    needed = std::max(needed, d > 0.0 ? std::sqrt(3.0) * v * v / (2.0 * d) : safety_.max_acceleration);
+  }
+  safety_.max_acceleration = std::min(safety_.max_acceleration, needed);
 }
 
 void Controller::lower_speed_limit(double dt) noexcept {
@@ -273,6 +292,7 @@ Status Controller::update(const Input& input, Output& output) noexcept {
   // 1. Check the input; the first valid one initialises X_c at the measured pose.
   double dt = config_->period;
   const bool valid = check(input, dt);
+  lower_acceleration_limit();
   lower_speed_limit(dt);
   if (!valid) ++counters_.invalid_inputs;
   if (!initialised_) {

@@ -66,8 +66,11 @@ SCENARIOS = {
     # A blocked arm's tracking hold, then a pose far outside the box (a sensor fault), then free again.
     "far_jump": update(60) + force(0, 0.1) + update(50) + [OP["RobotStop"]] + update(255) + update(255)
     + [OP["RobotJump"], 3] + point(0.9, 0.5, 0.5) + update(20) + [OP["RobotFollow"]] + force(0, 0.0) + update(200),
+    # The acceleration limit lowered to 2 % while a hard push heads for the +x wall, within its braking.
+    "live_wall": update(60) + force(0, 0.6) + update(255) + update(50) + [OP["LiveSet"], LIVE_MAX_ACCELERATION, 2]
+    + u16(0.01) + update(100) + force(0, 0.0) + update(100),
 }
-NEW = ("live", "learned", "delay", "far_jump")
+NEW = ("live", "learned", "delay", "far_jump", "live_wall")
 
 out = pathlib.Path(__file__).resolve().parent / "corpus" / "core"
 out.mkdir(parents=True, exist_ok=True)

@@ -782,13 +782,114 @@ TEST(CoreSafetyLimits, StartingOutsideTheWorkspaceDoesNotJump) {
   EXPECT_GE(rig.p().z(), start_m.z());
   rig.push(Vec3(0.0, 0.0, 60.0), 1.0);
   EXPECT_GE(rig.p().z(), rig.config.safety.workspace_min.z());
-  // Every limit but the box (it started outside) held throughout.
+  // Every limit held throughout, the box as the monitor widens it to the start (never further out).
   const auto& n = rig.monitor.counts();
-  EXPECT_EQ(n.nonfinite + n.velocity + n.acceleration + n.jump + n.angular + n.nonfinite_recovered, 0)
+  EXPECT_EQ(n.nonfinite + n.velocity + n.acceleration + n.workspace + n.jump + n.angular + n.nonfinite_recovered, 0)
       << rig.monitor.first();
 }
 
 
+
+// A measured pose far outside the box during a tracking hold is a sensor fault: the command brakes
+// where it is (InvalidInput) instead of restarting at the box's nearest point, which would pull the
+// command, and the arm behind it, across the gap in one cycle (the core fuzzer found 0.38 m).
+TEST(CoreSafetyLimits, AMeasuredPoseFarOutsideTheBoxInATrackingHoldIsASensorFault) {
+  ControllerConfig c = base_config();
+  Rig rig(c);
+  rig.settle();
+  rig.push(Vec3(20.0, 0.0, 0.0), 0.5);
+  ASSERT_GT(rig.v().norm(), 0.05);
+  const Pose blocked = rig.output.pose_command;
+  for (int i = 0; i < 5000 && rig.output.status != Status::TrackingError; ++i) {
+    rig.input.pose_measured = blocked;
+    rig.input.wrench_sensor.force = Vec3(20.0, 0.0, 0.0);
+    rig.controller.update(rig.input, rig.output);
+    rig.monitor.check(rig.input, rig.output, rig.steps++);
+  }
+  ASSERT_EQ(rig.output.status, Status::TrackingError);
+  // A command still moving, so the hold is braking; then the position reads 1 m beyond the +x wall,
+  // and 2 mm past the margin below the -z wall.
+  rig.input.pose_measured = blocked;
+  rig.controller.update(rig.input, rig.output);
+  rig.monitor.check(rig.input, rig.output, rig.steps++);
+  const Vec3 held = rig.output.pose_command.position;
+  const double margin = c.safety.measured_position_margin;
+  for (const Vec3& garbage : {Vec3(c.safety.workspace_max.x() + 1.0, held.y(), held.z()),
+                              Vec3(held.x(), held.y(), c.safety.workspace_min.z() - margin - 0.002)}) {
+    const Vec3 before = rig.output.pose_command.position;
+    const std::uint64_t invalid_before = rig.output.counters.invalid_inputs;
+    for (int i = 0; i < 20; ++i) {
+      rig.input.pose_measured = blocked;
+      rig.input.pose_measured.position = garbage;
+      EXPECT_EQ(rig.controller.update(rig.input, rig.output), Status::InvalidInput) << garbage.transpose();
+      rig.monitor.check(rig.input, rig.output, rig.steps++);
+    }
+    EXPECT_EQ(rig.output.counters.invalid_inputs, invalid_before + 20);
+    // Braking from where it was: at most the speed limit's distance in 20 cycles, not to the wall.
+    EXPECT_LE((rig.output.pose_command.position - before).norm(), 20 * c.safety.max_velocity * c.period);
+    // The reading comes back: the tracking hold goes on from the robot.
+    rig.input.pose_measured = blocked;
+    EXPECT_EQ(rig.controller.update(rig.input, rig.output), Status::TrackingError);
+    rig.monitor.check(rig.input, rig.output, rig.steps++);
+  }
+  // Within the margin the pose is the robot's: the hold restarts on it, clamped into the box.
+  rig.input.pose_measured = blocked;
+  rig.input.pose_measured.position.z() = c.safety.workspace_min.z() - 0.5 * margin;
+  EXPECT_EQ(rig.controller.update(rig.input, rig.output), Status::TrackingError);
+  rig.monitor.check(rig.input, rig.output, rig.steps++);
+  EXPECT_GE(rig.p().z(), c.safety.workspace_min.z());
+  EXPECT_LE(rig.p().z(), c.safety.workspace_min.z() + 0.01);
+  // The arm is free again and the hand lets go: the hold releases.
+  for (int i = 0; i < 2000 && rig.output.status != Status::Ok; ++i) rig.step(Vec3::Zero());
+  EXPECT_EQ(rig.output.status, Status::Ok);
+  expect_no_violations(rig.monitor);
+}
+
+// An acceleration limit lowered live while the motion heads for a wall: taken at once, the wall
+// limiter would stop the motion within a cycle (160 m/s^2, found by reasoning about the fuzzer's
+// LiveSet); it comes in as the motion can brake within it, and every cycle keeps the limits in force.
+TEST(CoreSafetyLimits, AnAccelerationLimitLoweredNearAWallComesInAsTheMotionBrakes) {
+  ControllerConfig c = base_config();
+  Rig rig(c);
+  rig.settle();
+  const auto step_in_force = [&](const Vec3& force_N) {
+    rig.input.wrench_sensor.force = force_N;
+    rig.controller.update(rig.input, rig.output);
+    const LiveParameters in_force = rig.controller.live();
+    rig.monitor.set_limits_in_force(in_force.max_velocity, in_force.max_acceleration);
+    rig.monitor.check(rig.input, rig.output, rig.steps++);
+    rig.input.pose_measured = rig.output.pose_command;
+    return in_force.max_acceleration;
+  };
+  for (int i = 0; i < 10000 && rig.p().x() < c.safety.workspace_max.x() - 0.01; ++i) step_in_force(Vec3(120.0, 0.0, 0.0));
+  ASSERT_GT(rig.v().x(), 0.1);
+  ASSERT_EQ(rig.controller.set_live("safety.max_acceleration", 0.05), "");
+  double a_prev = c.safety.max_acceleration;
+  for (int i = 0; i < 3000; ++i) {
+    const double a = step_in_force(Vec3(120.0, 0.0, 0.0));
+    EXPECT_LE(a, a_prev) << "cycle " << i;  // the limit in force only comes down
+    a_prev = a;
+  }
+  // Stopped at the wall, inside the box, with the lowered limit in force.
+  EXPECT_LE(rig.p().x(), c.safety.workspace_max.x());
+  EXPECT_NEAR(rig.v().norm(), 0.0, 1e-9);
+  EXPECT_DOUBLE_EQ(rig.controller.live().max_acceleration, 0.05);
+  expect_no_violations(rig.monitor);
+  // Away from walls, a lowered limit is in force at once.
+  ASSERT_EQ(rig.controller.set_live("safety.max_acceleration", 0.02), "");
+  EXPECT_DOUBLE_EQ(step_in_force(Vec3::Zero()), 0.02);
+}
+
+// The same bound at the start: a first pose beyond it initialises nothing; one within it does.
+TEST(CoreSafetyLimits, AFirstPoseFarOutsideTheBoxIsNeverCommanded) {
+  const ControllerConfig c = base_config();
+  const double margin = c.safety.measured_position_margin;
+  Rig far(c, std::nullopt, Vec3(c.safety.workspace_max.x() + margin + 0.001, 0.0, 0.5));
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(far.step(Vec3::Zero()), Status::InvalidInput);
+  Rig near(c, std::nullopt, Vec3(c.safety.workspace_max.x() + margin - 0.001, 0.0, 0.5));
+  EXPECT_NE(near.step(Vec3::Zero()), Status::InvalidInput);
+  EXPECT_NEAR(near.p().x(), c.safety.workspace_max.x() + margin - 0.001, 1e-12);
+}
 
 // ---------------------------------------------------------------------------------------------------
 // Property test at scale.

@@ -99,10 +99,14 @@ if(SHARC_BUILD_TOOLS)
     src/io/error.cpp
     src/io/gnuplot.cpp
     src/io/learned_targets_file.cpp
+    src/io/protocol.cpp
+    src/io/recording.cpp
+    src/io/recording_writer.cpp
     src/io/replay.cpp)
   add_library(sharc::io ALIAS sharc_io)
   target_include_directories(sharc_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
-  target_link_libraries(sharc_io PUBLIC sharc_core yaml-cpp nlohmann_json::nlohmann_json
+  find_package(Threads REQUIRED)  # the recording writer's thread
+  target_link_libraries(sharc_io PUBLIC sharc_core yaml-cpp nlohmann_json::nlohmann_json Threads::Threads
                         PRIVATE sharc_warnings)
 
   # Learning: datasets, training, metrics (src/learn).

@@ -56,7 +56,7 @@ foreach(pkg ${SHARC_ROS_PACKAGES})
 endforeach()
 
 # The testable pieces: message conversions, status/markers, the `ros:` config section.
-add_library(sharc_ros STATIC src/messages.cpp src/ros_config.cpp src/input_checks.cpp)
+add_library(sharc_ros STATIC src/messages.cpp src/ros_config.cpp src/input_checks.cpp src/recorder.cpp)
 target_include_directories(sharc_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(sharc_ros PUBLIC sharc_io sharc_core sharc_ros_deps Threads::Threads PRIVATE sharc_warnings)
 target_compile_definitions(sharc_ros PUBLIC SHARC_ROS_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/default.yaml")

@@ -3,6 +3,7 @@
 // requests and their refusals, and that a cycle never allocates (operator new and malloc are counted
 // in this binary).
 #include "control_cycle.hpp"
+#include "recording_tap.hpp"
 
 #include "io/model_json.hpp"
 #include "rt_loop.hpp"
@@ -13,6 +14,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <unistd.h>
 #include <limits>
 #include <new>
 #include <thread>
@@ -486,3 +489,74 @@ TEST(RosCycle, ACycleNeverAllocates) {
 }
 
 }  // namespace
+
+// The recorder's part of the loop: one row per cycle of a step, labelled as asked, its time the loop's
+// clock, a stopped step dropped, and nothing allocated in the loop (the writer has no thread here:
+// what it formats and writes is counted separately).
+TEST(RosCycle, TheRecordingTapWritesOneRowPerCycleWithoutAllocating) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("sharc_tap_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  io::RecordingInfo info;
+  info.labels = {"accompany", "opposite", "coinciding"};
+  info.rate_hz = 100.0;
+  io::RecordingWriter writer(dir, info, 4096, /*threaded=*/false);
+  Rig rig;
+  RecordingTap tap;
+  const Vec3 push(8.0, 0.0, 0.0);
+  const auto cycle = [&](int n) {
+    for (int i = 0; i < n; ++i) {
+      rig.pose_arrives();
+      rig.wrench_arrives(push);
+      const CycleSnapshot& s = rig.step();
+      tap.on_cycle(s, rig.cycle.controller().operator_wrench_base());
+      if (s.commanding) rig.pose = s.pose_command;
+      rig.now_ns += 10 * kMs + (i % 3) * kMs;  // an irregular loop: t must follow it
+    }
+  };
+  cycle(20);  // started, not recording: no rows
+  tap.set_writer(&writer);
+  g_allocations.store(0);
+  g_counting.store(true);
+  tap.command({0, 2, false, 1});
+  cycle(50);
+  tap.command({0, 1, false, 2});  // the operator marks a change
+  cycle(30);
+  tap.command({1, 0, false, 3});
+  cycle(40);
+  tap.command({2, 0, false, 4});
+  cycle(10);
+  tap.command({-1, 0, true, 5});  // stopped: step 2 dropped
+  cycle(5);
+  g_counting.store(false);
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(tap.acked(), 5u);
+  EXPECT_EQ(tap.cycles_recorded(), 130u);
+  writer.drain();
+  const io::Recording rec = io::read_recording(dir);
+  ASSERT_EQ(rec.steps.size(), 2u);
+  ASSERT_EQ(rec.steps[0].rows.size(), 80u);
+  ASSERT_EQ(rec.steps[1].rows.size(), 40u);
+  EXPECT_EQ(rec.listed[0].cycles, 80u);
+  using C = io::RecordingColumn;
+  double t_prev = -1.0, cycle_prev = -1.0;
+  for (const auto& step : rec.steps) {
+    for (const io::RecordingRow& r : step.rows) {
+      if (cycle_prev >= 0.0) {
+        EXPECT_EQ(r[C::cycle], cycle_prev + 1.0);  // consecutive: no cycle lost
+        const double dt = r[C::t] - t_prev;
+        EXPECT_TRUE(std::abs(dt - 0.010) < 1e-9 || std::abs(dt - 0.011) < 1e-9 || std::abs(dt - 0.012) < 1e-9) << dt;
+      }
+      t_prev = r[C::t];
+      cycle_prev = r[C::cycle];
+      EXPECT_EQ(r[C::zero_force], 0.0);
+      EXPECT_NEAR(r[C::wrench_sensor_fx], 8.0, 1e-9);
+    }
+  }
+  EXPECT_EQ(rec.steps[0].rows.front()[C::t], 0.0);
+  EXPECT_EQ(rec.steps[0].rows[49][C::label], 2.0);
+  EXPECT_EQ(rec.steps[0].rows[50][C::label], 1.0);
+  EXPECT_EQ(rec.steps[1].rows[0][C::label], 0.0);
+  EXPECT_FALSE(fs::exists(dir / "step_002.csv"));
+  fs::remove_all(dir);
+}

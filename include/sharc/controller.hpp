@@ -200,6 +200,9 @@ class Controller {
   [[nodiscard]] const DecisionLayer& decision() const noexcept { return decision_; }
   [[nodiscard]] const EnergyTank& tank() const noexcept { return guard_.tank(); }
   [[nodiscard]] bool shared_enabled() const noexcept { return decision_.shared_enabled(); }
+  //! The operator's wrench the admittance acted on this cycle, base frame: bias, tool load and deadband
+  //! removed, low-passed; zero while holding (Output::force_base is its force).
+  [[nodiscard]] const Wrench& operator_wrench_base() const noexcept { return operator_wrench_base_; }
   [[nodiscard]] std::span<const CandidateState> candidates() const noexcept { return decision_.candidates().states(); }
   //! The learned places (the attached store's, or the controller's own).
   [[nodiscard]] const LearnedTargetStore& learned_targets() const noexcept { return store(); }

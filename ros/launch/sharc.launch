@@ -10,11 +10,17 @@
   <arg name="rviz" default="false"/>
   <arg name="record" default="false"/>
   <arg name="bag_prefix" default="sharc"/>
+  <!-- A guided recording (docs/ROS.md, "Record your operators, train, deploy"): the protocol file and
+       the directory to write; empty protocol: no recorder. -->
+  <arg name="record_protocol" default=""/>
+  <arg name="record_dir" default=""/>
 
   <node pkg="sharc" type="sharc_node" name="sharc" output="screen" required="true">
     <param name="config" value="$(arg config)"/>
     <param name="overlay" value="$(arg overlay)"/>
     <param name="model" value="$(arg model)"/>
+    <param name="record_protocol" value="$(arg record_protocol)"/>
+    <param name="record_dir" value="$(arg record_dir)"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find sharc)/rviz/sharc.rviz"/>

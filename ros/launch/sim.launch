@@ -17,6 +17,13 @@
   <arg name="rviz" default="false"/>
   <arg name="record" default="false"/>
   <arg name="bag_prefix" default="sharc_sim"/>
+  <!-- A guided recording: the simulated operator acts out the protocol's steps (docs/ROS.md). -->
+  <arg name="record_protocol" default=""/>
+  <arg name="record_dir" default=""/>
+  <!-- The simulated user: an index into the documented population (seeded by operator_seed); -1: the
+       median user. -->
+  <arg name="operator_user" default="-1"/>
+  <arg name="operator_seed" default="1"/>
 
   <node pkg="sharc" type="sharc_sim_node" name="sharc_sim" output="screen" required="true">
     <param name="config" value="$(arg config)"/>
@@ -26,6 +33,8 @@
     <!-- rosparam, not param: the value is YAML (an integer or a list). -->
     <rosparam param="operator_target" subst_value="true">$(arg operator_target)</rosparam>
     <param name="operator_start_delay" value="$(arg operator_start_delay)"/>
+    <param name="operator_user" value="$(arg operator_user)"/>
+    <param name="operator_seed" value="$(arg operator_seed)"/>
     <param name="physics_rate" value="1000.0"/>
     <param name="state_rate" value="200.0"/>
     <!-- SCHED_FIFO for the physics (a warning where not permitted), below sharc_node's 80. -->
@@ -39,5 +48,7 @@
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="record" value="$(arg record)"/>
     <arg name="bag_prefix" value="$(arg bag_prefix)"/>
+    <arg name="record_protocol" value="$(arg record_protocol)"/>
+    <arg name="record_dir" value="$(arg record_dir)"/>
   </include>
 </launch>

@@ -75,8 +75,11 @@ class ControlCycle {
     wrench_in.update();
     const CycleTime t = now();
     snap.stamp_wall_ns = t.wall_ns;
+    snap.stamp_monotonic_ns = t.monotonic_ns;
     const PoseSample& pose = pose_in.front();
     const WrenchSample& wrench = wrench_in.front();
+    snap.pose_measured_base = pose.pose_base;
+    snap.wrench_sensor = wrench.wrench_sensor;
     snap.pose_age_s = age_s(pose.info, t.monotonic_ns);
     snap.wrench_age_s = age_s(wrench.info, t.monotonic_ns);
     snap.watchdog = snap.pose_age_s > watchdog_s_ || snap.wrench_age_s > watchdog_s_;

@@ -24,6 +24,7 @@
 #include "io/error.hpp"
 #include "io/model_json.hpp"
 #include "messages.hpp"
+#include "recorder.hpp"
 #include "ros_config.hpp"
 #include "rt_loop.hpp"
 #include "snapshot.hpp"
@@ -59,7 +60,7 @@ namespace {
 class SharcNode {
  public:
   SharcNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const ControllerConfig& config, const RosConfig& ros_cfg,
-            std::optional<MlpModel> model)
+            std::optional<MlpModel> model, const std::string& model_path)
       : ros_cfg_(ros_cfg),
         checks_(input_checks(ros_cfg, config)),
         period_s_(config.period),
@@ -102,6 +103,10 @@ class SharcNode {
     command_msg_.header.frame_id = ros_cfg.frame_id;
     force_msg_.header.frame_id = ros_cfg.frame_id;
     status_msg_.data.reserve(16384);
+    // The guided recorder, with ~record_protocol (recorder.hpp).
+    recorder_ = Recorder::make(pnh, config, ros_cfg.rate, ros_cfg.frame_id, model_path,
+                               {[this](int k) { cycle_.select_request.store(k); },
+                                [this] { return started_.load(std::memory_order_relaxed); }});
 
     auto frame = [](const std::string& f) { return f.empty() ? std::string("any frame") : "'" + f + "'"; };
     ROS_INFO("sharc_node: %.1f Hz, watchdog %.3f s, %zu candidates, %s; state %s (%s) + %s (%s) -> command %s; "
@@ -301,6 +306,7 @@ class SharcNode {
       stats.max_lateness_ns = std::max(stats.max_lateness_ns, stats.lateness_ns);
       const CycleSnapshot& snap = cycle_.step(now, stats);
       started_.store(snap.commanding, std::memory_order_relaxed);
+      if (recorder_) recorder_->tap().on_cycle(snap, cycle_.controller().operator_wrench_base());
       outbox_.write(snap);
       threads_.notify();  // never blocks
     }
@@ -477,6 +483,7 @@ class SharcNode {
   std_msgs::Float64MultiArray posteriors_msg_;
   std_msgs::Int32 selected_msg_;
   MarkerBuilder markers_;
+  std::unique_ptr<Recorder> recorder_;  // after everything it refers to; destroyed after the loop stops
 };
 
 }  // namespace
@@ -499,14 +506,18 @@ int main(int argc, char** argv) {
     const ros1::RosConfig ros_cfg = ros1::ros_config(doc);
     ControllerConfig config = io::controller_config(doc);
     ros1::apply_ros_config(ros_cfg, config);
+    ros1::Recorder::adjust(pnh, config);
     std::optional<MlpModel> model;
     if (!model_path.empty()) model = io::load_model(model_path).model;
-    node = std::make_unique<ros1::SharcNode>(nh, pnh, config, ros_cfg, std::move(model));
+    node = std::make_unique<ros1::SharcNode>(nh, pnh, config, ros_cfg, std::move(model), model_path);
   } catch (const io::InputError& e) {
     ROS_FATAL("sharc_node: %s", e.what());
     return 2;
   } catch (const ConfigError& e) {
     ROS_FATAL("sharc_node: configuration %s", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    ROS_FATAL("sharc_node: %s", e.what());
     return 2;
   }
   node->start();

@@ -6,6 +6,9 @@
 //!               ~hand_wrench (ground truth, base frame), ~status (JSON)
 //!   services    ~pause_wrench (SetBool: true stops the wrench stream, to exercise the watchdog)
 //!               ~operator_enabled (SetBool: the hand grabs / lets go of the handle)
+//! With a guided recording (sharc_node's ~record_protocol) the operator acts out each prompted step
+//! (~record_step_topic, JSON): the dataset generator's class behaviours (Operator::act), the step's
+//! change of intention at its time, marked on ~record_change_topic as an operator presses the button.
 //! The physics runs at ~physics_rate on absolute deadlines (wall-clock paced); the hand is the
 //! goal-directed operator heading for ~operator_target: src/sim/operator.hpp's Operator::reach. The
 //! robot's interface (~interface, else the document's `interface` section) delays the commands and
@@ -27,6 +30,8 @@
 #include <ros/ros.h>
 #include <std_msgs/String.h>
 #include <std_srvs/SetBool.h>
+
+#include "sim_protocol_operator.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -96,8 +101,13 @@ class SimNode {
         throw std::invalid_argument(std::string("~") + removed +
                                     ": no longer a parameter (the operator is always sim::Operator; see docs/ROS.md)");
     // The project's operator model with its median user; goal-directed reaches (Operator::reach).
-    operator_ = std::make_unique<sim::Operator>(sim::UserParams{},
-                                                static_cast<std::uint64_t>(pnh.param("operator_seed", 1)));
+    // ~operator_user >= 0: that user of the documented population (seeded by ~operator_seed), else the median.
+    const auto operator_seed = static_cast<std::uint64_t>(pnh.param("operator_seed", 1));
+    const int operator_user = pnh.param("operator_user", -1);
+    const sim::UserParams user = operator_user >= 0
+                                     ? sim::UserPopulation{}.draw(operator_seed, static_cast<std::uint64_t>(operator_user))
+                                     : sim::UserParams{};
+    operator_ = std::make_unique<sim::Operator>(user, operator_seed);
     operator_give_up_s_ = pnh.param("operator_give_up", 60.0);
     if (!(operator_give_up_s_ > 0.0)) throw std::invalid_argument("~operator_give_up: must be > 0 [s]");
 
@@ -158,6 +168,8 @@ class SimNode {
     hand_pub_ = pnh.advertise<geometry_msgs::WrenchStamped>("hand_wrench", 10);
     status_pub_ = pnh.advertise<std_msgs::String>("status", 10);
     pause_srv_ = pnh.advertiseService("pause_wrench", &SimNode::on_pause, this);
+    protocol_.advertise(nh, pnh.param<std::string>("record_step_topic", "/sharc/record/step"),
+                        pnh.param<std::string>("record_change_topic", "/sharc/record/change"));
     hand_srv_ = pnh.advertiseService("operator_enabled", &SimNode::on_operator, this);
     // The frames sharc_node expects (the same document configures both); "" there means any.
     pose_msg_.header.frame_id = ros_cfg.pose_frame().empty() ? frame_id_ : ros_cfg.pose_frame();
@@ -234,7 +246,7 @@ class SimNode {
         plant_->command(c.pose_base, c.twist_base);
         if (first_command_time < 0.0) first_command_time = t;
       }
-      const bool was_on = hand_on;
+      bool was_on = hand_on;
       if (const int r = operator_request_.exchange(-1); r >= 0) hand_on = r == 1;
       if (!hand_on && start_delay_s_ >= 0.0 && first_command_time >= 0.0 && t - first_command_time >= start_delay_s_ &&
           !auto_started_) {
@@ -243,7 +255,9 @@ class SimNode {
       }
       const Pose pose = plant_->pose();
       const Vec3 velocity = plant_->twist().linear;
-      if (hand_on && !was_on) operator_->reach(goal_base_, 1e9, t, 0.02, operator_give_up_s_);
+      // A prompted step of a guided recording takes the hand over from the reach.
+      if (protocol_.step(t, pose.position, *operator_, hand_on)) was_on = hand_on;
+      if (hand_on && !was_on && !protocol_.acting()) operator_->reach(goal_base_, 1e9, t, 0.02, operator_give_up_s_);
       if (!hand_on && was_on) operator_->release();
       const Wrench hand = operator_->step(t, sim::RobotState{pose.position, velocity});
       plant_->step(dt, hand);
@@ -283,6 +297,7 @@ class SimNode {
       wrench_to_msg(s.hand_base, hand_msg_.wrench);
       hand_pub_.publish(hand_msg_);
       if (s.status_due) publish_status(s);
+      protocol_.publish_pending();
     }
   }
 
@@ -308,6 +323,7 @@ class SimNode {
   std::string interface_name_;
   std::unique_ptr<sim::Plant> plant_;
   std::unique_ptr<sim::Operator> operator_;
+  ProtocolOperator protocol_;
   double operator_give_up_s_ = 60.0;
   Vec3 goal_base_{Vec3::Zero()};
   int goal_index_ = -1;

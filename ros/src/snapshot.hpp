@@ -112,6 +112,9 @@ struct RefusedRequest {
 struct CycleSnapshot : Output {
   std::uint64_t cycle = 0;
   std::int64_t stamp_wall_ns = 0;    //!< wall-clock time of the cycle (the command's header stamp)
+  std::int64_t stamp_monotonic_ns = 0;  //!< the same instant on the monotonic clock (the controller's dt)
+  Pose pose_measured_base{};         //!< the newest measured pose the cycle read
+  Wrench wrench_sensor{};            //!< the newest raw wrench the cycle read, sensor frame
   bool controller_ran = false;       //!< the controller has run at least once (status is its status)
   bool commanding = false;           //!< the controller started from a valid state: commands are sent
   WaitingFor waiting_for = WaitingFor::PoseAndWrench;

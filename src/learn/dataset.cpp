@@ -2,8 +2,10 @@
 
 #include "io/csv.hpp"
 #include "io/error.hpp"
+#include "io/recording.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -226,11 +228,59 @@ Dataset make_dataset(const Eigen::MatrixXd& x, const std::vector<std::string>& l
   return d;
 }
 
+namespace {
+Dataset dataset_of_recording(const io::Recording& rec, const std::vector<std::string>* classes) {
+  using C = io::RecordingColumn;
+  std::vector<std::string> labels;
+  std::vector<double> t;
+  std::vector<long> line;
+  std::vector<std::array<double, 3>> x;
+  std::vector<const io::RecordedStep*> step_of;
+  for (const io::RecordedStep& s : rec.steps) {
+    for (std::size_t r = 0; r < s.rows.size(); ++r) {
+      const io::RecordingRow& row = s.rows[r];
+      const std::string& label = rec.info.labels[static_cast<std::size_t>(row[C::label])];
+      // The rows the operator acted in, as the generator and the lab's recorder take them: a zero force
+      // says nothing of opposing or coinciding; under accompany it is the class itself (touching
+      // without contributing).
+      if (row[C::zero_force] != 0.0 && label != "accompany") continue;
+      labels.push_back(label);
+      t.push_back(row[C::t]);
+      line.push_back(s.line[r]);
+      x.push_back({row[C::force_norm], row[C::angle], row[C::distance]});
+      step_of.push_back(&s);
+    }
+  }
+  if (labels.empty()) throw io::InputError(rec.dir, 0, 0, "no rows with a force (every row is zero_force)");
+  Eigen::MatrixXd features(static_cast<Eigen::Index>(x.size()), 3);
+  for (std::size_t i = 0; i < x.size(); ++i)
+    for (Eigen::Index k = 0; k < 3; ++k) features(static_cast<Eigen::Index>(i), k) = x[i][static_cast<std::size_t>(k)];
+  try {
+    Dataset d = make_dataset(features, labels, {}, t, classes);
+    d.file = rec.dir;
+    d.line = line;
+    return d;
+  } catch (const std::invalid_argument& e) {
+    // "row i: ...": name the step file and line instead.
+    const std::string what = e.what();
+    std::size_t i = 0;
+    if (what.rfind("row ", 0) == 0) i = std::stoul(what.substr(4));
+    const std::size_t colon = what.find(": ");
+    throw io::InputError(i < step_of.size() ? step_of[i]->file : rec.dir, i < line.size() ? line[i] : 0, 0,
+                         colon == std::string::npos ? what : what.substr(colon + 2));
+  }
+}
+
+}  // namespace
+
 Dataset read_dataset(const std::filesystem::path& path, const std::vector<std::string>* classes) {
+  if (io::is_recording(path)) return dataset_of_recording(io::read_recording(path), classes);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw io::InputError(path.string(), 0, 0, "cannot open for reading");
   std::ostringstream ss;
   ss << in.rdbuf();
+  if (ss.str().rfind(io::kRecordingMagic, 0) == 0)
+    throw io::InputError(path.string(), 1, 1, "a step file of a recording: give the recording's directory");
   return parse_dataset(ss.str(), path.string(), classes);
 }
 

@@ -38,7 +38,9 @@ struct Dataset {
   [[nodiscard]] std::vector<std::size_t> class_counts() const;
 };
 
-//! Reads and validates a dataset. Every problem is an io::InputError at file:line:column. With
+//! Reads and validates a dataset: a CSV file as above, or a recording's directory (io/recording.hpp),
+//! of which it takes the completed steps' rows in order, with their t and label, leaving out the
+//! zero-force rows of every class but accompany. Every problem is an io::InputError at file:line:column. With
 //! `classes` given (a model's class names), labels must be among them and index into that list;
 //! otherwise the class list is taken from the data (see known_labels()).
 [[nodiscard]] Dataset read_dataset(const std::filesystem::path& path,

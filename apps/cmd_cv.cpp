@@ -151,7 +151,8 @@ struct CvCommand {
 void add_cv(CLI::App& app, Run& run) {
   auto opt = std::make_shared<CvCommand>();
   CLI::App* cmd = app.add_subcommand("cv", "cross-validate the classifier by contiguous blocks");
-  cmd->add_option("--data", opt->data, "dataset CSV: force_norm,angle,distance,label[,user][,t]")->required();
+  cmd->add_option("--data", opt->data, "dataset CSV (force_norm,angle,distance,label[,user][,t]) or a recording's directory")
+      ->required();
   cmd->add_option("--dt", opt->dt, "row period when the data has no t column [s] (required then; lab recordings: 0.01)")
       ->check(in_range(1e-6, 10.0));
   cmd->add_option("--folds", opt->folds, "number of folds (default 5)")->check(in_range(2, 100));

@@ -8,6 +8,7 @@
 #include "learn_cli.hpp"
 
 #include "io/error.hpp"
+#include "io/recording.hpp"
 #include "learn/dataset.hpp"
 #include "learn/metrics.hpp"
 #include "learn/stream.hpp"
@@ -63,7 +64,16 @@ struct EvaluateCommand {
     std::printf("model %s on %s: %zu samples, dt %s, posterior filter time constant %.3f s\n\n", model_path.c_str(),
                 data.c_str(), d.size(), d.has_time() ? "from the t column" : (std::to_string(dt) + " s").c_str(),
                 so.intention.posterior_time_constant);
-    print_stream_report("streamed in file order (block order)", block, true);
+    // A recording's changes of class are the operator's own (marked within steps, and from step to
+    // step): streamed as recorded, it is a spliced evaluation without artificial joins.
+    if (io::is_recording(data)) {
+      char title[160];
+      std::snprintf(title, sizeof title, "streamed as recorded (%zu changes of class: the steps' and the operator's own)",
+                    block.latencies.size());
+      print_stream_report(title, block, true);
+    } else {
+      print_stream_report("streamed in file order (block order)", block, true);
+    }
     if (spliced) {
       char title[160];
       std::snprintf(title, sizeof title, "\nstreamed spliced (chunks of %g-%g s per class, shuffled, seed %llu)",
@@ -78,7 +88,8 @@ void add_evaluate(CLI::App& app, Run& run) {
   auto opt = std::make_shared<EvaluateCommand>();
   CLI::App* cmd = app.add_subcommand("evaluate", "confusion matrix and accuracy of a model on a labelled dataset");
   cmd->add_option("--model", opt->model_path, "model JSON")->required();
-  cmd->add_option("--data", opt->data, "dataset CSV: force_norm,angle,distance,label[,user][,t]")->required();
+  cmd->add_option("--data", opt->data,
+                  "dataset CSV (force_norm,angle,distance,label[,user][,t]) or a recording's directory")->required();
   cmd->add_option("--config", opt->config, "YAML configuration for the posterior filter (default: config/default.yaml)");
   cmd->add_option("--dt", opt->dt, "row period when the data has no t column [s] (required then; lab recordings: 0.01)")
       ->check(in_range(1e-6, 10.0));

@@ -91,7 +91,9 @@ struct TrainCommand {
 void add_train(CLI::App& app, Run& run) {
   auto opt = std::make_shared<TrainCommand>();
   CLI::App* cmd = app.add_subcommand("train", "train the intention classifier (MLP, backpropagation) on a dataset");
-  cmd->add_option("--data", opt->data, "dataset CSV: force_norm,angle,distance,label[,user][,t]; repeat to train on several")
+  cmd->add_option("--data", opt->data,
+                  "dataset CSV (force_norm,angle,distance,label[,user][,t]) or a recording's directory; repeat to "
+                  "train on several")
       ->required();
   cmd->add_option("--out", opt->out, "model JSON to write")->required();
   cmd->add_option("--arch", opt->arch,

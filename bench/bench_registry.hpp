@@ -27,6 +27,7 @@ void register_controller();
 void register_training();
 void register_closed_loop();
 void register_replay();
+void register_recording();
 
 inline void register_all() {
   register_inference();
@@ -34,6 +35,7 @@ inline void register_all() {
   register_training();
   register_closed_loop();
   register_replay();
+  register_recording();
 }
 
 }  // namespace sharc::bench

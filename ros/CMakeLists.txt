@@ -108,6 +108,14 @@ if(SHARC_BUILD_TESTS)
   # Alone: it measures the command rate and the watchdog latency, which other tests' load would blur.
   set_tests_properties(ros_integration PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
 
+  # docs/ROS.md's "Record your operators, train, deploy" as written: record a protocol against
+  # sharc_sim_node, train, restart sharc_node with the model, check it on another operator's session,
+  # and kill sharc_node mid-step (tests/ros_record_train_deploy.*). About 5 minutes.
+  add_test(NAME ros_record_train_deploy
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/ros_record_train_deploy.sh ${PROJECT_BINARY_DIR}/ros_package
+                   ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(ros_record_train_deploy PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+
   # sharc_node alone against a scripted robot: invalid first poses, frames, stamps, a NaN
   # flood, tares and holds, 10 kHz bursts; the bursts come from a small roscpp publisher.
   add_executable(sharc_ros_state_burst ${PROJECT_SOURCE_DIR}/tests/ros_state_burst.cpp)

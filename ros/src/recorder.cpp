@@ -48,7 +48,14 @@ std::unique_ptr<Recorder> Recorder::make(ros::NodeHandle& pnh, const ControllerC
 
 void Recorder::adjust(const ros::NodeHandle& pnh, ControllerConfig& config) {
   std::string protocol_path;
-  if (pnh.getParam("record_protocol", protocol_path) && !protocol_path.empty()) config.targets.predict = false;
+  if (!pnh.getParam("record_protocol", protocol_path) || protocol_path.empty()) return;
+  config.targets.predict = false;
+  // The labels are not needed to read the speed; make() checks the steps.
+  const io::ConfigDocument doc = io::load_yaml(protocol_path);
+  if (const YAML::Node v = doc.root["protocol"]["max_velocity"]) {
+    config.motion.max_velocity = io::get_double(doc, v, "protocol.max_velocity");
+    config.validate();
+  }
 }
 
 Recorder::Recorder(ros::NodeHandle& pnh, io::Protocol protocol, std::vector<std::string> labels,

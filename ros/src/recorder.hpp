@@ -42,8 +42,9 @@ class Recorder {
   //! io::InputError for a bad protocol, std::invalid_argument for a missing directory parameter.
   static std::unique_ptr<Recorder> make(ros::NodeHandle& pnh, const ControllerConfig& config, double rate_hz,
                                         const std::string& frame_id, const std::string& model_path, Hooks hooks);
-  //! While recording, the protocol chooses the targets: targets.predict is turned off (before the
-  //! controller is built) when ~record_protocol is set.
+  //! While recording, the protocol chooses the targets and the robot's speed: with ~record_protocol,
+  //! targets.predict is turned off and motion.max_velocity is the protocol's (before the controller is
+  //! built). Throws io::InputError or ConfigError for a bad value.
   static void adjust(const ros::NodeHandle& pnh, ControllerConfig& config);
   ~Recorder();
 

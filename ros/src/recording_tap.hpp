@@ -82,12 +82,11 @@ class RecordingTap {
         r.path_start_base = r.path_goal_base = snap.x_target;
       }
       r.features = snap.features;
-      io::fill_row(r, row_);
       ++cycles_;
-      cycles_total_.fetch_add(1, std::memory_order_relaxed);
-      if (!w->push_row(row_)) {
+      cycles_total_.store(cycles_total_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);  // one writer
+      if (!w->push_row_with([&](io::RecordingRow& row) { io::fill_row(r, row); })) {
         ++dropped_;
-        dropped_total_.fetch_add(1, std::memory_order_relaxed);
+        dropped_total_.store(dropped_total_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
       }
     }
     acked_.store(c.seq, std::memory_order_release);
@@ -120,7 +119,6 @@ class RecordingTap {
   std::int64_t t0_ns_ = 0;
   bool started_ = false;
   io::RecordingWriter* last_writer_ = nullptr;
-  io::RecordingRow row_{};
 };
 
 }  // namespace sharc::ros1

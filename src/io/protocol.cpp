@@ -26,11 +26,16 @@ Protocol read_protocol(const ConfigDocument& doc, const std::vector<std::string>
   if (!root.IsMap() || !root["protocol"]) fail_at(doc, root, "expected a `protocol` section");
   check_keys(doc, root, "", {"protocol"});
   const YAML::Node proto = root["protocol"];
-  check_keys(doc, proto, "protocol", {"version", "steps"});
+  check_keys(doc, proto, "protocol", {"version", "max_velocity", "steps"});
   if (!proto["version"]) fail_field(doc, proto, "protocol.version", "missing (this sharc reads version 1)");
   if (const int v = get_int(doc, proto["version"], "protocol.version"); v != kProtocolVersion)
     fail_field(doc, proto["version"], "protocol.version",
                std::to_string(v) + ": this sharc reads version " + std::to_string(kProtocolVersion));
+  if (const YAML::Node v = proto["max_velocity"]) {
+    p.max_velocity = get_double(doc, v, "protocol.max_velocity");
+    if (!(*p.max_velocity > 0.0 && *p.max_velocity <= 1.0))
+      fail_field(doc, v, "protocol.max_velocity", "must be in (0, 1] [m/s]");
+  }
   const YAML::Node steps = proto["steps"];
   if (!steps || !steps.IsSequence() || steps.size() == 0)
     fail_field(doc, steps ? steps : proto, "protocol.steps", "expected a list of at least one step");

@@ -5,6 +5,7 @@
 //! prompts and labels them; sharc_sim_node's simulated operator acts them out.
 //!   protocol:
 //!     version: 1
+//!     max_velocity: 0.1   # optional: motion.max_velocity while recording [m/s]
 //!     steps:
 //!       - {class: coinciding, target: 1, duration: 6}
 //!       - {class: coinciding, target: 0, duration: 8, change: {to: opposite, after: 4}}
@@ -31,6 +32,9 @@ struct ProtocolStep {
 
 struct Protocol {
   std::string file;
+  //! The robot's autonomous speed while recording (motion.max_velocity) [m/s]; unset: the
+  //! configuration's. A slower robot makes longer paths, so a step lasts its duration.
+  std::optional<double> max_velocity;
   std::vector<ProtocolStep> steps;
 };
 

@@ -50,7 +50,7 @@ bool RecordingWriter::push_row(const RecordingRow& row) noexcept {
   item.step = static_cast<int>(row[RecordingColumn::step]);
   item.row = row;
   if (!queue_.push(item)) return false;
-  pushed_.fetch_add(1, std::memory_order_relaxed);
+  pushed_.store(pushed_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);  // one producer
   return true;
 }
 
@@ -62,7 +62,7 @@ void RecordingWriter::end_step(int step, bool keep, std::uint64_t cycles, std::u
   item.dropped = dropped;
   // Full only if two steps end with no row between them: the writer then discards the open step when
   // a row of another step arrives (a step it cannot vouch for is not kept).
-  if (queue_.push(item)) pushed_.fetch_add(1, std::memory_order_relaxed);
+  if (queue_.push(item)) pushed_.store(pushed_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
 }
 
 std::string RecordingWriter::error() const {

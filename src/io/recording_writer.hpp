@@ -33,6 +33,18 @@ class RecordingWriter {
   // ---- the loop (one thread) ----------------------------------------------------------------------
   //! A row of the current step (row[step]); the step begins with its first row. False: dropped (full).
   bool push_row(const RecordingRow& row) noexcept;
+  //! The same, the row built in the queue's slot by `fill(RecordingRow&)` (no copy). False: dropped.
+  template <class Fill>
+  bool push_row_with(Fill&& fill) noexcept {
+    if (queue_.free_slots() < 2) return false;  // one slot stays free for end_step()
+    const bool pushed = queue_.push_with([&](Item& item) {
+      item.kind = Item::Kind::Row;
+      fill(item.row);
+      item.step = static_cast<int>(item.row[RecordingColumn::step]);
+    });
+    if (pushed) pushed_.store(pushed_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);  // one producer
+    return pushed;
+  }
   //! Ends the step of the last rows: `keep` commits it (renamed into place), else it is discarded.
   //! `cycles`: the cycles the loop ran in the step; `dropped`: rows push_row() refused in it. Always
   //! queued: rows leave room for it.

@@ -40,6 +40,15 @@ class SpscQueue {
     head_.store(head + 1, std::memory_order_release);
     return true;
   }
+  //! Producer: fills the next slot in place (`fill(T&)`), for items too large to copy twice; false when full.
+  template <class Fill>
+  bool push_with(Fill&& fill) noexcept {
+    const std::uint64_t head = head_.load(std::memory_order_relaxed);
+    if (head - tail_.load(std::memory_order_acquire) > mask_) return false;
+    fill(slots_[head & mask_]);
+    head_.store(head + 1, std::memory_order_release);
+    return true;
+  }
   //! Consumer: false when empty.
   bool pop(T& out) noexcept {
     const std::uint64_t tail = tail_.load(std::memory_order_relaxed);

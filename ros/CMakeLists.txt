@@ -80,9 +80,9 @@ add_custom_command(OUTPUT ${_live_header}
 add_custom_target(sharc_ros_live_config DEPENDS ${_live_header})
 
 # The testable pieces: message conversions, status/markers, the `ros:` config section, the live
-# parameters' dynamic_reconfigure server.
+# parameters' dynamic_reconfigure server, the guided recorder.
 add_library(sharc_ros STATIC src/messages.cpp src/ros_config.cpp src/input_checks.cpp src/live_reconfigure.cpp
-                             src/target_services.cpp)
+                             src/target_services.cpp src/recorder.cpp)
 add_dependencies(sharc_ros sharc_ros_live_config)
 target_include_directories(sharc_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(sharc_ros SYSTEM PUBLIC ${SHARC_ROS_RECONFIGURE_DIR}/include)
@@ -135,6 +135,14 @@ if(SHARC_BUILD_TESTS)
            COMMAND bash ${PROJECT_SOURCE_DIR}/tests/ros_integration.sh ${PROJECT_BINARY_DIR}/ros_package mujoco)
   # Alone: it measures the command rate and the watchdog latency, which other tests' load would blur.
   set_tests_properties(ros_integration PROPERTIES TIMEOUT 120 RUN_SERIAL TRUE)
+
+  # docs/ROS.md's "Record your operators, train, deploy" as written: record a protocol against
+  # sharc_sim_node, train, restart sharc_node with the model, check it on another operator's session,
+  # and kill sharc_node mid-step (tests/ros_record_train_deploy.*). About 5 minutes.
+  add_test(NAME ros_record_train_deploy
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/ros_record_train_deploy.sh ${PROJECT_BINARY_DIR}/ros_package
+                   ${PROJECT_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR})
+  set_tests_properties(ros_record_train_deploy PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
 
   # sharc_node alone against a scripted robot: invalid first poses, frames, stamps, a NaN
   # flood, tares and holds, 10 kHz bursts; the bursts come from a small roscpp publisher.

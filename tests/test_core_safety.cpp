@@ -880,6 +880,29 @@ TEST(CoreSafetyLimits, AnAccelerationLimitLoweredNearAWallComesInAsTheMotionBrak
   EXPECT_DOUBLE_EQ(step_in_force(Vec3::Zero()), 0.02);
 }
 
+// A speed limit lowered below the speed while the push turns: the speed's cut and the turn share one
+// acceleration budget (the core fuzzer found 3.3 m/s^2 with a 3 m/s^2 limit when they added up).
+TEST(CoreSafetyLimits, ASpeedLimitLoweredBelowTheSpeedWhileThePushTurnsKeepsTheAccelerationLimit) {
+  ControllerConfig c = base_config();
+  Rig rig(c);
+  rig.settle();
+  const auto step_in_force = [&](const Vec3& force_N) {
+    rig.input.wrench_sensor.force = force_N;
+    rig.controller.update(rig.input, rig.output);
+    const LiveParameters in_force = rig.controller.live();
+    rig.monitor.set_limits_in_force(in_force.max_velocity, in_force.max_acceleration);
+    rig.monitor.check(rig.input, rig.output, rig.steps++);
+    rig.input.pose_measured = rig.output.pose_command;
+  };
+  for (int i = 0; i < 1000; ++i) step_in_force(Vec3(40.0, 0.0, 0.0));
+  ASSERT_GT(rig.v().norm(), 0.12);
+  ASSERT_EQ(rig.controller.set_live("safety.max_velocity", 0.05), "");
+  for (int i = 0; i < 1000; ++i) step_in_force(Vec3(0.0, 140.0 * (i % 2), -100.0));
+  EXPECT_LE(rig.v().norm(), 0.05 * (1 + kRelTol));
+  EXPECT_DOUBLE_EQ(rig.controller.live().max_velocity, 0.05);
+  expect_no_violations(rig.monitor);
+}
+
 // The same bound at the start: a first pose beyond it initialises nothing; one within it does.
 TEST(CoreSafetyLimits, AFirstPoseFarOutsideTheBoxIsNeverCommanded) {
   const ControllerConfig c = base_config();

@@ -463,6 +463,9 @@ bool Controller::envelope(const Request& request, double dt, bool ok) noexcept {
                                              request.acceleration, dt);
   state_.velocity = step.velocity;
   state_.acceleration = step.acceleration;
+  // A lowered speed limit the budget could not reach this cycle (wall braking took it) is the speed:
+  // the limit in force follows the speed down as fast as the acceleration limit allows.
+  safety_.max_velocity = std::max(safety_.max_velocity, std::min(step.velocity.norm(), config_->safety.max_velocity));
   // The braking keeps the box; this guard only stops rounding from carrying the robot further out
   // than it already is (a robot started outside the box may move only inward, without a jump).
   const Vec3 position_next = state_.position + step.velocity * dt;

@@ -35,14 +35,24 @@ LimitedStep limit_translation(const SafetyConfig& config, const Vec3& position, 
   }
   const double dv_max = config.max_acceleration * dt;
   // (1) The braking the workspace demands is mandatory; it costs at most dv_max by construction.
-  const Vec3 v_box = velocity.cwiseMax(lo).cwiseMin(hi);
-  const double budget = std::max(0.0, dv_max - (v_box - velocity).norm());
+  Vec3 v_box = velocity.cwiseMax(lo).cwiseMin(hi);
+  double budget = std::max(0.0, dv_max - (v_box - velocity).norm());
+  // (1b) A speed above the limit (one lowered below the speed while running) comes down next, with what
+  // remains, before any other change: the two never add up beyond dv_max.
+  double v_limit = config.max_velocity;
+  if (const double speed = v_box.norm(); speed > config.max_velocity * (1.0 + 1e-12)) {
+    const double cut = std::min(speed - config.max_velocity, budget);
+    v_box *= (speed - cut) / speed;
+    budget -= cut;
+    v_limit = speed - cut;
+  }
   // (2) Move from there toward the requested velocity (clipped to the box) with what remains.
   const Vec3 v_request = velocity + acceleration_requested * dt;
   const Vec3 v_target = v_request.cwiseMax(lo).cwiseMin(hi);
   Vec3 v_next = v_box + clamp_norm(v_target - v_box, budget);
-  // (3) Speed limit: scaling toward zero stays in the box (it contains 0) and within (2)'s ball.
-  v_next = clamp_norm(v_next, config.max_velocity);
+  // (3) Speed limit: scaling toward zero stays in the box (it contains 0) and, the ball containing
+  // v_box, within (2)'s ball around it.
+  v_next = clamp_norm(v_next, v_limit);
 
   LimitedStep step;
   step.velocity = v_next;

@@ -186,7 +186,11 @@ struct Fuzz {
   // SHARC_FUZZ_TRACE=1: each operation and the state it left, to read what an input does.
   bool trace = std::getenv("SHARC_FUZZ_TRACE") != nullptr;
   void note_live(const std::string& refusal) const {
-    if (trace) std::fprintf(stderr, "  live: %s\n", refusal.empty() ? "accepted" : refusal.c_str());
+    if (!trace) return;
+    const LiveParameters now = controller.live_accepted();
+    std::fprintf(stderr, "  live: %s; accepted: M %g D %g v_max %g a_max %g shared %d\n",
+                 refusal.empty() ? "accepted" : refusal.c_str(), now.mass.x(), now.damping.x(), now.max_velocity,
+                 now.max_acceleration, static_cast<int>(now.shared));
   }
 
   Vec3 live_vector(Bytes& b, const Vec3& now) {

@@ -10,8 +10,10 @@ in, at random, one fault at a time:
   stamp       header stamps off by up to +-10 s, for 1-20 messages
   frame       the wrench in another frame, for 0.1-1 s
   pose_stop   the pose frozen (re-sent with fresh stamps), for 0.5-3 s: a blocked arm
-  services    a burst of ~set_shared toggles, ~candidates sets and ~select_target, and ~tare calls
-              while nobody touches the handle
+  services    a burst of ~set_shared toggles, ~candidates sets and ~select_target, ~tare calls
+              while nobody touches the handle, and live parameter changes (dynamic_reconfigure:
+              damping, refused damping <= 0, lowered speed and acceleration limits, shared), then the
+              YAML's values back
 The simulated operator grabs the handle for 3-8 s, heading for a new goal each time (~operator_goal: a
 candidate or a point in the box), and lets go for 1-3 s (~operator_enabled), so latched holds can
 release. The command topic is never touched: the checker reads the commands as the
@@ -75,6 +77,11 @@ class Soak:
         with open(args.config) as f:
             safety = yaml.safe_load(f)["safety"]
         self.v_max, self.a_max = float(safety["max_velocity"]), float(safety["max_acceleration"])
+        with open(args.config) as f:
+            self.damping = [float(d) for d in yaml.safe_load(f)["admittance"]["damping"]]
+        self.reconf = None  # dynamic_reconfigure client of sharc_node, once it answers (run())
+        self.live_changes = 0
+        self.live_refusals = 0
         self.box_min, self.box_max = list(map(float, safety["workspace_min"])), list(map(float, safety["workspace_max"]))
         self.period = 1.0 / args.rate
         self.lock = threading.Lock()
@@ -318,6 +325,7 @@ class Soak:
                     tare()
         except rospy.ServiceException:
             self.service_errors += 1
+        self.live_burst()
         for _ in range(self.rng.randint(1, 5)):
             msg = PoseArray()
             msg.header.frame_id = "iiwa_link_0"
@@ -333,6 +341,34 @@ class Soak:
             self.select_pub.publish(Int32(self.rng.randint(-1, 6)))
             time.sleep(0.05)
         self.restore_candidates()
+
+    def live_burst(self):
+        # Live parameter changes through dynamic_reconfigure, valid and refused (D <= 0), limits lowered
+        # only (the checker holds the commands to the YAML's), then the YAML's values back.
+        if self.reconf is None:
+            return
+        axes = ("damping_x", "damping_y", "damping_z")
+        try:
+            for _ in range(self.rng.randint(1, 3)):
+                kind = self.rng.randrange(5)
+                if kind == 0:
+                    change = {self.rng.choice(axes): self.rng.uniform(100.0, 400.0)}
+                elif kind == 1:
+                    change = {self.rng.choice(axes): self.rng.choice([0.0, -5.0])}
+                    self.live_refusals += 1
+                elif kind == 2:
+                    change = {"max_velocity": self.rng.uniform(0.3, 1.0) * self.v_max}
+                elif kind == 3:
+                    change = {"max_acceleration": self.rng.uniform(0.3, 1.0) * self.a_max}
+                else:
+                    change = {"shared": self.rng.random() < 0.5}
+                self.reconf.update_configuration(change)
+                self.live_changes += 1
+            restore = dict(zip(axes, self.damping))
+            restore.update(max_velocity=self.v_max, max_acceleration=self.a_max, shared=True)
+            self.reconf.update_configuration(restore)
+        except Exception:  # dynamic_reconfigure raises its own and rospy's errors on a slow reply
+            self.service_errors += 1
 
     def restore_candidates(self):
         msg = PoseArray()
@@ -389,6 +425,11 @@ class Soak:
         rospy.wait_for_service("/sharc_sim/operator_enabled", timeout=60)
         if not self.wait_for(lambda: self.status == "ok", 60):
             raise SystemExit(f"soak: sharc_node did not reach ok (status {self.status})")
+        try:
+            import dynamic_reconfigure.client
+            self.reconf = dynamic_reconfigure.client.Client("/sharc", timeout=30)
+        except Exception as e:  # a node built without it: the soak goes on without live changes
+            print(f"soak: no dynamic_reconfigure on /sharc ({e}); no live changes", flush=True)
         t_start = time.monotonic()
         t_end = t_start + a.duration
         t_fault = t_start + a.warmup * 0.5
@@ -453,6 +494,8 @@ class Soak:
             "all_released_at_end": bool(released and self.holds_entered == self.holds_released),
             "faults_injected": self.fault_count,
             "service_errors": self.service_errors,
+            "live_changes": self.live_changes,
+            "live_refusals_asked": self.live_refusals,
             "rss_kib_after_warmup": rss_warm,
             "rss_kib_end": rss_end,
             "rss_growth_kib": (rss_end - rss_warm) if rss_warm and rss_warm > 0 and rss_end > 0 else None,

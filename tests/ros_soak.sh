@@ -6,53 +6,24 @@
 #   usage: ros_soak.sh <bin dir with sharc_node, sharc_sim_node> <source dir> [seconds] [plant] [extra args]
 #   e.g.   scripts/ros_soak.sh (10 minutes, figures gated) or ctest -R ros_soak (60 s)
 set -euo pipefail
+source "$(dirname "$0")/ros_private_master.sh"
 
 bin=$1
 src=$2
 seconds=${3:-60}
 plant=${4:-ideal}
 shift $(( $# < 4 ? $# : 4 ))
-python=/usr/bin/python3  # Debian's interpreter: rospy and the message modules live in its dist-packages
 
-work=$(mktemp -d /tmp/sharc_ros_soak.XXXXXX)
-export ROS_HOME=$work/ros_home
-export ROS_LOG_DIR=$work/log
-export ROS_HOSTNAME=127.0.0.1
-unset ROS_IP
-mkdir -p "$ROS_HOME" "$ROS_LOG_DIR"
-port=$("$python" -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-export ROS_MASTER_URI=http://127.0.0.1:$port
+ros_private_master sharc_ros_soak
 
-pids=()
-status=1
-cleanup() {
-  for ((i = ${#pids[@]} - 1; i >= 0; i--)); do kill -INT "${pids[i]}" 2>/dev/null || true; done
-  for _ in $(seq 50); do
-    alive=0
-    for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
-    [ "$alive" = 0 ] && break
-    sleep 0.1
+ros_on_failure() {
+  for f in "$work"/node.log "$work"/sim.log; do
+    echo "---- $(basename "$f") (last 20 lines) ----"
+    tail -n 20 "$f" 2>/dev/null || true
   done
-  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
-  if [ "$status" != 0 ]; then
-    for f in "$work"/node.log "$work"/sim.log; do
-      echo "---- $(basename "$f") (last 20 lines) ----"
-      tail -n 20 "$f" 2>/dev/null || true
-    done
-  fi
-  rm -rf "$work"
 }
-trap cleanup EXIT
-trap 'exit 130' INT TERM
 
-setsid roscore -p "$port" >"$work/roscore.log" 2>&1 &
-pids+=($!)
-for _ in $(seq 150); do
-  "$python" -c "import rosgraph.masterapi as m, sys; sys.exit(0 if m.is_online() else 1)" 2>/dev/null && break
-  sleep 0.1
-done
-"$python" -c "import rosgraph.masterapi as m, sys; sys.exit(0 if m.is_online() else 1)" ||
-  { echo "roscore did not come up on port $port"; exit 1; }
+ros_start_roscore
 
 config=$src/config/default.yaml
 overlay=$src/ros/config/sim.yaml

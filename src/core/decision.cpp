@@ -162,15 +162,15 @@ void DecisionLayer::belief_rule(const Vec3& x_c) noexcept {
   const int selected = candidates_.selected();
   // The belief weighs the candidates against each other; only the classifier says whether the operator
   // heads for the winner now. Without that, a lone candidate (belief 1) would be chosen by any push.
-  const bool pushed = push_time_ + 1e-12 >= targets_config_->select_push_time &&
-                      top.classification.behaviour == Behaviour::Coinciding;
+  const bool pushed_toward_top = push_time_ + 1e-12 >= targets_config_->select_push_time &&
+                                 top.classification.behaviour == Behaviour::Coinciding;
   if (selected < 0) {
-    if (armed_ && pushed && top.selectable && top.belief >= thresholds_.belief_select)
+    if (armed_ && pushed_toward_top && top.selectable && top.belief >= thresholds_.belief_select)
       transition(DecisionEvent::Selected, x_c, best);
     return;
   }
   // The evidence turned: another candidate is now the operator's likely goal, or none is the selected one.
-  if (best != selected && pushed && top.selectable && top.belief >= thresholds_.belief_switch) {
+  if (best != selected && pushed_toward_top && top.selectable && top.belief >= thresholds_.belief_switch) {
     transition(DecisionEvent::Switched, x_c, best);
   } else if (candidates_[static_cast<std::size_t>(selected)].belief < thresholds_.belief_release) {
     transition(DecisionEvent::Released, x_c);

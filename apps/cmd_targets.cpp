@@ -26,9 +26,9 @@ namespace sharc::cli {
 namespace {
 
 struct Dwell {
-  double t = 0.0;
+  double t = 0.0;  //!< [s] the stop's start
   Vec3 position{Vec3::Zero()};
-  int place = -1;  //!< the store's index right after the dwell
+  int place = -1;  //!< the store's index right after the visit; -1: a pause passed through
 };
 
 // The stream's columns: the replay format (t,x,y,z,fx,fy,fz[,qx..qw]...), or a pose-only CSV
@@ -47,9 +47,11 @@ struct TargetsOptions {
   bool json = false;
 };
 
-// What the stream shows: every dwell, the places they make, and the stream's span.
+// What the stream shows: every dwell (a stop left turning: a visit), the pauses passed through, the
+// places the dwells make, and the stream's span.
 struct Extraction {
   std::vector<Dwell> dwells;
+  std::vector<Dwell> passes;
   LearnedTargetStore store;
   double seconds = 0.0;
 };
@@ -92,7 +94,8 @@ Extraction extract(const TargetsOptions& opt, const ControllerConfig& config, co
   const int cx = table.column("x"), cy = table.column("y"), cz = table.column("z");
   WrenchPreprocessor wrench(config.wrench);
   DwellDetector detector(config.target_learning);
-  Extraction e{{}, LearnedTargetStore(config.target_learning), 0.0};
+  Extraction e{{}, {}, LearnedTargetStore(config.target_learning), 0.0};
+  double left_start = 0.0;  // [s] the start of the stop not yet left
   const double t0 = ct >= 0 ? table.rows[0][static_cast<std::size_t>(ct)] : 0.0;
   double t = t0;
   for (std::size_t i = 0; i < table.rows.size(); ++i) {
@@ -109,11 +112,14 @@ Extraction extract(const TargetsOptions& opt, const ControllerConfig& config, co
     const Vec3 p(row[static_cast<std::size_t>(cx)], row[static_cast<std::size_t>(cy)], row[static_cast<std::size_t>(cz)]);
     bool ok = true;
     const double force = preprocessed_force(table, i, dt, wrench, ok);
-    if (detector.update(dt, p, force, ok)) {
-      const int place = e.store.record_dwell(detector.dwell_position());
-      // The stop's start: the dwell is reported dwell_time after it.
-      e.dwells.push_back(Dwell{t - config.target_learning.dwell_time, detector.dwell_position(), place});
-    }
+    const bool was_leaving = detector.leaving();
+    const DwellEvents events = detector.update(dt, p, force, ok);
+    if (events.visit)
+      e.dwells.push_back(Dwell{left_start, events.left_position, e.store.record_dwell(events.left_position)});
+    else if (events.left)
+      e.passes.push_back(Dwell{left_start, events.left_position, -1});
+    // A stop is reported dwell_time after it began; a second one before it is left is the same stop.
+    if (events.stopped && (!was_leaving || events.left)) left_start = t - config.target_learning.dwell_time;
     if (ok && i > 0) e.store.advance(dt);
   }
   e.seconds = t - t0;
@@ -139,6 +145,9 @@ void print_json(const TargetsOptions& opt, const Extraction& e, const std::vecto
   j["dwells"] = nlohmann::json::array();
   for (const Dwell& d : e.dwells)
     j["dwells"].push_back({{"t", d.t}, {"position", {d.position.x(), d.position.y(), d.position.z()}}});
+  j["passes"] = nlohmann::json::array();
+  for (const Dwell& d : e.passes)
+    j["passes"].push_back({{"t", d.t}, {"position", {d.position.x(), d.position.y(), d.position.z()}}});
   j["places"] = nlohmann::json::array();
   const auto places = e.store.places();
   for (std::size_t i = 0; i < places.size(); ++i) {
@@ -155,7 +164,7 @@ void print_json(const TargetsOptions& opt, const Extraction& e, const std::vecto
 
 void print_places(const TargetsOptions& opt, const Extraction& e, const std::vector<double>& spacing) {
   const auto places = e.store.places();
-  std::cout << e.dwells.size() << " dwells, " << places.size() << " places (" << e.store.num_candidates()
+ std::cout << e.dwells.size() << " dwells (" << e.passes.size() << " more pauses passed through), " << places.size() << " places (" << e.store.num_candidates()
             << " candidates); wrote " << opt.out << "\n";
   for (std::size_t i = 0; i < places.size(); ++i)
     std::cout << "  " << std::fixed << std::setprecision(3) << "[" << places[i].position.x() << ", "
@@ -178,6 +187,10 @@ void write_plot(const TargetsOptions& opt, const ControllerConfig& config, const
   stops.stream() << "# x y [m] of each dwell\n";
   for (const Dwell& d : e.dwells) stops.stream() << d.position.x() << ' ' << d.position.y() << '\n';
   stops.commit();
+  io::AtomicFile passes(dir / (stem + ".passes.dat"));
+  passes.stream() << "# x y [m] of each pause passed through\n";
+  for (const Dwell& d : e.passes) passes.stream() << d.position.x() << ' ' << d.position.y() << '\n';
+  passes.commit();
   io::AtomicFile places_file(dir / (stem + ".places.dat"));
   places_file.stream() << "# x y [m], visits, candidate (1/0)\n";
   for (const PlaceState& p : e.store.places())
@@ -191,7 +204,8 @@ void write_plot(const TargetsOptions& opt, const ControllerConfig& config, const
      << "set xlabel 'x [m] (base frame)'\nset ylabel 'y [m] (base frame)'\nset size ratio -1\nset grid\n"
      << "set key outside bottom center vertical\n"
      << "plot '" << stem << ".path.dat' using 1:2 with lines lc rgb '#bbbbbb' title 'path', \\\n"
-     << "     '" << stem << ".dwells.dat' using 1:2 with points pt 1 ps 1.5 lc rgb '#1f77b4' title 'dwell', \\\n"
+     << "     '" << stem << ".dwells.dat' using 1:2 with points pt 1 ps 1.5 lc rgb '#1f77b4' title 'dwell (a stop left turning)', \\\n"
+     << "     '" << stem << ".passes.dat' using 1:2 with points pt 6 ps 1.2 lc rgb '#ff7f0e' title 'pause passed through (not a visit)', \\\n"
      << "     '" << stem << ".places.dat' using 1:($4 > 0 ? $2 : 1/0):(" << r
      << ") with circles lc rgb '#d62728' lw 2 title 'candidate (visited twice or more; circle: " << r
      << " m merge radius)', \\\n"

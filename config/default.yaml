@@ -80,11 +80,13 @@ targets:  # target prediction, Sec. 6
 target_learning:  # targets from demonstration: dwells become candidate places
   dwell_speed: 0.03        # a dwell: the measured speed (low-passed) stays below this (4.5 mm in dwell_time) ... [m/s]
   dwell_time: 0.15         # ... for at least this long [s]
-  move_speed: 0.05         # a stop counts once: the next dwell needs the speed above this first (at least dwell_speed) [m/s]
+  move_speed: 0.05         # a stop counts once: the next needs the speed above this first (at least dwell_speed), or the stop left by turn_distance [m/s]
   speed_filter_time: 0.05  # time constant of the low-pass on the measured speed [s]
   dwell_force: 20          # a push above this while the robot stands is a stall against a limit, not a dwell [N]
   merge_radius: 0.05       # a dwell this close to a place in the horizontal plane is a visit to it; two places this close merge [m]
   merge_height: 0.1        # ... and at most this far above or below it (the hand lowers to grasp; a shelf above is another place) [m]
+  turn_distance: 0.05      # a stop's way in is the last this much of the path; its way out, the first this much after it [m]
+  turn_angle: 1.05         # a stop is a visit when the way out turns from the way in by at least this, 60 deg (0: every stop) [rad]
   promote_visits: 2        # a place visited this often is a selectable candidate
   position_memory: 8       # a place's position is the mean of its last visits, about this many (a moved fixture is followed)
   forget_time: 900         # a place unvisited for this much operating time (cycles that are Ok) is forgotten [s]

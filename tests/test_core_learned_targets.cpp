@@ -15,38 +15,127 @@ using namespace sharc;
 namespace {
 constexpr double kDt = 0.001;
 
-// Feeds `steps` cycles at constant velocity `v` from `p`, returning how many dwells were reported.
+// Feeds `steps` cycles at constant velocity `v` from `p`, returning how many stops were reported; adds
+// the visits (stops left turning) to `visits` and the last one's position to `last_visit`.
 int feed(DwellDetector& d, Vec3& p, const Vec3& v, int steps, double force = 0.0, bool ok = true,
-         Vec3* last_dwell = nullptr) {
-  int dwells = 0;
+         int* visits = nullptr, Vec3* last_visit = nullptr, double dt = kDt) {
+  int stops = 0;
   for (int i = 0; i < steps; ++i) {
-    p += v * kDt;
-    if (d.update(kDt, p, force, ok)) {
-      ++dwells;
-      if (last_dwell) *last_dwell = d.dwell_position();
-    }
+    p += v * dt;
+    const DwellEvents e = d.update(dt, p, force, ok);
+    stops += e.stopped ? 1 : 0;
+    if (e.visit && visits) ++*visits;
+    if (e.visit && last_visit) *last_visit = e.left_position;
   }
-  return dwells;
+  return stops;
 }
 }  // namespace
 
-TEST(DwellDetector, AStopOfDwellTimeIsOneDwellAtItsMeanPosition) {
+TEST(DwellDetector, AStopOfDwellTimeIsOneStopAtItsMeanPosition) {
   const TargetLearningConfig cfg;  // dwell_speed 0.03 m/s, dwell_time 0.15 s, move_speed 0.05 m/s
   DwellDetector d(cfg);
   Vec3 p(0.5, 0.1, 0.3);
-  // Standing from the first cycle: the dwell is reported once its time has passed, not before.
+  // Standing from the first cycle: the stop is reported once its time has passed, not before.
   EXPECT_EQ(feed(d, p, Vec3::Zero(), 149), 0);
-  Vec3 at = Vec3::Zero();
-  EXPECT_EQ(feed(d, p, Vec3::Zero(), 2, 0.0, true, &at), 1);
-  EXPECT_NEAR((at - Vec3(0.5, 0.1, 0.3)).norm(), 0.0, 1e-12);
-  // Standing on, or creeping at 2 cm/s: still the same stop, no second dwell.
+  EXPECT_EQ(feed(d, p, Vec3::Zero(), 2), 1);
+  EXPECT_NEAR((d.dwell_position() - Vec3(0.5, 0.1, 0.3)).norm(), 0.0, 1e-12);
+  EXPECT_TRUE(d.leaving());
+  // Standing on, or creeping at 2 cm/s for 2 s (4 cm, under turn_distance): still the same stop.
   EXPECT_EQ(feed(d, p, Vec3::Zero(), 2000), 0);
   EXPECT_EQ(feed(d, p, Vec3(0.02, 0, 0), 2000), 0);
-  // Moving at 0.1 m/s: no dwell; stopping again: one more.
+  // Moving at 0.1 m/s: no stop; stopping again: one more.
   EXPECT_EQ(feed(d, p, Vec3(0.1, 0, 0), 1000), 0);
   const Vec3 stop = p;
-  EXPECT_EQ(feed(d, p, Vec3::Zero(), 1000, 5.0, true, &at), 1) << "a hand resting on the handle still dwells";
-  EXPECT_LT((at - stop).norm(), 0.002) << "the mean over the dwell: the low-passed speed settles within mm";
+  EXPECT_EQ(feed(d, p, Vec3::Zero(), 1000, 5.0), 1) << "a hand resting on the handle still stops";
+  EXPECT_LT((d.dwell_position() - stop).norm(), 0.002) << "the mean over the stop: the low-passed speed settles within mm";
+}
+
+TEST(DwellDetector, AStopIsAVisitWhenTheWayOutTurnsFromTheWayIn) {
+  const TargetLearningConfig cfg;  // turn_distance 0.05 m, turn_angle 60 deg
+  {
+    // In along +x, out along -x (back where it came from): a visit, reported 5 cm out, at the stop.
+    DwellDetector d(cfg);
+    Vec3 p = Vec3::Zero();
+    int visits = 0;
+    Vec3 at = Vec3::Zero();
+    feed(d, p, Vec3(0.1, 0, 0), 2000);  // 0.2 m in
+    const Vec3 stop = p;
+    EXPECT_EQ(feed(d, p, Vec3::Zero(), 500), 1);
+    feed(d, p, Vec3(-0.1, 0, 0), 490, 0.0, true, &visits);  // 4.9 cm out: not left yet
+    EXPECT_EQ(visits, 0);
+    EXPECT_TRUE(d.leaving());
+    feed(d, p, Vec3(-0.1, 0, 0), 20, 0.0, true, &visits, &at);
+    EXPECT_EQ(visits, 1);
+    EXPECT_FALSE(d.leaving());
+    EXPECT_LT((at - stop).norm(), 0.002);
+  }
+  {
+    // Out at 90 deg to the way in (a corner): a visit; out at 45 deg: a pause on the way.
+    for (const auto& [out, expected] : {std::pair{Vec3(0, 0.1, 0), 1}, std::pair{Vec3(0.0707, 0.0707, 0), 0}}) {
+      DwellDetector d(cfg);
+      Vec3 p = Vec3::Zero();
+      int visits = 0;
+      feed(d, p, Vec3(0.1, 0, 0), 2000);
+      ASSERT_EQ(feed(d, p, Vec3::Zero(), 500), 1);
+      feed(d, p, out, 1000, 0.0, true, &visits);
+      EXPECT_EQ(visits, expected) << out.transpose();
+    }
+  }
+  {
+    // Straight on after the pause (hesitating on the way): left, but no visit.
+    DwellDetector d(cfg);
+    Vec3 p = Vec3::Zero();
+    int visits = 0;
+    feed(d, p, Vec3(0.1, 0, 0), 2000);
+    ASSERT_EQ(feed(d, p, Vec3::Zero(), 500), 1);
+    feed(d, p, Vec3(0.1, 0, 0), 1000, 0.0, true, &visits);
+    EXPECT_EQ(visits, 0);
+    EXPECT_FALSE(d.leaving());
+  }
+  {
+    // Standing from the first cycle (no way in): nothing says it was passed through, so a visit.
+    DwellDetector d(cfg);
+    Vec3 p = Vec3::Zero();
+    int visits = 0;
+    ASSERT_EQ(feed(d, p, Vec3::Zero(), 500), 1);
+    feed(d, p, Vec3(0.1, 0, 0), 1000, 0.0, true, &visits);
+    EXPECT_EQ(visits, 1);
+  }
+}
+
+TEST(DwellDetector, TheWayInIsTheSameAtAnyRate) {
+  // The way in fades by distance travelled, not by time: an L-shaped approach (0.2 m along +x, then 3 cm
+  // along +y) and out along +y is judged alike at 1 kHz and 100 Hz. Of the last 5 cm travelled, 3 cm
+  // were along +y, so the way in points about 53 deg from x; out along +y is 37 deg from it: no visit.
+  // Out along -x instead turns 127 deg: a visit.
+  const TargetLearningConfig cfg;
+  for (const double dt : {0.001, 0.01}) {
+    const int per_second = static_cast<int>(std::lround(1.0 / dt));
+    for (const auto& [out, expected] : {std::pair{Vec3(0, 0.1, 0), 0}, std::pair{Vec3(-0.1, 0, 0), 1}}) {
+      DwellDetector d(cfg);
+      Vec3 p = Vec3::Zero();
+      int visits = 0;
+      feed(d, p, Vec3(0.1, 0, 0), 2 * per_second, 0.0, true, nullptr, nullptr, dt);
+      feed(d, p, Vec3(0, 0.1, 0), 3 * per_second / 10, 0.0, true, nullptr, nullptr, dt);
+      ASSERT_EQ(feed(d, p, Vec3::Zero(), per_second / 2, 0.0, true, nullptr, nullptr, dt), 1) << dt;
+      feed(d, p, out, per_second, 0.0, true, &visits, nullptr, dt);
+      EXPECT_EQ(visits, expected) << "dt " << dt << " out " << out.transpose();
+    }
+  }
+}
+
+TEST(DwellDetector, LeavingAStopSlowlyArmsTheNextOne) {
+  // From one stop to the next 10 cm away at 4 cm/s, above dwell_speed but never above move_speed:
+  // leaving the first by turn_distance lets the second count.
+  const TargetLearningConfig cfg;
+  DwellDetector d(cfg);
+  Vec3 p = Vec3::Zero();
+  feed(d, p, Vec3(0.1, 0, 0), 2000);
+  ASSERT_EQ(feed(d, p, Vec3::Zero(), 500), 1);
+  int visits = 0;
+  feed(d, p, Vec3(-0.04, 0, 0), 2500, 0.0, true, &visits);  // 10 cm back: the first stop was a visit
+  EXPECT_EQ(visits, 1);
+  EXPECT_EQ(feed(d, p, Vec3::Zero(), 500), 1) << "the second stop counts";
 }
 
 TEST(DwellDetector, SlowMotionAPushAgainstALimitAndHoldsDoNotCount) {
@@ -55,13 +144,13 @@ TEST(DwellDetector, SlowMotionAPushAgainstALimitAndHoldsDoNotCount) {
     DwellDetector d(cfg);
     Vec3 p = Vec3::Zero();
     feed(d, p, Vec3(0.1, 0, 0), 500);
-    EXPECT_EQ(feed(d, p, Vec3(0.04, 0, 0), 3000), 0) << "0.04 m/s is above dwell_speed: moving, not dwelling";
+    EXPECT_EQ(feed(d, p, Vec3(0.04, 0, 0), 3000), 0) << "0.04 m/s is above dwell_speed: moving, not stopping";
   }
   {
     DwellDetector d(cfg);
     Vec3 p = Vec3::Zero();
     feed(d, p, Vec3(0.1, 0, 0), 500);
-    EXPECT_EQ(feed(d, p, Vec3::Zero(), 3000, 30.0), 0) << "standing under a 30 N push is a stall, not a dwell";
+    EXPECT_EQ(feed(d, p, Vec3::Zero(), 3000, 30.0), 0) << "standing under a 30 N push is a stall, not a stop";
   }
   {
     DwellDetector d(cfg);
@@ -71,9 +160,20 @@ TEST(DwellDetector, SlowMotionAPushAgainstALimitAndHoldsDoNotCount) {
     EXPECT_EQ(feed(d, p, Vec3::Zero(), 100, 0.0, /*ok=*/false), 0);
     // Released, the robot still stands where the hold stopped it: that stop is the hold's, not a dwell.
     EXPECT_EQ(feed(d, p, Vec3::Zero(), 3000), 0);
-    // Moving again, then stopping: a dwell.
+    // Moving again, then stopping: a stop.
     feed(d, p, Vec3(0.1, 0, 0), 500);
     EXPECT_EQ(feed(d, p, Vec3::Zero(), 3000), 1);
+  }
+  {
+    // A stop, then a hold: the stop is still left (and judged) when the operator goes on.
+    DwellDetector d(cfg);
+    Vec3 p = Vec3::Zero();
+    int visits = 0;
+    feed(d, p, Vec3(0.1, 0, 0), 2000);
+    ASSERT_EQ(feed(d, p, Vec3::Zero(), 500), 1);
+    feed(d, p, Vec3::Zero(), 100, 0.0, /*ok=*/false);
+    feed(d, p, Vec3(-0.1, 0, 0), 1000, 0.0, true, &visits);
+    EXPECT_EQ(visits, 1);
   }
 }
 
@@ -233,18 +333,20 @@ TEST(LearnedTargets, TheControllerLearnsAPlaceOnTheSecondVisitAndSelectsIt) {
   EXPECT_EQ(controller.candidates().size(), 0u) << "a new workcell: no candidates";
   const Vec3 home(0.0, 0.0, 0.0), place(0.3, 0.1, 0.0);
   test::Loop loop(controller, home);
-  loop.run(300, [](const Output&) { return Vec3::Zero(); });  // at rest at the start: a dwell
-  ASSERT_EQ(store.size(), 1u);
+  loop.run(300, [](const Output&) { return Vec3::Zero(); });  // at rest at the start: a stop
+  EXPECT_EQ(store.size(), 0u) << "a stop is a visit once it is left, turning";
+  EXPECT_TRUE(store.pending_stop().valid);
   reach(loop, place, 0.5);
-  EXPECT_EQ(store.size(), 2u) << "the start and the place";
-  EXPECT_EQ(controller.candidates().size(), 0u) << "one visit each: no candidate yet";
+  EXPECT_EQ(store.size(), 1u) << "the start, left 5 cm toward the place (no way in: a visit)";
   reach(loop, home, 0.5);
+  EXPECT_EQ(store.size(), 2u) << "the place, left back the way it came";
+  EXPECT_EQ(controller.candidates().size(), 0u) << "one visit each: no candidate yet";
+  reach(loop, place, 0.5);
   ASSERT_EQ(controller.candidates().size(), 1u) << "the second visit promotes the start";
   EXPECT_LT((controller.candidates()[0].position - home).norm(), 0.006);
-  reach(loop, place, 0.5);
+  reach(loop, home, 0.5);
   ASSERT_EQ(controller.candidates().size(), 2u) << "and the place";
   EXPECT_LT((controller.candidates()[1].position - place).norm(), 0.006);
-  reach(loop, home, 0.5);
   // The third trip: the controller now predicts the place and carries the operator there.
   bool selected = false;
   loop.run(20000, [&](const Output& o) { return Vec3(15.0 * (place - o.pose_command.position).normalized()); }, [&](const Output& o) {
@@ -253,10 +355,18 @@ TEST(LearnedTargets, TheControllerLearnsAPlaceOnTheSecondVisitAndSelectsIt) {
     return (o.pose_command.position - place).norm() < 0.005;
   });
   EXPECT_TRUE(selected) << "a learned candidate is selected like a typed one";
-  // The controller outlives nothing: a new one on the same store starts with what was learned.
+  loop.run(500, [](const Output&) { return Vec3::Zero(); });  // the session ends standing at the place
+  ASSERT_TRUE(store.pending_stop().valid);
+  const unsigned place_visits = store.places()[1].visits;
+  // The controller outlives nothing: a new one on the same store starts with what was learned, and the
+  // stop the last session ended in is left (turning) as the next one starts from home: one more visit.
   Controller next(cfg, test::rule_model());
   next.attach_target_store(&store);
   EXPECT_EQ(next.candidates().size(), 2u);
+  test::Loop next_loop(next, home);
+  next_loop.run(1, [](const Output&) { return Vec3::Zero(); });
+  EXPECT_EQ(store.places()[1].visits, place_visits + 1);
+  EXPECT_FALSE(store.pending_stop().valid);
   next.forget_learned_targets();
   EXPECT_EQ(next.candidates().size(), 0u);
   EXPECT_EQ(store.size(), 0u);

@@ -87,7 +87,8 @@ TEST(LearnedTargetsFile, BadPlacesAreRefusedAtTheirKey) {
 
 TEST(LearnedTargetsFile, SharcTargetsFindsTheStopsOfAPoseStream) {
   // A pose-only stream at 50 Hz (no t column: --dt): the hand goes home -> A -> B -> A -> B -> home,
-  // 0.5 s still at each, moving at 0.2 m/s in between; a 0.06 s pause half-way is too short to count.
+  // 0.5 s still at each, moving at 0.2 m/s in between; a 0.06 s pause half-way is too short to count,
+  // and a 0.5 s pause half-way from home to A is passed through (straight on: no visit).
   const Vec3 home(0.5, 0.0, 0.45), a(0.45, 0.4, 0.25), b(0.45, -0.4, 0.25);
   const std::vector<Vec3> route{home, a, b, a, b, home};
   const double dt = 0.02;
@@ -103,7 +104,7 @@ TEST(LearnedTargetsFile, SharcTargetsFindsTheStopsOfAPoseStream) {
     for (int i = 1; i <= steps; ++i) {
       row(route[leg] + d * (static_cast<double>(i) / steps));
       if (i == steps / 2)
-        for (int k = 0; k < 3; ++k) row(route[leg] + d * (static_cast<double>(i) / steps));
+        for (int k = 0; k < (leg == 0 ? 25 : 3); ++k) row(route[leg] + d * (static_cast<double>(i) / steps));
     }
   }
   const auto input = scratch("stream.csv");
@@ -114,8 +115,9 @@ TEST(LearnedTargetsFile, SharcTargetsFindsTheStopsOfAPoseStream) {
                          " > /dev/null").c_str()), 0);
   const ControllerConfig c = controller_config(load_yaml(out));
   EXPECT_EQ(c.targets.source, TargetSource::Learned);
-  ASSERT_EQ(c.targets.learned.size(), 3u) << "home, A and B; the short pause is no dwell";
-  const std::array<std::pair<Vec3, unsigned>, 3> expected{{{home, 2u}, {a, 2u}, {b, 2u}}};
+  ASSERT_EQ(c.targets.learned.size(), 3u) << "home, A and B; neither pause is a visit";
+  // Home is left once: the stream ends standing there, a stop not left yet.
+  const std::array<std::pair<Vec3, unsigned>, 3> expected{{{home, 1u}, {a, 2u}, {b, 2u}}};
   for (std::size_t i = 0; i < 3; ++i) {
     EXPECT_LT((c.targets.learned[i].position - expected[i].first).norm(), 1e-3) << i;
     EXPECT_EQ(c.targets.learned[i].visits, expected[i].second) << i;

@@ -261,7 +261,7 @@ TEST(RealTime, UpdateWhileLearningTargetsNeverAllocates) {
   ControllerConfig cfg = test::test_config();
   cfg.targets.source = TargetSource::Both;
   cfg.targets.candidates = {Vec3(0.3, 0.0, 0.0), Vec3(-0.3, 0.0, 0.0)};
-  cfg.target_learning.forget_time = 100.0;
+  cfg.target_learning.forget_time = 150.0;
   cfg.admittance.damping = Vec3(60.0, 60.0, 60.0);  // quick moves: many dwells in the run
   Controller controller(cfg, test::rule_model());
   // Passive: the robot rests where the hand leaves it, so every rest is a dwell (the candidates are still
@@ -276,7 +276,7 @@ TEST(RealTime, UpdateWhileLearningTargetsNeverAllocates) {
   g_news = 0;
   g_mallocs = 0;
   g_counting = true;
-  for (int i = 0; i < 300000; ++i) {
+  for (int i = 0; i < 450000; ++i) {
     // The operator pushes with 15 N toward a goal, lets go within 1 cm and rests 1 s there (a dwell),
     // then picks the next: one of four places (they recur and are promoted) or, two times in three, a
     // random one (the store fills and replaces, and forgets).
@@ -295,7 +295,7 @@ TEST(RealTime, UpdateWhileLearningTargetsNeverAllocates) {
       in.wrench_sensor.force = 15.0 * to_goal.normalized();
     }
     if (i % 50021 == 0) controller.teach_target();
-    if (i % 147003 == 0) controller.forget_learned_targets();
+    if (i % 220001 == 0) controller.forget_learned_targets();
     if (i % 9973 == 0) in.sample_age = 1.0;  // a stale sample: a hold, which ends any stop
     controller.update(in, out);
     in.sample_age = 0.0;

@@ -256,8 +256,8 @@ TEST(WebSession, LearnedPlacesFromTheHandsStopsAreShownAndOutliveARestart) {
   settle(s);
   const Vec3 start = s.handle();
   const Vec3 place = start + Vec3(0.15, 0.10, 0.0);
-  // Two stops at the place, with a trip back to the start between: a dwell each, the second promotes it.
-  for (const Vec3& to : {place, start, place}) {
+  // Two stops at the place, each left back toward the start: a visit each, the second promotes it.
+  for (const Vec3& to : {place, start, place, start}) {
     s.grab(to.x(), to.y());
     run(s, 2.5);
   }

@@ -208,6 +208,7 @@ bool Controller::set_candidates(std::span<const Vec3> positions) noexcept {
 
 void Controller::attach_target_store(LearnedTargetStore* store) noexcept {
   attached_store_ = store;
+  dwell_.resume(this->store().pending_stop());
   if (config_->targets.source != TargetSource::Given) refresh_candidates();
 }
 
@@ -239,12 +240,13 @@ void Controller::learn_targets(double dt, const Pose& measured, bool valid, doub
   }
   if (config_->targets.source == TargetSource::Given) return;
   LearnedTargetStore& places = store();
-  const bool dwelled = dwell_.update(dt, measured.position, force_measured, ok);
-  if (dwelled) (void)places.record_dwell(dwell_.dwell_position());
+  const DwellEvents events = dwell_.update(dt, measured.position, force_measured, ok);
+  if (events.visit) (void)places.record_dwell(events.left_position);
+  places.keep_pending_stop(dwell_.pending_stop());
   if (ok) places.advance(dt);
-  // Refreshing restarts the decision: only at a dwell (the robot stands, as between two actions) or
+  // Refreshing restarts the decision: only at a stop (the robot stands, as between two actions) or
   // while nothing is selected, never under a target being executed.
-  if (places.revision() != store_revision_ && (dwelled || decision_.selected() < 0)) refresh_candidates();
+  if (places.revision() != store_revision_ && (events.stopped || decision_.selected() < 0)) refresh_candidates();
 }
 
 bool Controller::select_target(int index) noexcept {

@@ -34,40 +34,74 @@ void DwellDetector::reset(bool armed) noexcept {
   has_previous_ = false;
   armed_ = armed;
   speed_ = 0.0;
+  stop_in_progress_ends();
+  way_in_ = Vec3::Zero();
+  pending_ = PendingStop{};
+}
+
+void DwellDetector::resume(const PendingStop& stop) noexcept {
+  if (pending_.valid || !stop.valid || !stop.position.allFinite() || !stop.way_in.allFinite()) return;
+  pending_ = stop;
+  dwell_position_ = stop.position;
+}
+
+void DwellDetector::stop_in_progress_ends() noexcept {
   elapsed_ = 0.0;
   sum_ = Vec3::Zero();
 }
 
-bool DwellDetector::update(double dt, const Vec3& position_measured, double force_measured, bool ok) noexcept {
+DwellEvents DwellDetector::update(double dt, const Vec3& position_measured, double force_measured, bool ok) noexcept {
+  DwellEvents events;
   if (!ok || !(dt > 0.0) || !std::isfinite(dt) || !position_measured.allFinite() || !std::isfinite(force_measured)) {
-    // A hold stops the robot, not the operator: nothing of it counts, and the next dwell needs motion.
-    reset(false);
-    return false;
+    // A hold stops the robot, not the operator: nothing of it counts, and the next stop needs motion.
+    // A stop made before it is still left (or not) as the operator goes on.
+    has_previous_ = false;
+    armed_ = false;
+    speed_ = 0.0;
+    stop_in_progress_ends();
+    return events;
   }
   if (!has_previous_) {
     previous_ = position_measured;
     has_previous_ = true;
     speed_ = 0.0;
   }
-  const double raw = (position_measured - previous_).norm() / dt;
+  const Vec3 step = position_measured - previous_;
+  const double raw = step.norm() / dt;
   previous_ = position_measured;
   const double a = config_.speed_filter_time > 0.0 ? std::min(1.0, dt / config_.speed_filter_time) : 1.0;
   speed_ += a * (raw - speed_);
+  way_in_ = std::max(0.0, 1.0 - step.norm() / config_.turn_distance) * way_in_ + step;
+
+  if (pending_.valid) {
+    const Vec3 way_out = position_measured - pending_.position;
+    if (way_out.norm() >= config_.turn_distance) {
+      pending_.valid = false;
+      events.left = true;
+      events.left_position = pending_.position;
+      armed_ = true;  // left by turn_distance, however slowly: the next stop may count
+      // No way in to speak of (the robot stood from the start): nothing says the operator passed through.
+      const double in = pending_.way_in.norm();
+      events.visit = in < 0.5 * config_.turn_distance ||
+                     way_out.dot(pending_.way_in) <= std::cos(config_.turn_angle) * way_out.norm() * in;
+    }
+  }
 
   if (speed_ >= config_.move_speed) armed_ = true;  // moving: the next stop may count
   if (!armed_ || speed_ >= config_.dwell_speed || force_measured > config_.dwell_force) {
-    elapsed_ = 0.0;
-    sum_ = Vec3::Zero();
-    return false;
+    stop_in_progress_ends();
+    return events;
   }
   elapsed_ += dt;
   sum_ += dt * position_measured;
-  if (elapsed_ < config_.dwell_time) return false;
+  if (elapsed_ < config_.dwell_time) return events;
+  events.stopped = true;
+  // A second stop before the first is left is the same stop: it keeps the first one's place and way in.
   dwell_position_ = sum_ / elapsed_;
-  armed_ = false;  // one dwell per stop
-  elapsed_ = 0.0;
-  sum_ = Vec3::Zero();
-  return true;
+  if (!pending_.valid) pending_ = PendingStop{true, dwell_position_, way_in_};
+  armed_ = false;  // one stop per standstill
+  stop_in_progress_ends();
+  return events;
 }
 
 // ---- the store ------------------------------------------------------------------------------------
@@ -189,6 +223,7 @@ bool LearnedTargetStore::teach(const Vec3& position) noexcept {
 
 void LearnedTargetStore::clear() noexcept {
   count_ = 0;
+  pending_stop_ = PendingStop{};
   ++revision_;
 }
 

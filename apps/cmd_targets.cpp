@@ -164,7 +164,7 @@ void print_json(const TargetsOptions& opt, const Extraction& e, const std::vecto
 
 void print_places(const TargetsOptions& opt, const Extraction& e, const std::vector<double>& spacing) {
   const auto places = e.store.places();
- std::cout << e.dwells.size() << " dwells (" << e.passes.size() << " more pauses passed through), " << places.size() << " places (" << e.store.num_candidates()
+  std::cout << e.dwells.size() << " dwells (" << e.passes.size() << " more pauses passed through), " << places.size() << " places (" << e.store.num_candidates()
             << " candidates); wrote " << opt.out << "\n";
   for (std::size_t i = 0; i < places.size(); ++i)
     std::cout << "  " << std::fixed << std::setprecision(3) << "[" << places[i].position.x() << ", "

@@ -318,3 +318,38 @@ TEST(MlpFast, BatchOfExtremeAndNonFiniteInputsMatchesOneCallEach) {
     }
   }
 }
+
+TEST(MlpFast, BatchSharingTheFirstInputEqualsThePerLaneOrderBitForBit) {
+  // The controller's batches share the first input (the force norm): the lanes then take each hidden
+  // unit's term of it once. A batch whose last row differs in that input takes the per-lane order;
+  // every other row must come out bit for bit the same as in the shared batch. Saturating weights and
+  // extreme inputs included.
+  Rng rng(13);
+  for (double weight_scale : {1.0, 2.0, 40.0}) {
+    const MlpModel m = random_model(rng, {3, 25, 4}, Activation::Tanh, weight_scale);
+    for (int width : {2, 4, 8}) {
+      MlpClassifier classifier(m, width);
+      MlpWorkspace ws = classifier.workspace();
+      for (std::size_t count : {2u, 3u, 5u, 8u, 9u, 16u, 17u}) {
+        for (double force : {0.0, 0.7, -2.5, 35.0, 1e6}) {
+          std::vector<double> shared(3 * count), mixed;
+          for (std::size_t i = 0; i < count; ++i) {
+            shared[3 * i] = force;
+            shared[3 * i + 1] = rng.normal(0.0, 3.0);
+            shared[3 * i + 2] = rng.normal(0.0, 3.0);
+          }
+          mixed = shared;
+          mixed[3 * (count - 1)] = force + 1.0;
+          std::vector<double> a(count * kMaxClasses), b(count * kMaxClasses);
+          classifier.classify_batch(count, shared.data(), a.data(), kMaxClasses, ws);
+          classifier.classify_batch(count, mixed.data(), b.data(), kMaxClasses, ws);
+          for (std::size_t i = 0; i + 1 < count; ++i) {
+            for (std::size_t k = 0; k < 4; ++k)
+              EXPECT_EQ(a[i * kMaxClasses + k], b[i * kMaxClasses + k])
+                  << "width " << width << ", count " << count << ", force " << force << ", row " << i;
+          }
+        }
+      }
+    }
+  }
+}

@@ -226,11 +226,16 @@ template <int W>
 // partial sum, give four independent tanh chains.
 constexpr std::size_t kMaxLaneInputs = 8;
 
+// `first`: when every lane holds the same first input (the force norm, common to all candidates), unit
+// j's term of it, w0 + x0 w1, computed once instead of once per lane: the same operation on the same
+// operands, so the same value.
 template <int B, std::size_t NIn>
 [[gnu::always_inline]] inline Vd<B> hidden_unit(const double* w0, std::size_t rp0, std::size_t n_in,
-                                                 const Vd<B>* xv, std::size_t j) noexcept {
+                                                 const Vd<B>* xv, const double* first, std::size_t j) noexcept {
   Vd<B> z;
-  if (NIn == 3 || (NIn == 0 && n_in == 3)) {
+  if (NIn == 3 && first != nullptr) {
+    z = *first + xv[1] * w0[2 * rp0 + j] + xv[2] * w0[3 * rp0 + j];
+  } else if (NIn == 3 || (NIn == 0 && n_in == 3)) {
     z = w0[j] + xv[0] * w0[rp0 + j] + xv[1] * w0[2 * rp0 + j] + xv[2] * w0[3 * rp0 + j];
   } else {
     Vd<B> a[4] = {splat<B>(w0[j]), splat<B>(0.0), splat<B>(0.0), splat<B>(0.0)};
@@ -243,7 +248,7 @@ template <int B, std::size_t NIn>
   return tanh_fast<B>(z);
 }
 
-template <int B, std::size_t C, std::size_t NIn>
+template <int B, std::size_t C, std::size_t NIn, bool Shared = false>
 [[gnu::always_inline]] inline void forward_lanes(const MlpClassifier::PackedLayer* layers, const double* packed,
                                                  const double* inputs, std::size_t n, double* posteriors,
                                                  std::size_t stride) noexcept {
@@ -272,10 +277,14 @@ template <int B, std::size_t C, std::size_t NIn>
   // the registers the exp's constants take, the C x 4 sums need as many again; apart, neither spills.
   constexpr std::size_t kChunk = 32;
   std::size_t j = 0;
+  double first[kChunk];
   for (; j < blocked; j += kChunk) {
     const std::size_t chunk = std::min(kChunk, blocked - j);
+    if constexpr (Shared)
+      for (std::size_t u = 0; u < chunk; ++u) first[u] = w0[j + u] + x[0][0] * w0[rp0 + j + u];
     Vd<B> h[kChunk];
-    for (std::size_t u = 0; u < chunk; ++u) h[u] = hidden_unit<B, NIn>(w0, rp0, n_in, xv, j + u);
+    for (std::size_t u = 0; u < chunk; ++u)
+      h[u] = hidden_unit<B, NIn>(w0, rp0, n_in, xv, Shared ? first + u : nullptr, j + u);
     for (std::size_t u0 = 0; u0 < chunk; u0 += 4) {
       for (std::size_t u = 0; u < 4; ++u) {
         const double* column = w1 + (j + u0 + u + 1) * rp1;
@@ -285,7 +294,7 @@ template <int B, std::size_t C, std::size_t NIn>
   }
   j = blocked;
   for (; j < hidden.rows; ++j) {
-    const Vd<B> h = hidden_unit<B, NIn>(w0, rp0, n_in, xv, j);
+    const Vd<B> h = hidden_unit<B, NIn>(w0, rp0, n_in, xv, nullptr, j);
     const double* column = w1 + (j + 1) * rp1;
     for (std::size_t k = 0; k < classes; ++k) acc[k][0] += h * column[k];
   }
@@ -323,7 +332,13 @@ template <int B>
                                                  const double* inputs, std::size_t n, double* posteriors,
                                                  std::size_t stride) noexcept {
   if (layers[1].rows == 4 && layers[0].cols == 3) {
-    forward_lanes<B, 4, 3>(layers, packed, inputs, n, posteriors, stride);
+    bool shared = true;  // bit for bit
+    for (std::size_t i = 1; i < n; ++i) shared = shared && std::memcmp(inputs + 3 * i, inputs, sizeof(double)) == 0;
+    if (shared) {
+      forward_lanes<B, 4, 3, true>(layers, packed, inputs, n, posteriors, stride);
+    } else {
+      forward_lanes<B, 4, 3>(layers, packed, inputs, n, posteriors, stride);
+    }
   } else if (layers[1].rows == 4) {
     forward_lanes<B, 4, 0>(layers, packed, inputs, n, posteriors, stride);
   } else {

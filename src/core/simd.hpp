@@ -67,8 +67,19 @@ template <int W>
 }
 
 // Clamps to [lo, hi]; a NaN compares false and passes through, so it propagates as with std::tanh.
+// On AVX and AVX-512 the two selects are vmaxpd(lo, x) (lo > x ? lo : x) and vminpd(hi, x)
+// (hi < x ? hi : x), which return their second operand, x, for a NaN as the selects do: one operation
+// each instead of a comparison and a blend. GCC does not see the equivalence for vectors, and the
+// intrinsics cannot be called from this generic template (their target attribute), hence the asm.
 template <int W>
 [[gnu::always_inline]] inline Vd<W> clamp(Vd<W> x, double lo, double hi) noexcept {
+#ifdef SHARC_SIMD_X86_KERNELS
+  if constexpr (W >= 4) {
+    asm("vmaxpd %2, %1, %0" : "=v"(x) : "v"(splat<W>(lo)), "vm"(x));
+    asm("vminpd %2, %1, %0" : "=v"(x) : "v"(splat<W>(hi)), "vm"(x));
+    return x;
+  }
+#endif
   x = x < lo ? splat<W>(lo) : x;
   return x > hi ? splat<W>(hi) : x;
 }
@@ -102,6 +113,15 @@ template <int W>
   // The low 12 bits of `shifted` hold n (two's complement); n + 1023 is the biased exponent of 2^n.
   // (__builtin_bit_cast is what std::bit_cast is in libstdc++ and libc++; the libc++ of emscripten 3.1.6,
   // the WebAssembly build's compiler, has no std::bit_cast yet.)
+#ifdef SHARC_SIMD_X86_KERNELS
+  if constexpr (W == 8) {
+    // The same 2^n in one operation: vscalefpd(1, n) is 1 * 2^floor(n), exact for an integer n in
+    // [-1022, 1023].
+    Vd<W> two_n;
+    asm("vscalefpd %2, %1, %0" : "=v"(two_n) : "v"(splat<W>(1.0)), "vm"(n));
+    return p * two_n;
+  }
+#endif
   const Vu<W> biased = (__builtin_bit_cast(Vu<W>, shifted) + 1023u) << 52;
   return p * __builtin_bit_cast(Vd<W>, biased);
 }

@@ -63,10 +63,12 @@ foreach(f IN LISTS core_files)
 endforeach()
 # The vector kernels' square root is a loop of __builtin_sqrt (src/core/simd.hpp): without errno to set,
 # the compiler turns it into one vector instruction. Nothing in sharc reads errno after a math call.
-set_source_files_properties(src/core/features.cpp src/core/targets.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
-# The tracking trail's kernels (src/core/latch.cpp) round each lane as the scalar Eigen code does: no
-# multiply and add fused into an FMA, which AVX-512 code would otherwise get.
+set_source_files_properties(src/core/features.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# The tracking trail's and the belief's kernels (src/core/latch.cpp, src/core/targets.cpp) round each
+# lane as the scalar code does: no multiply and add fused into an FMA, which AVX-512 code would
+# otherwise get.
 set_source_files_properties(src/core/latch.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+set_source_files_properties(src/core/targets.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-ffp-contract=off")
 set_target_properties(sharc_core PROPERTIES EXPORT_NAME core OUTPUT_NAME sharc_core
                       POSITION_INDEPENDENT_CODE ON)
 target_compile_features(sharc_core PUBLIC cxx_std_20)

@@ -70,15 +70,22 @@ template <int W>
 using BeliefFn = void (*)(const BeliefStep&, std::size_t, BeliefLanes&) noexcept;
 void belief_w2(const BeliefStep& step, std::size_t n, BeliefLanes& lanes) noexcept { belief_scores<2>(step, n, lanes); }
 #ifdef SHARC_SIMD_X86_KERNELS
-// AVX, not AVX2: without FMA the compiler cannot fuse a multiply and an add.
+// This file is compiled with -ffp-contract=off (CMakeLists.txt): no multiply and add is fused, in any
+// of the kernels.
 [[gnu::target("avx")]] void belief_w4(const BeliefStep& step, std::size_t n, BeliefLanes& lanes) noexcept {
   belief_scores<4>(step, n, lanes);
+}
+[[gnu::target("avx512f,avx512dq,avx512vl")]] void belief_w8(const BeliefStep& step, std::size_t n,
+                                                            BeliefLanes& lanes) noexcept {
+  belief_scores<8>(step, n, lanes);
 }
 #endif
 
 BeliefFn belief_kernel(int requested) noexcept {
 #ifdef SHARC_SIMD_X86_KERNELS
-  if (choose_width(requested) >= 4) return belief_w4;
+  const int width = choose_width(requested);
+  if (width >= 8) return belief_w8;
+  if (width >= 4) return belief_w4;
 #endif
   (void)requested;
   return belief_w2;

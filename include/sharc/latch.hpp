@@ -38,10 +38,11 @@ class CommandTrail {
   [[nodiscard]] double update(double dt, const Vec3& x_measured, const Vec3& x_c) noexcept;
 
   //! The segments, one per slot of the ring, one array per coordinate so that a vector kernel reads
-  //! them as lanes: slot i runs from its point a to b, the next point (the newest: to X_c); `off` is
-  //! added to a slot's squared distance: 0 on the trail, +inf for a free slot.
+  //! them as lanes: slot i runs from its point a to b, the next point (the newest: to X_c), held as
+  //! a and b - a with |b - a|^2, which change only when b does; `off` is added to a slot's squared
+  //! distance: 0 on the trail, +inf for a free slot.
   struct Segments {
-    std::array<double, kPoints> ax{}, ay{}, az{}, bx{}, by{}, bz{}, off{};
+    std::array<double, kPoints> ax{}, ay{}, az{}, abx{}, aby{}, abz{}, len2{}, off{};
   };
   static constexpr double kFree = std::numeric_limits<double>::infinity();
 

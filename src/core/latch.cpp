@@ -30,9 +30,8 @@ template <int W>
   Vd<W> best = splat<W>(start);
   for (std::size_t i = 0; i < CommandTrail::kPoints; i += W) {
     const Vd<W> ax = load<W>(s.ax.data() + i), ay = load<W>(s.ay.data() + i), az = load<W>(s.az.data() + i);
-    const Vd<W> abx = load<W>(s.bx.data() + i) - ax, aby = load<W>(s.by.data() + i) - ay,
-                abz = load<W>(s.bz.data() + i) - az;
-    const Vd<W> len2 = (abx * abx + aby * aby) + abz * abz;
+    const Vd<W> abx = load<W>(s.abx.data() + i), aby = load<W>(s.aby.data() + i), abz = load<W>(s.abz.data() + i);
+    const Vd<W> len2 = load<W>(s.len2.data() + i);  // set_end(): (abx abx + aby aby) + abz abz
     const Vd<W> dx = x0 - ax, dy = x1 - ay, dz = x2 - az;
     Vd<W> t = ((dx * abx + dy * aby) + dz * abz) / len2;
     t = t < 0.0 ? splat<W>(0.0) : t;  // std::clamp(t, 0, 1), NaN passing through
@@ -113,10 +112,13 @@ void CommandTrail::set_start(std::size_t slot, const Vec3& p) noexcept {
   segments_.az[slot] = p.z();
 }
 
+// Every slot's end is set after its start (reset() and update() keep that order).
 void CommandTrail::set_end(std::size_t slot, const Vec3& p) noexcept {
-  segments_.bx[slot] = p.x();
-  segments_.by[slot] = p.y();
-  segments_.bz[slot] = p.z();
+  const double abx = p.x() - segments_.ax[slot], aby = p.y() - segments_.ay[slot], abz = p.z() - segments_.az[slot];
+  segments_.abx[slot] = abx;
+  segments_.aby[slot] = aby;
+  segments_.abz[slot] = abz;
+  segments_.len2[slot] = (abx * abx + aby * aby) + abz * abz;
 }
 
 void CommandTrail::reset(const Vec3& x_c) noexcept {

@@ -34,8 +34,7 @@ template <int W>
     const Vd<W> len2 = load<W>(s.len2.data() + i);  // set_end(): (abx abx + aby aby) + abz abz
     const Vd<W> dx = x0 - ax, dy = x1 - ay, dz = x2 - az;
     Vd<W> t = ((dx * abx + dy * aby) + dz * abz) / len2;
-    t = t < 0.0 ? splat<W>(0.0) : t;  // std::clamp(t, 0, 1), NaN passing through
-    t = 1.0 < t ? splat<W>(1.0) : t;
+    t = clamp<W>(t, 0.0, 1.0);  // std::clamp(t, 0, 1), NaN passing through
     t = len2 > 0.0 ? t : splat<W>(0.0);
     const Vd<W> ex = x0 - (ax + t * abx), ey = x1 - (ay + t * aby), ez = x2 - (az + t * abz);
     const Vd<W> q = (ex * ex + ey * ey) + ez * ez;

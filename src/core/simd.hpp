@@ -11,6 +11,12 @@
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define SHARC_SIMD_X86_KERNELS 1
 #endif
+// GCC's x86 kernels take a few instructions as inline asm (clamp, exp_bounded): GCC does not find them
+// itself, and its intrinsics cannot be called from these generic templates (their target attribute).
+// Clang finds vmaxpd / vminpd in the selects, and rejects a zmm asm operand outside an AVX-512 function.
+#if defined(SHARC_SIMD_X86_KERNELS) && !defined(__clang__)
+#define SHARC_SIMD_GCC_ASM 1
+#endif
 
 // The helpers below pass 32- and 64-byte vectors by value; all of them are inlined into the kernels
 // compiled for AVX2 / AVX-512, so the calling convention GCC warns about is never used. (GCC reports
@@ -69,11 +75,10 @@ template <int W>
 // Clamps to [lo, hi]; a NaN compares false and passes through, so it propagates as with std::tanh.
 // On AVX and AVX-512 the two selects are vmaxpd(lo, x) (lo > x ? lo : x) and vminpd(hi, x)
 // (hi < x ? hi : x), which return their second operand, x, for a NaN as the selects do: one operation
-// each instead of a comparison and a blend. GCC does not see the equivalence for vectors, and the
-// intrinsics cannot be called from this generic template (their target attribute), hence the asm.
+// each instead of a comparison and a blend.
 template <int W>
 [[gnu::always_inline]] inline Vd<W> clamp(Vd<W> x, double lo, double hi) noexcept {
-#ifdef SHARC_SIMD_X86_KERNELS
+#ifdef SHARC_SIMD_GCC_ASM
   if constexpr (W >= 4) {
     asm("vmaxpd %2, %1, %0" : "=v"(x) : "v"(splat<W>(lo)), "vm"(x));
     asm("vminpd %2, %1, %0" : "=v"(x) : "v"(splat<W>(hi)), "vm"(x));
@@ -113,7 +118,7 @@ template <int W>
   // The low 12 bits of `shifted` hold n (two's complement); n + 1023 is the biased exponent of 2^n.
   // (__builtin_bit_cast is what std::bit_cast is in libstdc++ and libc++; the libc++ of emscripten 3.1.6,
   // the WebAssembly build's compiler, has no std::bit_cast yet.)
-#ifdef SHARC_SIMD_X86_KERNELS
+#ifdef SHARC_SIMD_GCC_ASM
   if constexpr (W == 8) {
     // The same 2^n in one operation: vscalefpd(1, n) is 1 * 2^floor(n), exact for an integer n in
     // [-1022, 1023].

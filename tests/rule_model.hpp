@@ -53,3 +53,29 @@ inline MlpModel memory_model(double impulse = 2.0, double hold_time = 0.0) {
 }
 
 }  // namespace sharc::test
+
+namespace sharc::test {
+
+//! A hand-built model on the rich inputs (kRichInputNames): one linear layer whose logits are
+//! opposite = -10 velocity_along and coinciding = 10 velocity_along, so the class is the sign of the
+//! commanded velocity along the path.
+inline MlpModel rich_model(double impulse = 2.0, double hold_time = 0.2) {
+  MlpModel m;
+  DenseLayer out;
+  out.weights = Eigen::MatrixXd::Zero(2, 10);
+  out.weights(0, 7) = -10.0;
+  out.weights(1, 7) = 10.0;
+  out.bias = Eigen::Vector2d::Zero();
+  out.activation = Activation::Linear;
+  m.layers.push_back(out);
+  m.input_mean = Eigen::VectorXd::Zero(10);
+  m.input_std = Eigen::VectorXd::Ones(10);
+  m.class_names = {"opposite", "coinciding"};
+  m.feature_names = {"force_norm",       "angle",             "distance",       "direction_memory_cos",
+                     "direction_memory_sin", "force_rate_along", "force_rate_across", "velocity_along",
+                     "velocity_across",  "push_age"};
+  m.memory = DirectionMemoryConfig{impulse, hold_time};
+  return m;
+}
+
+}  // namespace sharc::test

@@ -1,5 +1,6 @@
 #include "io/error.hpp"
 #include "io/model_json.hpp"
+#include "sharc/features.hpp"
 
 #include <gtest/gtest.h>
 
@@ -116,7 +117,7 @@ TEST(ModelJson, InputsAreCheckedByName) {
   nlohmann::json j = model_to_json(with_memory());
   j["feature_names"][3] = "force_rate";
   expect_error(j.dump(), "feature_names: [force_norm, angle, distance, force_rate, direction_memory_sin], but sharc "
-                         "models read [force_norm, angle, distance] or [force_norm, angle, distance, direction_memory_cos");
+                         "models read [force_norm, angle, distance], [force_norm, angle, distance, direction_memory_cos");
   j = model_to_json(with_memory());
   j["feature_names"][3] = "direction_memory_sin";
   j["feature_names"][4] = "direction_memory_cos";
@@ -133,4 +134,31 @@ TEST(ModelJson, InputsAreCheckedByName) {
   j = model_to_json(with_memory());
   j["direction_memory"].erase("hold_time");
   expect_error(j.dump(), "direction_memory.hold_time: missing");
+}
+
+namespace {
+MlpModel with_rich_inputs() {
+  MlpModel m = small();
+  m.layers[0].weights = Eigen::MatrixXd::Constant(4, kNumRichInputs, 0.125);
+  m.input_mean = Eigen::VectorXd::Zero(kNumRichInputs);
+  m.input_std = Eigen::VectorXd::Ones(kNumRichInputs);
+  m.feature_names.assign(kRichInputNames.begin(), kRichInputNames.end());
+  m.memory = DirectionMemoryConfig{1.5, 0.3};
+  return m;
+}
+}  // namespace
+
+TEST(ModelJson, RichModelsNameTheirInputsAndAreRefusedInAnotherOrder) {
+  const ModelFile f = parse_model(model_to_json(with_rich_inputs()).dump(), "m.json");
+  EXPECT_EQ(f.model.feature_names, with_rich_inputs().feature_names);
+  EXPECT_EQ(f.model.memory.impulse, 1.5);  // a rich model reads the direction memory too
+  EXPECT_EQ(f.model.memory.hold_time, 0.3);
+  nlohmann::json j = model_to_json(with_rich_inputs());
+  j["feature_names"][5] = "force_rate_across";
+  j["feature_names"][6] = "force_rate_along";
+  expect_error(j.dump(), "velocity_along, velocity_across, push_age] in this order");
+  // Ten inputs named as five: refused by count.
+  j = model_to_json(with_rich_inputs());
+  j["feature_names"] = {"force_norm", "angle", "distance", "direction_memory_cos", "direction_memory_sin"};
+  expect_error(j.dump(), "feature_names names 5");
 }

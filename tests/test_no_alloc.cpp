@@ -225,6 +225,41 @@ TEST(RealTime, UpdateWithTheDirectionMemoryNeverAllocates) {
   EXPECT_GT(out.counters.targets_selected, 0u);
 }
 
+TEST(RealTime, UpdateWithTheRichInputsNeverAllocates) {
+  // A model reading the rich inputs: the force history lives in the controller, the projections are
+  // computed per candidate and for the executed path.
+  ControllerConfig cfg = test::test_config();
+  cfg.wrench.lowpass_cutoff = 15.0;
+  cfg.wrench.tare_samples = 50;
+  std::vector<Vec3> targets;
+  for (int i = 0; i < 8; ++i)
+    targets.emplace_back(0.4 * std::cos(i * 0.785), 0.4 * std::sin(i * 0.785), 0.1 * (i % 3));
+  cfg.targets.candidates = targets;
+  Controller controller(cfg, test::rich_model());
+  Rng rng(11);
+  const auto n = [&rng] { return rng.normal(0.0, 8.0); };
+  Input in;
+  Output out;
+  Vec3 push(10.0, 0.0, 0.0);
+  g_news = 0;
+  g_mallocs = 0;
+  g_counting = true;
+  for (int i = 0; i < 100000; ++i) {
+    if (i % 1500 == 0) push = i % 3000 ? Vec3::Zero() : Vec3(n(), n(), 0.3 * n());
+    in.wrench_sensor.force = push + Vec3(0.3 * n(), 0.3 * n(), 0.0);
+    if (i % 9973 == 0) in.wrench_sensor.force.y() = std::nan("");
+    if (i % 30011 == 0) controller.select_target(i % 8);
+    controller.update(in, out);
+    in.pose_measured = out.pose_command;
+  }
+  g_counting = false;
+  EXPECT_EQ(g_news.load(), 0) << "operator new called inside update()";
+  EXPECT_EQ(g_mallocs.load(), 0) << "malloc called inside update()";
+  EXPECT_GT(out.counters.cycles, 99999u);
+  EXPECT_GT(out.counters.targets_selected, 0u);
+  EXPECT_EQ(controller.intention().layout(), InputLayout::Rich);
+}
+
 TEST(RealTime, CopiedControllerStillNeverAllocates) {
   // The candidates live in fixed-capacity storage: growing the candidate set of a copied (or assigned)
   // controller must not allocate inside noexcept code.

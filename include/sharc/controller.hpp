@@ -296,6 +296,7 @@ class Controller {
   bool has_measured_ = false;
 
   bool initialised_ = false;
+  ForceHistory force_history_{};  //!< the rich inputs' force rate and push age (a rich model only)
   CompliantState state_{};
   DesiredMotion desired_command_{};  //!< blended X_d motion fed to the admittance
   Wrench operator_wrench_base_{};

@@ -50,6 +50,7 @@ struct DecisionInput {
   Vec3 force_base{Vec3::Zero()};            //!< operator force F_t after preprocessing [N]
   Vec3 operator_velocity{Vec3::Zero()};     //!< the motion F_t alone induces, F_t / D [m/s]
   bool tank_depleted = false;               //!< the energy tank is empty: the mode is Passive
+  RichCycle rich{};                         //!< what a rich model reads besides the features
 };
 
 // name, type, initial value, unit, description

@@ -67,35 +67,42 @@ void advance_direction_memory(const DirectionMemoryConfig& config, double dt, co
 class IntentionEstimator {
  public:
   //! Without a model every classification yields Behaviour::None. Throws ConfigError when the model's
-  //! feature_names are neither kFeatureNames nor kMemoryInputNames (a model trained on another input
-  //! order would be fed swapped inputs) or a class has no behaviour.
+  //! feature_names are none of kFeatureNames, kMemoryInputNames, kRichInputNames (a model trained on
+  //! another input order would be fed swapped inputs) or a class has no behaviour.
   IntentionEstimator(const IntentionConfig& config, std::optional<MlpModel> model);
 
   //! Scratch for classify() and raw_posteriors(), sized for this model (empty without one).
   [[nodiscard]] MlpWorkspace workspace() const;
 
-  //! Classifies `features` and updates the filtered `state`. noexcept, allocation-free.
-  void classify(double dt, const Features& features, ClassificationState& state, MlpWorkspace& workspace) const noexcept;
+  //! Classifies `features` and updates the filtered `state`. noexcept, allocation-free. A rich model
+  //! (kRichInputNames) also reads `rich` and the path's direction (start -> goal).
+  void classify(double dt, const Features& features, ClassificationState& state, MlpWorkspace& workspace,
+                const RichCycle& rich = {}, const Vec3& path_direction = Vec3::Zero()) const noexcept;
   //! classify() in three steps, for many paths per cycle: prepare_inputs() per path (advances its
   //! direction memory, writes the model's num_inputs() values), the unfiltered posteriors of all of
   //! them in one batched forward pass (raw_posteriors(): MlpClassifier::classify_batch, `inputs` holding
   //! `count` rows of num_inputs() values, `raw` receiving kMaxClasses values per path), then
   //! update_state() per path. Together they give what classify() gives, to rounding (1e-15). Each once
   //! per cycle and path, in this order. No model: no-ops.
-  void prepare_inputs(double dt, const Features& features, ClassificationState& state, double* inputs) const noexcept;
+  void prepare_inputs(double dt, const Features& features, ClassificationState& state, double* inputs,
+                      const RichCycle& rich = {}, const Vec3& path_direction = Vec3::Zero()) const noexcept;
   void raw_posteriors(std::size_t count, const double* inputs, double* raw, MlpWorkspace& workspace) const noexcept;
   //! The posterior filter, the no-contact gate and the class -> behaviour step, given raw (unfiltered)
   //! posteriors (num_classes() values).
   void update_state(double dt, const Features& features, const double* raw, ClassificationState& state) const noexcept;
   //! prepare_inputs() and update_state() for `count` paths, the i-th being *states[i] with features[i],
-  //! inputs row i (num_inputs() values), raw row i (kMaxClasses values): one call each per cycle.
+  //! inputs row i (num_inputs() values), raw row i (kMaxClasses values): one call each per cycle. The
+  //! i-th path runs `path_start` -> ends[i] (read by a rich model only; null: no direction).
   void prepare_inputs(double dt, std::size_t count, const Features* features, ClassificationState* const* states,
-                      double* inputs) const noexcept;
+                      double* inputs, const RichCycle& rich = {}, const Vec3* path_start = nullptr,
+                      const Vec3* ends = nullptr) const noexcept;
   void update_states(double dt, std::size_t count, const Features* features, const double* raw,
                      ClassificationState* const* states) const noexcept;
-  //! Inputs the model reads per classification (kNumFeatures, or kNumMemoryInputs with the direction memory).
-  [[nodiscard]] std::size_t num_inputs() const noexcept { return uses_memory_ ? kNumMemoryInputs : kNumFeatures; }
+  //! Inputs the model reads per classification (num_inputs(layout())).
+  [[nodiscard]] std::size_t num_inputs() const noexcept { return sharc::num_inputs(layout_); }
+  //! The direction memory is read (Memory and Rich layouts).
   [[nodiscard]] bool uses_memory() const noexcept { return uses_memory_; }
+  [[nodiscard]] InputLayout layout() const noexcept { return layout_; }
 
   [[nodiscard]] bool has_model() const noexcept { return classifier_.has_value(); }
   [[nodiscard]] std::size_t num_classes() const noexcept;
@@ -120,6 +127,7 @@ class IntentionEstimator {
   std::optional<MlpClassifier> classifier_;
   std::array<Behaviour, kMaxClasses> behaviour_of_class_{};
   bool uses_memory_ = false;
+  InputLayout layout_ = InputLayout::Paper;
   DirectionMemoryConfig memory_{};
 };
 

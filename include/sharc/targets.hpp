@@ -130,9 +130,10 @@ class CandidateSet {
   //! One cycle: while no force is applied and nothing is selected, the decision start follows the robot
   //! (Fig. 4(a): there is nothing to infer yet); every virtual path is classified (one batched pass), and
   //! the belief updated from the classifications and from the motion the operator induced, while the
-  //! force is at least evidence_force (below it the belief is kept as it is).
+  //! force is at least evidence_force (below it the belief is kept as it is). `rich`: what a rich model
+  //! reads besides the features.
   void classify(double dt, const Vec3& x_c, const Vec3& force_base, const Vec3& operator_velocity, bool deciding,
-                const IntentionEstimator& intention) noexcept;
+                const IntentionEstimator& intention, const RichCycle& rich = {}) noexcept;
 
   [[nodiscard]] std::size_t size() const noexcept { return count_; }
   [[nodiscard]] bool empty() const noexcept { return count_ == 0; }

@@ -169,6 +169,7 @@ void Controller::initialise(const Pose& pose) noexcept {
   desired_command_ = DesiredMotion{pose.position, Vec3::Zero(), Vec3::Zero()};
   decision_.clear(pose.position);
   operator_wrench_base_ = Wrench{};
+  force_history_ = ForceHistory{};
   mode_ = Mode::Idle;
   tracking_error_ = 0.0;
   trail_.reset(pose.position);
@@ -392,6 +393,13 @@ void Controller::resync_to_robot(const Pose& measured, double tracking_error) no
 
 Mode Controller::decide(bool ok, double dt, const Vec3& force_base) noexcept {
   const Vec3& x_c = state_.position;
+  // A rich model's history sees every cycle's force, zero while holding; its velocity is the command
+  // (the previous cycle's x_c'), never the measured motion, which lags it on a real arm.
+  RichCycle rich{};
+  if (intention_.layout() == InputLayout::Rich) {
+    advance_force_history(dt, force_base, force_history_);
+    rich = RichCycle{force_history_.force_rate, state_.velocity, force_history_.push_age};
+  }
   if (!ok) {
     decision_.hold(x_c);
     return decision_.mode();
@@ -400,7 +408,7 @@ Mode Controller::decide(bool ok, double dt, const Vec3& force_base) noexcept {
   // the damping the law has been applying (the nominal one for the constant law).
   const Vec3 operator_velocity =
       clamp_norm(force_base.cwiseQuotient(variable_.damping().cwiseMax(1e-6)), safety_.max_velocity);
-  decision_.update(DecisionInput{dt, x_c, force_base, operator_velocity, guard_.tank().depleted()}, intention_);
+  decision_.update(DecisionInput{dt, x_c, force_base, operator_velocity, guard_.tank().depleted(), rich}, intention_);
   note_decision_events();
   return decision_.mode();
 }

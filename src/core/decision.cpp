@@ -216,7 +216,8 @@ void DecisionLayer::follow_executed_path(const DecisionInput& in, const Intentio
   if ((in.x_c - target).norm() < targets_config_->reach_tolerance) {
     transition(DecisionEvent::Reached, in.x_c);
   } else {
-    intention.classify(in.dt, compute_features(in.force_base, in.x_c, executed_path_), executed_, workspace_);
+    intention.classify(in.dt, compute_features(in.force_base, in.x_c, executed_path_), executed_, workspace_, in.rich,
+                       executed_path_.end - executed_path_.start);
   }
 }
 
@@ -290,7 +291,7 @@ void DecisionLayer::update(const DecisionInput& in, const IntentionEstimator& in
   // 2. Every candidate's virtual path and the belief (Sec. 6), then the selection rule; a persistent
   //    Opposite restarts the decision.
   candidates_.classify(in.dt, in.x_c, in.force_base, in.operator_velocity, phase_ != DecisionPhase::Executing,
-                       intention);
+                       intention, in.rich);
   const bool predicting = shared_enabled_ && targets_config_->predict && intention.has_model();
   if (predicting) {
     if (targets_config_->prediction == PredictionRule::Belief) {

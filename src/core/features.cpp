@@ -122,15 +122,72 @@ std::string feature_list(bool memory) {
   return list;
 }
 
-bool known_model_inputs(const std::vector<std::string>& names, bool& memory) noexcept {
+std::string feature_list(InputLayout layout) {
+  const auto join = [](const auto& names) {
+    std::string list;
+    for (const auto name : names) list += (list.empty() ? "" : ", ") + std::string(name);
+    return list;
+  };
+  switch (layout) {
+    case InputLayout::Rich: return join(kRichInputNames);
+    case InputLayout::Memory: return join(kMemoryInputNames);
+    default: return join(kFeatureNames);
+  }
+}
+
+bool known_input_layout(const std::vector<std::string>& names, InputLayout& layout) noexcept {
   const auto same = [&](const auto& list) {
     if (names.size() != list.size()) return false;
     for (std::size_t i = 0; i < list.size(); ++i)
       if (names[i] != list[i]) return false;
     return true;
   };
-  memory = same(kMemoryInputNames);
-  return memory || same(kFeatureNames);
+  if (same(kFeatureNames)) layout = InputLayout::Paper;
+  else if (same(kMemoryInputNames)) layout = InputLayout::Memory;
+  else if (same(kRichInputNames)) layout = InputLayout::Rich;
+  else return false;
+  return true;
+}
+
+bool known_model_inputs(const std::vector<std::string>& names, bool& memory) noexcept {
+  InputLayout layout = InputLayout::Paper;
+  const bool known = known_input_layout(names, layout);
+  memory = known && layout != InputLayout::Paper;
+  return known;
+}
+
+void advance_force_history(double dt, const Vec3& force_base, ForceHistory& h) noexcept {
+  if (!(std::isfinite(dt) && dt > 0.0 && force_base.allFinite())) return;
+  const bool push = force_base.norm() >= kRichPushForce;
+  if (!h.started) {
+    h.force_previous = force_base;
+    h.force_lowpass = force_base;
+    h.force_rate.setZero();
+    h.push_age = push ? 0.0 : kRichPushAgeCap;
+    h.started = true;
+    return;
+  }
+  // dF_lp/dt = (F - F_lp) / T solved exactly for F linear over the step (slope s):
+  // F_lp(dt) = F(dt) - s T + (F_lp(0) - F(0) + s T) exp(-dt / T). A ramp's rate is then its slope at any dt.
+  constexpr double T = kRichForceRateTime;
+  const double decay = std::exp(-dt / T);
+  const Vec3 slope_t = (force_base - h.force_previous) * (T / dt);
+  h.force_lowpass = force_base - slope_t + (h.force_lowpass - h.force_previous + slope_t) * decay;
+  h.force_previous = force_base;
+  h.force_rate = (force_base - h.force_lowpass) / T;
+  h.push_age = push ? 0.0 : std::min(kRichPushAgeCap, h.push_age + dt);
+}
+
+void write_rich_inputs(const RichCycle& cycle, const Vec3& path_direction, double* out) noexcept {
+  const double length = path_direction.norm();
+  const Vec3 u = length > 1e-9 ? Vec3(path_direction / length) : Vec3::Zero();
+  const double rate_along = u.dot(cycle.force_rate);
+  const double velocity_along = u.dot(cycle.velocity_command);
+  out[0] = rate_along;
+  out[1] = (cycle.force_rate - rate_along * u).norm();
+  out[2] = velocity_along;
+  out[3] = (cycle.velocity_command - velocity_along * u).norm();
+  out[4] = cycle.push_age;
 }
 
 }  // namespace sharc

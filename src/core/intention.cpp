@@ -26,13 +26,15 @@ IntentionEstimator::IntentionEstimator(const IntentionConfig& config, std::optio
   classifier_.emplace(std::move(*model), config_.simd_width);
   const auto& m = classifier_->model();
   // The inputs by name: the paper's three, or those and the direction memory (sharc/features.hpp).
-  if (!known_model_inputs(m.feature_names, uses_memory_)) {
+  if (!known_input_layout(m.feature_names, layout_)) {
     std::string got;
     for (const auto& name : m.feature_names) got += (got.empty() ? "" : ", ") + name;
     throw ConfigError("model.feature_names", "are [" + got + "]; the controller's inputs are [" + feature_list() +
-                                                 "] or [" + feature_list(true) +
+                                                 "], [" + feature_list(true) + "] or [" +
+                                                 feature_list(InputLayout::Rich) +
                                                  "] in this order (retrain, or reorder the model's inputs)");
   }
+  uses_memory_ = layout_ != InputLayout::Paper;
   if (m.num_inputs() != num_inputs())
     throw ConfigError("model.layers[0].weights", "the model reads " + std::to_string(m.num_inputs()) +
                                                      " inputs but names " + std::to_string(m.feature_names.size()));
@@ -64,11 +66,12 @@ int IntentionEstimator::class_of(Behaviour b) const noexcept {
 }
 
 void IntentionEstimator::classify(double dt, const Features& features, ClassificationState& state,
-                                  MlpWorkspace& workspace) const noexcept {
+                                  MlpWorkspace& workspace, const RichCycle& rich,
+                                  const Vec3& path_direction) const noexcept {
   Posteriors raw{};
   if (classifier_) {
     double input[kMaxModelInputs];
-    prepare_inputs(dt, features, state, input);
+    prepare_inputs(dt, features, state, input, rich, path_direction);
     classifier_->classify(input, raw.data(), workspace);
   }
   update_state(dt, features, raw.data(), state);
@@ -99,24 +102,30 @@ void advance_direction_memory(const DirectionMemoryConfig& config, double dt, co
 }
 
 void IntentionEstimator::prepare_inputs(double dt, const Features& features, ClassificationState& state,
-                                        double* inputs) const noexcept {
+                                        double* inputs, const RichCycle& rich,
+                                        const Vec3& path_direction) const noexcept {
   if (!classifier_) return;
   write_model_input(features, inputs);
   if (!uses_memory_) return;
   advance_direction_memory(memory_, dt, features, state);
   inputs[kNumFeatures] = state.memory_cos;
   inputs[kNumFeatures + 1] = state.memory_sin;
+  if (layout_ == InputLayout::Rich) write_rich_inputs(rich, path_direction, inputs + kNumMemoryInputs);
 }
 
 void IntentionEstimator::prepare_inputs(double dt, std::size_t count, const Features* features,
-                                        ClassificationState* const* states, double* inputs) const noexcept {
+                                        ClassificationState* const* states, double* inputs, const RichCycle& rich,
+                                        const Vec3* path_start, const Vec3* ends) const noexcept {
   if (!classifier_) return;
   const std::size_t n_in = num_inputs();
   if (!uses_memory_) {
     for (std::size_t i = 0; i < count; ++i) write_model_input(features[i], inputs + n_in * i);
     return;
   }
-  for (std::size_t i = 0; i < count; ++i) prepare_inputs(dt, features[i], *states[i], inputs + n_in * i);
+  for (std::size_t i = 0; i < count; ++i) {
+    const Vec3 direction = path_start != nullptr && ends != nullptr ? Vec3(ends[i] - *path_start) : Vec3::Zero();
+    prepare_inputs(dt, features[i], *states[i], inputs + n_in * i, rich, direction);
+  }
 }
 
 void IntentionEstimator::raw_posteriors(std::size_t count, const double* inputs, double* raw,

@@ -207,7 +207,7 @@ void CandidateSet::mark_selected(int index) noexcept {
 }
 
 void CandidateSet::classify(double dt, const Vec3& x_c, const Vec3& force_base, const Vec3& operator_velocity,
-                            bool deciding, const IntentionEstimator& intention) noexcept {
+                            bool deciding, const IntentionEstimator& intention, const RichCycle& rich) noexcept {
   // Fig. 4(a): while the operator does not push, there is nothing to infer; the virtual trajectories
   // start wherever the robot is when the operator begins.
   if (deciding && force_base.squaredNorm() == 0.0 && (decision_start_ - x_c).squaredNorm() > 0.0)
@@ -226,7 +226,8 @@ void CandidateSet::classify(double dt, const Vec3& x_c, const Vec3& force_base, 
                          simd_width_);
   std::array<ClassificationState*, kMaxCandidates> states;
   for (std::size_t i = 0; i < n; ++i) states[i] = &candidates_[i].classification;
-  intention.prepare_inputs(dt, n, features_.data(), states.data(), inputs_.data());
+  intention.prepare_inputs(dt, n, features_.data(), states.data(), inputs_.data(), rich, &decision_start_,
+                           positions_.data());
   intention.raw_posteriors(n, inputs_.data(), raw_.data(), workspace_);
   intention.update_states(dt, n, features_.data(), raw_.data(), states.data());
   // No evidence without a push: a hand that barely touches the handle says nothing of where it heads,

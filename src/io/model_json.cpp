@@ -129,10 +129,11 @@ void validate(const Reader& r, const MlpModel& m) {
 // Every consumer feeds the model to the controller, which computes exactly these; saying so here names
 // the file (the controller's own check cannot).
 void read_feature_names(const Reader& r, const json& j, int version, MlpModel& m) {
-  if (m.num_inputs() != kNumFeatures && m.num_inputs() != kNumMemoryInputs)
+  if (m.num_inputs() != kNumFeatures && m.num_inputs() != kNumMemoryInputs && m.num_inputs() != kNumRichInputs)
     r.fail("layers[0].weights", "the model reads " + std::to_string(m.num_inputs()) + " inputs; sharc models read " +
-                                    std::to_string(kNumFeatures) + " (" + feature_list() + ") or " +
-                                    std::to_string(kNumMemoryInputs) + " (" + feature_list(true) + ")");
+                                    std::to_string(kNumFeatures) + " (" + feature_list() + "), " +
+                                    std::to_string(kNumMemoryInputs) + " (" + feature_list(true) + ") or " +
+                                    std::to_string(kNumRichInputs) + " (" + feature_list(InputLayout::Rich) + ")");
   m.feature_names = r.strings(r.member(j, "", "feature_names"), "feature_names");
   bool memory = false;
   if (!known_model_inputs(m.feature_names, memory) || (memory && version < 2)) {
@@ -140,7 +141,8 @@ void read_feature_names(const Reader& r, const json& j, int version, MlpModel& m
     for (const auto& n : m.feature_names) got += (got.empty() ? "" : ", ") + n;
     r.fail("feature_names", "[" + got + "], but sharc models read [" + feature_list() + "]" +
                                 (version < 2 ? " in this order (version 1)"
-                                             : " or [" + feature_list(true) + "] in this order"));
+                                             : ", [" + feature_list(true) + "] or [" +
+                                                   feature_list(InputLayout::Rich) + "] in this order"));
   }
   if (m.num_inputs() != m.feature_names.size())
     r.fail("layers[0].weights", "the model reads " + std::to_string(m.num_inputs()) + " inputs but feature_names names " +

@@ -25,7 +25,7 @@ namespace sharc::cli {
 namespace {
 
 struct CvCommand {
-  std::string data, hidden, split = "class-blocks", arch = "memory", splice = "1-3", config;
+  std::string data, hidden, split = "class-blocks", arch = "memory", splice = "1-3", config, features = "paper";
   int folds = 5, splice_repeats = 3;
   double dt = 0.0;
   std::uint64_t splice_seed = 1;
@@ -43,6 +43,7 @@ struct CvCommand {
 
   int run() {
     learn::apply_arch(parse_arch(arch), train);
+    apply_features(parse_features(features), train);
     if (!hidden.empty()) train.hidden = parse_hidden(hidden);
     if (memory_impulse > 0.0) train.memory.impulse = memory_impulse;
     if (memory_hold >= 0.0) train.memory.hold_time = memory_hold;
@@ -55,6 +56,7 @@ struct CvCommand {
     const learn::Dataset d = learn::read_dataset(data);
     if (d.class_names.size() < 2) throw io::InputError(data, 0, 0, "only one class: nothing to cross-validate");
     require_time_base(d, dt);
+    if (train.rich_inputs) learn::require_inputs(d, InputLayout::Rich);
     learn::StreamOptions so;
     so.intention = cfg.intention;
     so.default_dt = dt;
@@ -119,6 +121,7 @@ struct CvCommand {
     j["folds"] = p.folds;
     j["split"] = split;
     j["arch"] = arch;
+    j["features"] = features;
     j["labels"] = d.class_names;
     j["mean_accuracy"] = p.mean;
     j["std_accuracy"] = p.std_dev;
@@ -159,6 +162,9 @@ void add_cv(CLI::App& app, Run& run) {
   cmd->add_option("--split", opt->split,
                   "class-blocks (default): each class's rows cut into K contiguous chunks; blocks: the file cut into K");
   cmd->add_option("--arch", opt->arch, "memory (default: the three features and the direction memory) or paper (3-25-C)");
+  cmd->add_option("--features", opt->features,
+                  "paper (default) or rich: and the force rate, commanded velocity and push age (with --arch memory; "
+                  "needs the motion columns)");
   cmd->add_option("--hidden", opt->hidden, "hidden layer widths (default 25)");
   cmd->add_option("--memory-impulse", opt->memory_impulse, "direction memory: impulse that renews it [N s] (default 2)")
       ->check(in_range(1e-3, 1e3));

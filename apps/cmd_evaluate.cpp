@@ -24,7 +24,7 @@ namespace sharc::cli {
 namespace {
 
 struct EvaluateCommand {
-  std::string model_path, data, config, splice;
+  std::string model_path, data, config, splice, features;
   double dt = 0.0;
   std::uint64_t splice_seed = 1;
   bool json = false;
@@ -34,6 +34,10 @@ struct EvaluateCommand {
     const ControllerConfig cfg = io::controller_config(doc);
     const io::ModelFile mf = io::load_model(model_path);
     const learn::Dataset d = learn::read_dataset(data, &mf.model.class_names);
+    // --features, when given, is checked against what the model file says it reads.
+    if (!features.empty() && parse_features(features) != (learn::input_layout(mf.model) == InputLayout::Rich))
+      throw io::InputError("--features", 0, 0, "'" + features + "', but " + model_path + " reads [" +
+                                                   feature_list(learn::input_layout(mf.model)) + "]");
     learn::StreamOptions so;
     so.intention = cfg.intention;
     so.default_dt = dt;
@@ -91,6 +95,8 @@ void add_evaluate(CLI::App& app, Run& run) {
   cmd->add_option("--data", opt->data,
                   "dataset CSV (force_norm,angle,distance,label[,user][,t]) or a recording's directory")->required();
   cmd->add_option("--config", opt->config, "YAML configuration for the posterior filter (default: config/default.yaml)");
+  cmd->add_option("--features", opt->features,
+                  "paper or rich: checked against the inputs the model file names (default: the model's)");
   cmd->add_option("--dt", opt->dt, "row period when the data has no t column [s] (required then; lab recordings: 0.01)")
       ->check(in_range(1e-6, 10.0));
   cmd->add_option("--splice", opt->splice,

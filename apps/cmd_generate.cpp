@@ -7,6 +7,7 @@
 #include "io/csv.hpp"
 #include "io/error.hpp"
 #include "io/json_number.hpp"
+#include "io/protocol.hpp"
 #include "learn/dataset.hpp"
 #include "learn/progress.hpp"
 #include "sim/dataset.hpp"
@@ -81,7 +82,7 @@ nlohmann::json comparison_json(const std::vector<sim::ClassComparison>& cs) {
 
 struct GenerateOptions {
   std::string config, model, out, compare, compare_pose, compare_features, data, half = "first", plant = "mujoco";
-  std::string distance = "controller";
+  std::string distance = "controller", features = "paper", protocol;
   double pose_dt = 0.026;
   int trials = 1;
   bool first_user_given = false;
@@ -96,6 +97,13 @@ struct GenerateOptions {
 
 void declare_options(CLI::App* cmd, const std::shared_ptr<GenerateOptions>& opt) {
   cmd->add_option("--users", opt->users, "number of simulated users")->check(in_range(1, 100000));
+  cmd->add_option("--features", opt->features,
+                  "paper (default): the paper's three features per row; rich: and the motion columns the rich inputs "
+                  "read (force_base_*, velocity_command_*, path_direction_*)");
+  cmd->add_option("--protocol", opt->protocol,
+                  "a guided recording's protocol (YAML, e.g. ros/config/protocol.yaml): every user performs its steps "
+                  "toward targets.candidates, changing intention where a step says so (the operator's own changes); "
+                  "every row while touching (--samples is not used)");
   cmd->add_option("--first-user", opt->first_user,
                   "id of the first user (disjoint ids give disjoint users; --passive-stats: default 3000)")
       ->check(in_range(0, 1000000000))
@@ -328,6 +336,10 @@ void check_dataset_options(const GenerateOptions& opt) {
     throw io::InputError("--out", 0, 0, "not with --data (nothing is generated)");
   if (!opt.data.empty() && opt.distance != "controller")
     throw io::InputError("--distance", 0, 0, "not with --data (nothing is generated)");
+  if (opt.features != "paper" && opt.features != "rich")
+    throw io::InputError("--features", 0, 0, "'" + opt.features + "': expected paper or rich");
+  if (!opt.protocol.empty() && (!opt.data.empty() || !opt.compare_features.empty() || opt.distance != "controller"))
+    throw io::InputError("--protocol", 0, 0, "not with --data, --compare-features or --distance lab");
 }
 
 sim::DatasetOptions dataset_options(const GenerateOptions& opt, const sim::UserPopulation& population) {
@@ -376,8 +388,65 @@ void print_feature_comparison(const GenerateOptions& opt, const sim::DatasetOpti
   }
 }
 
+// The protocol's steps as the simulated operator acts them; InputError for a class it cannot act.
+std::vector<sim::ProtocolStepPlan> protocol_plan(const io::Protocol& protocol) {
+  const auto intention_of = [&](const std::string& name) {
+    for (const sim::Intention i : sim::kIntentions)
+      if (sim::to_string(i) == name) return i;
+    throw io::InputError(protocol.file, 0, 0, "the simulated operator cannot act '" + name +
+                                                  "' (it acts accompany, opposite, coinciding, coinciding_deviation)");
+  };
+  std::vector<sim::ProtocolStepPlan> plan;
+  for (const auto& s : protocol.steps) {
+    sim::ProtocolStepPlan p;
+    p.intention = intention_of(s.label);
+    p.target = s.target;
+    p.duration = s.duration;
+    if (s.change_to) p.change_to = intention_of(*s.change_to);
+    p.change_after = s.change_after;
+    plan.push_back(p);
+  }
+  return plan;
+}
+
+void write_rows(std::ostream& out, const std::vector<sim::DatasetRow>& rows, bool motion) {
+  out << learn::dataset_header(motion) << "\n";
+  for (const auto& r : rows) {
+    const std::string label(sim::to_string(r.label));
+    if (motion)
+      learn::write_dataset_row(out, r.features, label, r.user, r.t, r.force_base, r.velocity_command, r.path_direction);
+    else
+      learn::write_dataset_row(out, r.features, label, r.user, r.t);
+  }
+}
+
 int run_dataset(const GenerateOptions& opt, const ControllerConfig& config, const sim::UserPopulation& population) {
   check_dataset_options(opt);
+  const bool motion = opt.features == "rich";
+  if (!opt.protocol.empty()) {
+    std::vector<std::string> labels;
+    for (const auto& [name, behaviour] : config.intention.behaviours) labels.push_back(name);
+    const io::Protocol protocol =
+        io::read_protocol(io::load_yaml(opt.protocol), labels, config.targets.candidates.size());
+    const std::vector<sim::ProtocolStepPlan> plan = protocol_plan(protocol);
+    std::optional<MlpModel> model;
+    if (!opt.model.empty()) model = io::load_model(opt.model).model;
+    sim::DatasetOptions o = dataset_options(opt, population);
+    io::AtomicFile out(opt.out);
+    learn::ProgressBar bar("generate", static_cast<std::size_t>(o.users), !opt.quiet);
+    const auto rows = sim::generate_protocol_sessions(config, model, plan, protocol.max_velocity.value_or(0.0), o,
+                                                      [&](std::size_t done, std::size_t total) {
+                                                        bar.update(done, std::to_string(done) + "/" +
+                                                                             std::to_string(total) + " users");
+                                                      });
+    bar.finish();
+    write_rows(out.stream(), rows, motion);
+    out.commit();
+    std::cout << "wrote " << rows.size() << " rows of " << protocol.steps.size() << "-step sessions from users "
+              << o.first_user << ".." << o.first_user + o.users - 1 << " (seed " << o.seed
+              << (model ? ", classifier in the loop" : "") << ") to " << opt.out << "\n";
+    return 0;
+  }
   // Read the recording first so a bad file fails before the simulation runs.
   std::vector<sim::LabelledRow> reference;
   if (!opt.compare_features.empty()) reference = labelled_rows(learn::read_dataset(opt.compare_features));
@@ -402,8 +471,7 @@ int run_dataset(const GenerateOptions& opt, const ControllerConfig& config, cons
     print_feature_comparison(opt, o, reference, simulated);
     if (!out) return 0;
   }
-  out->stream() << learn::kDatasetHeader << "\n";
-  for (const auto& r : rows) learn::write_dataset_row(out->stream(), r.features, std::string(sim::to_string(r.label)), r.user, r.t);
+  write_rows(out->stream(), rows, motion);
   out->commit();
   std::cout << "wrote " << rows.size() << " rows from users " << o.first_user << ".." << o.first_user + o.users - 1
             << " (seed " << o.seed << (model ? ", classifier in the loop" : "")

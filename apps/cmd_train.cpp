@@ -23,7 +23,7 @@ namespace {
 
 struct TrainCommand {
   std::vector<std::string> data;
-  std::string out, hidden, activation = "tanh", note, arch = "memory";
+  std::string out, hidden, activation = "tanh", note, arch = "memory", features = "paper";
   learn::TrainOptions train;
   double dt = 0.0, memory_impulse = 0.0, memory_hold = -1.0;
   bool quiet = false;
@@ -34,6 +34,7 @@ struct TrainCommand {
     c << "sharc train";
     for (const auto& d : data) c << " --data " << d;
     c << " --out " << out << " --arch " << arch;
+    if (train.rich_inputs) c << " --features rich";
     if (dt > 0.0) c << " --dt " << dt;
     if (arch == "memory") c << " --memory-impulse " << train.memory.impulse << " --memory-hold " << train.memory.hold_time;
     c << " --hidden " << hidden << " --activation " << activation
@@ -45,6 +46,7 @@ struct TrainCommand {
 
   int run() {
     learn::apply_arch(parse_arch(arch), train);
+    apply_features(parse_features(features), train);
     if (hidden.empty()) {
       for (int h : train.hidden) hidden += (hidden.empty() ? "" : ",") + std::to_string(h);
     }
@@ -58,6 +60,7 @@ struct TrainCommand {
     const learn::Dataset d = learn::concatenate(parts);
     // The direction memory is computed in row order and time (the t column, or --dt).
     if (arch != "paper") require_time_base(d, dt);
+    if (train.rich_inputs) learn::require_inputs(d, InputLayout::Rich);
     train.stream.default_dt = dt;
     if (d.class_names.size() < 2)
       throw io::InputError(d.file, 0, 0, "only one class ('" + d.class_names.front() + "'): nothing to learn");
@@ -78,7 +81,7 @@ struct TrainCommand {
     if (!note.empty()) prov["note"] = note;
     io::save_model(out, result.model, prov);
 
-    std::printf("trained %zu-", train.direction_memory ? kNumMemoryInputs : kNumFeatures);
+    std::printf("trained %zu-", result.model.num_inputs());
     for (int h : train.hidden) std::printf("%d-", h);
     std::printf("%zu MLP on %zu rows (%zu train, %zu validation) of %s\n", d.class_names.size(), d.size(),
                 result.train_rows, result.validation_rows, d.file.c_str());
@@ -99,6 +102,10 @@ void add_train(CLI::App& app, Run& run) {
   cmd->add_option("--arch", opt->arch,
                   "memory (default): the three features and the direction memory, 5-25-C, the best measured on the lab "
                   "recordings; paper: the paper's 3-25-C on the three features");
+  cmd->add_option("--features", opt->features,
+                  "paper (default): the paper's three features (with the direction memory under --arch memory); rich: "
+                  "and the force rate, commanded velocity along and across the path and push age (docs/LEARNING.md; "
+                  "needs the motion columns of sharc generate --features rich, or a recording)");
   cmd->add_option("--dt", opt->dt, "row period when the data has no t column [s] (the direction memory needs it; lab "
                                    "recordings: 0.01)")->check(in_range(1e-6, 10.0));
   cmd->add_option("--memory-impulse", opt->memory_impulse, "direction memory: impulse that renews it [N s] (default 2)")

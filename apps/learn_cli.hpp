@@ -84,6 +84,21 @@ inline learn::Arch parse_arch(const std::string& text) {
                                        "(the three features and the direction memory, the default)");
 }
 
+//! --features: "paper" (the paper's three, with the direction memory for --arch memory) or "rich" (true:
+//! kRichInputNames, the memory recogniser's inputs and the online motion cues); InputError otherwise.
+inline bool parse_features(const std::string& text) {
+  if (text == "paper") return false;
+  if (text == "rich") return true;
+  throw io::InputError("--features", 0, 0, "'" + text + "': expected paper (the paper's three features, the default) "
+                                           "or rich (and the force rate, commanded velocity and push age)");
+}
+//! The rich inputs extend the memory recogniser's: --arch paper --features rich is refused.
+inline void apply_features(bool rich, learn::TrainOptions& train) {
+  if (rich && !train.direction_memory)
+    throw io::InputError("--features", 0, 0, "rich reads the direction memory too: use it with --arch memory");
+  train.rich_inputs = rich;
+}
+
 //! Parses "25" or "32,16" into hidden layer widths; InputError naming the option otherwise.
 inline std::vector<int> parse_hidden(const std::string& text) {
   std::vector<int> widths;

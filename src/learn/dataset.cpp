@@ -112,6 +112,7 @@ Dataset parse_dataset(const std::string& text, const std::string& name, const st
   io::CsvSchema schema;
   schema.required = {"force_norm", "angle", "distance", "label"};
   schema.optional = {"user", "t"};
+  for (const char* c : kMotionColumns) schema.optional.emplace_back(c);
   schema.text_columns = {"label"};
   const io::CsvTable table = io::parse_csv(text, name, schema);
 
@@ -140,6 +141,20 @@ Dataset parse_dataset(const std::string& text, const std::string& name, const st
   d.line = table.line_of_row;
   if (c_user >= 0) d.user.resize(n);
   if (c_t >= 0) d.t.resize(n);
+  // The motion columns: all or none.
+  std::array<int, kMotionColumns.size()> c_motion{};
+  std::size_t motion_found = 0;
+  for (std::size_t k = 0; k < kMotionColumns.size(); ++k) {
+    c_motion[k] = table.column(kMotionColumns[k]);
+    motion_found += c_motion[k] >= 0 ? 1 : 0;
+  }
+  if (motion_found > 0 && motion_found < kMotionColumns.size()) {
+    std::string missing;
+    for (std::size_t k = 0; k < kMotionColumns.size(); ++k)
+      if (c_motion[k] < 0) missing += (missing.empty() ? "" : ", ") + std::string(kMotionColumns[k]);
+    throw io::InputError(name, 1, 1, "has some of the motion columns but not " + missing + " (all or none)");
+  }
+  if (motion_found > 0) d.motion.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(kMotionColumns.size()));
 
   // Class list: given, or the labels seen, in canonical order first.
   if (classes == nullptr) {
@@ -172,6 +187,9 @@ Dataset parse_dataset(const std::string& text, const std::string& name, const st
       d.user[i] = static_cast<int>(u);
     }
     if (c_t >= 0) d.t[i] = row[static_cast<std::size_t>(c_t)];
+    if (motion_found > 0)
+      for (std::size_t m = 0; m < kMotionColumns.size(); ++m)
+        d.motion(ii, static_cast<Eigen::Index>(m)) = row[static_cast<std::size_t>(c_motion[m])];
   }
   return d;
 }
@@ -235,10 +253,14 @@ Dataset dataset_of_recording(const io::Recording& rec, const std::vector<std::st
   std::vector<double> t;
   std::vector<long> line;
   std::vector<std::array<double, 3>> x;
+  std::vector<std::array<double, kMotionColumns.size()>> motion;
   std::vector<const io::RecordedStep*> step_of;
   for (const io::RecordedStep& s : rec.steps) {
     for (std::size_t r = 0; r < s.rows.size(); ++r) {
       const io::RecordingRow& row = s.rows[r];
+      // The velocity the controller classified with is the command of the cycle before (the row
+      // before: one row per control cycle); a step's first row has only its own.
+      const io::RecordingRow& before = s.rows[r > 0 ? r - 1 : r];
       const std::string& label = rec.info.labels[static_cast<std::size_t>(row[C::label])];
       // The rows the operator acted in, as the generator and the lab's recorder take them: a zero force
       // says nothing of opposing or coinciding; under accompany it is the class itself (touching
@@ -248,6 +270,10 @@ Dataset dataset_of_recording(const io::Recording& rec, const std::vector<std::st
       t.push_back(row[C::t]);
       line.push_back(s.line[r]);
       x.push_back({row[C::force_norm], row[C::angle], row[C::distance]});
+      motion.push_back({row[C::wrench_base_fx], row[C::wrench_base_fy], row[C::wrench_base_fz],
+                        before[C::twist_command_vx], before[C::twist_command_vy], before[C::twist_command_vz],
+                        row[C::path_goal_x] - row[C::path_start_x], row[C::path_goal_y] - row[C::path_start_y],
+                        row[C::path_goal_z] - row[C::path_start_z]});
       step_of.push_back(&s);
     }
   }
@@ -259,6 +285,10 @@ Dataset dataset_of_recording(const io::Recording& rec, const std::vector<std::st
     Dataset d = make_dataset(features, labels, {}, t, classes);
     d.file = rec.dir;
     d.line = line;
+    d.motion.resize(static_cast<Eigen::Index>(motion.size()), static_cast<Eigen::Index>(kMotionColumns.size()));
+    for (std::size_t i = 0; i < motion.size(); ++i)
+      for (std::size_t k = 0; k < kMotionColumns.size(); ++k)
+        d.motion(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = motion[i][k];
     return d;
   } catch (const std::invalid_argument& e) {
     // "row i: ...": name the step file and line instead.
@@ -304,10 +334,13 @@ Dataset concatenate(const std::vector<Dataset>& parts) {
   d.x.resize(rows, 3);
   const bool users = std::all_of(parts.begin(), parts.end(), [](const Dataset& p) { return p.has_user(); });
   const bool times = std::all_of(parts.begin(), parts.end(), [](const Dataset& p) { return p.has_time(); });
+  const bool motion = std::all_of(parts.begin(), parts.end(), [](const Dataset& p) { return p.has_motion(); });
+  if (motion) d.motion.resize(rows, static_cast<Eigen::Index>(kMotionColumns.size()));
   Eigen::Index at = 0;
   for (const auto& p : parts) {
     d.file += (d.file.empty() ? "" : "+") + p.file;
     d.x.middleRows(at, p.x.rows()) = p.x;
+    if (motion) d.motion.middleRows(at, p.x.rows()) = p.motion;
     at += p.x.rows();
     for (int y : p.y) {
       const auto& name = p.class_names[static_cast<std::size_t>(y)];
@@ -327,9 +360,11 @@ Dataset subset(const Dataset& data, const std::vector<std::size_t>& rows) {
   d.x.resize(static_cast<Eigen::Index>(rows.size()), data.x.cols());
   d.y.reserve(rows.size());
   d.line.reserve(rows.size());
+  if (data.has_motion()) d.motion.resize(static_cast<Eigen::Index>(rows.size()), data.motion.cols());
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const std::size_t i = rows[k];
     d.x.row(static_cast<Eigen::Index>(k)) = data.x.row(static_cast<Eigen::Index>(i));
+    if (data.has_motion()) d.motion.row(static_cast<Eigen::Index>(k)) = data.motion.row(static_cast<Eigen::Index>(i));
     d.y.push_back(data.y[i]);
     d.line.push_back(data.line[i]);
     if (data.has_user()) d.user.push_back(data.user[i]);
@@ -344,6 +379,24 @@ void write_dataset_row(std::ostream& out, const Features& f, const std::string& 
   std::snprintf(buf, sizeof buf, "%.9g,%.9g,%.9g,", f.force_norm, f.angle, f.distance);
   out << buf << label;
   std::snprintf(buf, sizeof buf, ",%d,%.6f\n", user, t);
+  out << buf;
+}
+
+std::string dataset_header(bool motion) {
+  std::string h = kDatasetHeader;
+  if (motion)
+    for (const char* c : kMotionColumns) h += std::string(",") + c;
+  return h;
+}
+
+void write_dataset_row(std::ostream& out, const Features& f, const std::string& label, int user, double t,
+                       const Vec3& force_base, const Vec3& velocity_command, const Vec3& path_direction) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%.9g,%.9g,%.9g,", f.force_norm, f.angle, f.distance);
+  out << buf << label;
+  std::snprintf(buf, sizeof buf, ",%d,%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", user, t, force_base.x(),
+                force_base.y(), force_base.z(), velocity_command.x(), velocity_command.y(), velocity_command.z(),
+                path_direction.x(), path_direction.y(), path_direction.z());
   out << buf;
 }
 

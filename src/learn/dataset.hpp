@@ -9,6 +9,8 @@
 
 #include <Eigen/Core>
 
+#include <array>
+
 #include <cstddef>
 #include <filesystem>
 #include <ostream>
@@ -30,8 +32,13 @@ struct Dataset {
   std::vector<int> user;                 //!< user id per row; empty when the file has no user column
   std::vector<double> t;                 //!< time per row [s]; empty when the file has no t column
   std::vector<long> line;                //!< 1-based source line per row (for messages)
+  //! n x 9 (kMotionColumns: the operator force [N], the velocity the controller commanded when it
+  //! classified the row [m/s], the path's direction start -> goal, base frame), what the rich inputs
+  //! read; empty when the file does not carry them.
+  Eigen::MatrixXd motion;
 
   [[nodiscard]] std::size_t size() const noexcept { return y.size(); }
+  [[nodiscard]] bool has_motion() const noexcept { return motion.rows() > 0; }
   [[nodiscard]] bool has_user() const noexcept { return !user.empty(); }
   [[nodiscard]] bool has_time() const noexcept { return !t.empty(); }
   //! Number of rows per class.
@@ -66,10 +73,19 @@ struct Dataset {
 //! Rows `rows` of `data` (in that order), same class list.
 [[nodiscard]] Dataset subset(const Dataset& data, const std::vector<std::size_t>& rows);
 
-//! The header the generator writes.
+//! The optional columns of Dataset::motion, in its column order. A file has all of them or none.
+inline constexpr std::array<const char*, 9> kMotionColumns{
+    "force_base_x",  "force_base_y",  "force_base_z",  "velocity_command_x", "velocity_command_y",
+    "velocity_command_z", "path_direction_x", "path_direction_y", "path_direction_z"};
+
+//! The header the generator writes; with `motion`, the kMotionColumns follow.
+[[nodiscard]] std::string dataset_header(bool motion = false);
 inline constexpr const char* kDatasetHeader = "force_norm,angle,distance,label,user,t";
 //! One row in that layout; `t` [s].
 void write_dataset_row(std::ostream& out, const Features& f, const std::string& label, int user, double t);
+//! One row with the motion columns: force_base [N], velocity_command [m/s], path_direction.
+void write_dataset_row(std::ostream& out, const Features& f, const std::string& label, int user, double t,
+                       const Vec3& force_base, const Vec3& velocity_command, const Vec3& path_direction);
 
 //! FNV-1a 64-bit hash of a file's bytes as 16 hex digits (provenance of a model's training data).
 [[nodiscard]] std::string file_fingerprint(const std::filesystem::path& path);

@@ -133,6 +133,8 @@ std::vector<int> predict(const MlpModel& model, const Eigen::MatrixXd& x) {
 }
 
 std::vector<int> predict_streamed(const MlpModel& model, const Dataset& data, const StreamOptions& options) {
+  if (input_layout(model) == InputLayout::Rich)
+    throw std::invalid_argument("predict_streamed: the model reads the rich inputs; stream it (evaluate_stream)");
   // Only the filter matters here, not which behaviour a class drives: classes the configuration does not
   // map are given Behaviour::None so any model can be streamed.
   IntentionConfig config = options.intention;

@@ -63,23 +63,63 @@ Features features_of(const Dataset& data, std::size_t i) {
 }
 }  // namespace
 
+InputLayout input_layout(const MlpModel& model) noexcept {
+  InputLayout layout = InputLayout::Paper;
+  (void)known_input_layout(model.feature_names, layout);
+  return layout;
+}
+
+void require_inputs(const Dataset& data, InputLayout layout) {
+  if (layout == InputLayout::Rich && !data.has_motion())
+    throw std::invalid_argument(data.file +
+                                " has no motion columns (force_base_*, velocity_command_*, path_direction_*): the rich "
+                                "inputs read them (sharc generate --features rich, or a recording)");
+}
+
+namespace {
+// The rich inputs' per-cycle values of row i, the history advanced by it (the controller does this once
+// per cycle, Controller::decide).
+RichCycle rich_cycle_of(const Dataset& data, std::size_t i, double dt, ForceHistory& history) {
+  const auto r = static_cast<Eigen::Index>(i);
+  advance_force_history(dt, Vec3(data.motion(r, 0), data.motion(r, 1), data.motion(r, 2)), history);
+  return RichCycle{history.force_rate, Vec3(data.motion(r, 3), data.motion(r, 4), data.motion(r, 5)), history.push_age};
+}
+Vec3 path_direction_of(const Dataset& data, std::size_t i) {
+  const auto r = static_cast<Eigen::Index>(i);
+  return Vec3(data.motion(r, 6), data.motion(r, 7), data.motion(r, 8));
+}
+}  // namespace
+
 Eigen::MatrixXd model_inputs(const Dataset& data, bool memory, const DirectionMemoryConfig& config,
                              const StreamOptions& options) {
-  if (!memory) return data.x;
-  Eigen::MatrixXd x(static_cast<Eigen::Index>(data.size()), static_cast<Eigen::Index>(kNumMemoryInputs));
+  return model_inputs(data, memory ? InputLayout::Memory : InputLayout::Paper, config, options);
+}
+
+Eigen::MatrixXd model_inputs(const Dataset& data, InputLayout layout, const DirectionMemoryConfig& config,
+                             const StreamOptions& options) {
+  if (layout == InputLayout::Paper) return data.x;
+  require_inputs(data, layout);
+  const std::size_t n_in = num_inputs(layout);
+  Eigen::MatrixXd x(static_cast<Eigen::Index>(data.size()), static_cast<Eigen::Index>(n_in));
   const StreamSteps steps = stream_steps(data, options);
   ClassificationState state;
+  ForceHistory history;
   for (std::size_t i = 0; i < data.size(); ++i) {
     const Features f = features_of(data, i);
-    if (steps.restart[i]) state = ClassificationState{};
+    if (steps.restart[i]) {
+      state = ClassificationState{};
+      history = ForceHistory{};
+    }
     advance_direction_memory(config, steps.dt[i], f, state);
     state.primed = true;
     const auto r = static_cast<Eigen::Index>(i);
-    double in[kNumFeatures];
+    double in[kMaxModelInputs];
     write_model_input(f, in);
-    for (std::size_t k = 0; k < kNumFeatures; ++k) x(r, static_cast<Eigen::Index>(k)) = in[k];
-    x(r, static_cast<Eigen::Index>(kNumFeatures)) = state.memory_cos;
-    x(r, static_cast<Eigen::Index>(kNumFeatures + 1)) = state.memory_sin;
+    in[kNumFeatures] = state.memory_cos;
+    in[kNumFeatures + 1] = state.memory_sin;
+    if (layout == InputLayout::Rich)
+      write_rich_inputs(rich_cycle_of(data, i, steps.dt[i], history), path_direction_of(data, i), in + kNumMemoryInputs);
+    for (std::size_t k = 0; k < n_in; ++k) x(r, static_cast<Eigen::Index>(k)) = in[k];
   }
   return x;
 }
@@ -330,6 +370,9 @@ StreamReport evaluate_stream(const MlpModel& model, const Dataset& data, const S
     throw std::invalid_argument("evaluate_stream: the data's classes must be the model's (read it with them)");
   const std::size_t n_classes = model.num_classes();
   const StreamSteps steps = stream_steps(data, options);
+  const InputLayout layout = input_layout(model);
+  require_inputs(data, layout);
+  ForceHistory history;
   StreamReport report(data.class_names);
   ClassificationState state{};
   double input[kMaxModelInputs];
@@ -338,12 +381,18 @@ StreamReport evaluate_stream(const MlpModel& model, const Dataset& data, const S
   ChangeLatency latency;
   ModeSwitches switches;
   for (std::size_t i = 0; i < data.size(); ++i) {
-    if (steps.restart[i]) state = ClassificationState{};
+    if (steps.restart[i]) {
+      state = ClassificationState{};
+      history = ForceHistory{};
+    }
     const double dt = steps.dt[i];
     if (i > 0) t += dt;
     const Features f = features_of(data, i);
     // The controller's three steps for one path (TargetPredictor::update does them for all candidates).
-    estimator.prepare_inputs(dt, f, state, input);
+    if (layout == InputLayout::Rich)
+      estimator.prepare_inputs(dt, f, state, input, rich_cycle_of(data, i, dt, history), path_direction_of(data, i));
+    else
+      estimator.prepare_inputs(dt, f, state, input);
     estimator.raw_posteriors(1, input, raw.data(), workspace);
     estimator.update_state(dt, f, raw.data(), state);
     const Decisions d = decide(raw, state, n_classes);

@@ -251,7 +251,7 @@ Dataset with_direction_memory(const Dataset& raw_data, const TrainOptions& o) {
   derived.y = raw_data.y;
   derived.class_names = raw_data.class_names;
   derived.line = raw_data.line;
-  derived.x = model_inputs(raw_data, true, o.memory, o.stream);
+  derived.x = model_inputs(raw_data, o.rich_inputs ? InputLayout::Rich : InputLayout::Memory, o.memory, o.stream);
   return derived;
 }
 
@@ -372,7 +372,8 @@ MlpModel assemble_model(std::vector<DenseLayer> layers, const Standardisation& s
   model.input_mean = standardisation.mean;
   model.input_std = standardisation.std_dev;
   model.class_names = data.class_names;
-  if (o.direction_memory) model.feature_names.assign(kMemoryInputNames.begin(), kMemoryInputNames.end());
+  if (o.direction_memory && o.rich_inputs) model.feature_names.assign(kRichInputNames.begin(), kRichInputNames.end());
+  else if (o.direction_memory) model.feature_names.assign(kMemoryInputNames.begin(), kMemoryInputNames.end());
   else model.feature_names.assign(kFeatureNames.begin(), kFeatureNames.end());
   model.memory = o.memory;
   model.validate();

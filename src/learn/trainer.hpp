@@ -25,6 +25,9 @@ struct TrainOptions {
   //! Read the direction memory too (kMemoryInputNames, sharc/features.hpp): its inputs are computed by
   //! streaming the rows in order with `stream` (learn/stream.hpp), as the controller computes them.
   bool direction_memory = false;
+  //! With the direction memory: read the rich inputs too (kRichInputNames; `sharc train --features
+  //! rich`), computed from the rows' motion columns as the controller computes them online.
+  bool rich_inputs = false;
   DirectionMemoryConfig memory{};
   StreamOptions stream{};
   Activation activation = Activation::Tanh;

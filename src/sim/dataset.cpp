@@ -27,12 +27,14 @@ struct Loop {
   Output out{};
   std::uint64_t cycles = 0;
   double path_length = 0.0;
+  Vec3 velocity_read{Vec3::Zero()};  //!< the command x_c' the controller had during the last update
 
   void cycle() {
     const Pose before = plant.pose();
     const Wrench hand = op.step(plant.time(), RobotState{before.position, plant.twist().linear});
     plant.step(dt, hand);
     const Input in{dt, plant.pose(), plant.sensed_wrench(), 0.0};
+    velocity_read = out.twist_command.linear;
     controller.update(in, out);
     plant.command(out.pose_command, out.twist_command);
     path_length += (plant.pose().position - before.position).norm();
@@ -158,7 +160,8 @@ std::size_t record_segment(Loop& loop, LabStart& lab, const Segment& path, Inten
       Features features = loop.out.features;
       if (o.distance == DatasetOptions::Distance::Lab)
         features.distance = lab_distance(lab.p0, path.end, o.lab_point_spacing, loop.plant.pose().position);
-      rows.push_back(DatasetRow{features, intention, user, loop.plant.time()});
+      rows.push_back(DatasetRow{features, intention, user, loop.plant.time(), loop.out.force_base, loop.velocity_read,
+                                path.end - path.start});
       --quota;
       ++recorded;
     }
@@ -230,6 +233,67 @@ std::vector<DatasetRow> generate_dataset(const ControllerConfig& config_in, cons
       loop.run_for(rng.uniform(0.3, 0.8));
       for (int i = 0; i < 3000 && loop.out.twist_command.linear.norm() > 0.02; ++i) loop.cycle();
     }
+  }
+  return rows;
+}
+
+std::vector<DatasetRow> generate_protocol_sessions(const ControllerConfig& config_in, const std::optional<MlpModel>& model,
+                                                   const std::vector<ProtocolStepPlan>& steps, double max_velocity,
+                                                   const DatasetOptions& o, const ProgressFn& progress) {
+  check_options(o, config_in);
+  const std::vector<Vec3> targets = config_in.targets.candidates;
+  check(!steps.empty(), "the protocol has no steps");
+  for (const auto& s : steps) {
+    check(s.target >= 0 && static_cast<std::size_t>(s.target) < targets.size(),
+          "a protocol step's target is not one of targets.candidates");
+    check(s.duration > 0.0, "a protocol step's duration must be > 0");
+  }
+  ControllerConfig config = recording_config(config_in, model.has_value(), o);
+  if (max_velocity > 0.0) config.motion.max_velocity = max_velocity;
+  config.validate();
+  const double dt = config.period;
+  const auto decimation = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(1.0 / (o.sample_rate * dt))));
+  std::vector<DatasetRow> rows;
+  for (int u = 0; u < o.users; ++u) {
+    const int user = o.first_user + u;
+    Rng rng(stream_seed(o.seed, user, kStreamScenario));
+    const UserParams params = o.population.draw(o.seed, static_cast<std::uint64_t>(user));
+    Operator op(params, stream_seed(o.seed, user, kStreamOperator));
+    SensorModel sensor = o.sensor;
+    sensor.seed = static_cast<unsigned>(stream_seed(o.seed, user, kStreamSensor) & 0xffffffffu);
+    IdealPlant plant(sensor);
+    const Pose start{uniform_in_box(rng, o.waypoint_min, o.waypoint_max), Quat::Identity()};
+    plant.reset(start);
+    Controller controller(config, model);
+    controller.reset(start);
+    controller.set_candidates(targets);
+    Loop loop{controller, plant, op, dt};
+    loop.run_for(settle_time(config));
+    for (const auto& s : steps) {
+      const Vec3 from = loop.out.pose_command.position;
+      const Segment path{from, targets[static_cast<std::size_t>(s.target)]};
+      controller.select_target(s.target);
+      Intention acting = s.intention;
+      op.act(acting, path, plant.time());
+      const double t_step = plant.time();
+      bool changed = false;
+      while (plant.time() - t_step < s.duration) {
+        if (s.change_to && !changed && plant.time() - t_step >= s.change_after) {
+          acting = *s.change_to;
+          op.act(acting, path, plant.time());
+          changed = true;
+        }
+        loop.cycle();
+        if (loop.out.selected_target != s.target) break;  // reached: the step ends early
+        const bool touching = op.in_contact() && loop.out.status == Status::Ok;
+        const bool force = loop.out.features.force_norm > 0.0 || acting == Intention::Accompany;
+        if (touching && force && loop.cycles % decimation == 0)
+          rows.push_back(DatasetRow{loop.out.features, acting, user, plant.time(), loop.out.force_base,
+                                    loop.velocity_read, path.end - path.start});
+      }
+    }
+    op.release();
+    if (progress) progress(static_cast<std::size_t>(u + 1), static_cast<std::size_t>(o.users));
   }
   return rows;
 }

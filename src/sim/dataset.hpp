@@ -70,6 +70,10 @@ struct DatasetRow {
   Intention label = Intention::Accompany;
   int user = 0;
   double t = 0.0;  //!< time in that user's session [s]
+  // What the rich inputs read (learn::Dataset::motion), base frame:
+  Vec3 force_base{Vec3::Zero()};        //!< the operator force the controller acted on [N]
+  Vec3 velocity_command{Vec3::Zero()};  //!< x_c' the controller had when it classified the row [m/s]
+  Vec3 path_direction{Vec3::Zero()};    //!< the executed path, start -> goal [m]
 };
 
 //! Called with (rows done, rows in total) as the generation progresses.
@@ -83,6 +87,28 @@ using ProgressFn = std::function<void(std::size_t, std::size_t)>;
                                                        const std::optional<MlpModel>& model,
                                                        const DatasetOptions& options,
                                                        const ProgressFn& progress = {});
+
+//! One step of a guided recording's protocol (io/protocol.hpp) as the simulated operator acts it.
+struct ProtocolStepPlan {
+  Intention intention = Intention::Accompany;
+  int target = 0;         //!< index into the configuration's targets.candidates
+  double duration = 0.0;  //!< [s]; the step ends early when the robot reaches the target
+  std::optional<Intention> change_to;  //!< the operator's own change of intention part way
+  double change_after = 0.0;           //!< [s] into the step
+};
+
+//! Guided recordings of simulated users (docs/ROS.md, "Record your operators"): for every user of
+//! `options` (population, seed, users, first_user, sample_rate, sensor), the protocol's steps in order
+//! toward the configuration's candidates, the hand staying on from step to step, the operator changing
+//! intention where a step says so. The rows are labelled with the class the operator acts at the time
+//! (its own changes, no splice) and kept as a recording's rows are read for training: every row while
+//! touching and Ok, but the zero-force rows of every class but accompany. `max_velocity` > 0 sets
+//! motion.max_velocity (the protocol's). Throws std::invalid_argument for a target out of range.
+[[nodiscard]] std::vector<DatasetRow> generate_protocol_sessions(const ControllerConfig& config,
+                                                                 const std::optional<MlpModel>& model,
+                                                                 const std::vector<ProtocolStepPlan>& steps,
+                                                                 double max_velocity, const DatasetOptions& options,
+                                                                 const ProgressFn& progress = {});
 
 //! Statistics of a force-norm signal [N].
 struct ForceStats {

@@ -44,4 +44,25 @@ inline BenchModel default_model() {
   return {random_model(), "builtin-random-3-25-4"};
 }
 
+//! A recogniser on the rich inputs (kRichInputNames): the model file named by SHARC_BENCH_RICH_MODEL, or
+//! random weights 10-25-4 (its cost is the layout's, whatever the weights).
+inline BenchModel rich_model() {
+#ifdef SHARC_BENCH_HAVE_TOOLS
+  if (const char* path = std::getenv("SHARC_BENCH_RICH_MODEL"); path != nullptr && *path != '\0')
+    return {io::load_model(path).model, path};
+#endif
+  MlpModel m = random_model();
+  Rng rng(11);
+  DenseLayer& first = m.layers.front();
+  first.weights.conservativeResize(Eigen::NoChange, static_cast<Eigen::Index>(kNumRichInputs));
+  for (Eigen::Index r = 0; r < first.weights.rows(); ++r)
+    for (Eigen::Index c = 3; c < first.weights.cols(); ++c) first.weights(r, c) = rng.uniform(-0.4, 0.4);
+  m.input_mean = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(kNumRichInputs));
+  m.input_std = Eigen::VectorXd::Ones(static_cast<Eigen::Index>(kNumRichInputs));
+  m.input_mean.head(3) = Eigen::Vector3d(5.0, 1.5, 0.03);
+  m.input_std.head(3) = Eigen::Vector3d(4.0, 1.0, 0.04);
+  m.feature_names.assign(kRichInputNames.begin(), kRichInputNames.end());
+  return {m, "builtin-random-10-25-4"};
+}
+
 }  // namespace sharc::bench

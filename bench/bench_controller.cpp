@@ -44,8 +44,8 @@ std::vector<Vec3> record_forces(const ControllerConfig& config, const MlpModel& 
 }
 
 // Times update() for `config` against the force profile recorded for it (once per label).
-void time_updates(benchmark::State& state, const ControllerConfig& config, const std::string& label) {
-  const BenchModel model = default_model();
+void time_updates(benchmark::State& state, const ControllerConfig& config, const std::string& label,
+                  const BenchModel& model = default_model()) {
   // Google Benchmark calls this function several times per argument; record each profile once.
   static std::map<std::string, std::vector<Vec3>> recorded;
   if (!recorded.contains(label)) recorded[label] = record_forces(config, model.model, config.targets.candidates);
@@ -89,6 +89,15 @@ void run_controller(benchmark::State& state, std::optional<PredictionRule> rule)
 void BM_ControllerUpdate(benchmark::State& state) { run_controller(state, std::nullopt); }
 void BM_ControllerUpdatePaperRule(benchmark::State& state) { run_controller(state, PredictionRule::Paper); }
 
+// BM_ControllerUpdate with a recogniser on the rich inputs (bench_config.hpp's rich_model()): what the
+// force history and the per-path projections cost against the paper's three features.
+void BM_ControllerUpdateRich(benchmark::State& state) {
+  const int n_targets = static_cast<int>(state.range(0));
+  ControllerConfig config = default_config();
+  config.targets.candidates = candidate_targets(n_targets);
+  time_updates(state, config, "rich/" + std::to_string(n_targets), rich_model());
+}
+
 // The case study's baselines with 8 candidates: passive mode (H-L control off) with the admittance law
 // 0 constant, 1 duchaine, 2 lecours. The candidates are still classified (the intention is reported).
 void BM_ControllerLaw(benchmark::State& state) {
@@ -124,6 +133,7 @@ void BM_ControllerSource(benchmark::State& state) {
 void register_controller() {
   benchmark::RegisterBenchmark("BM_ControllerUpdate", BM_ControllerUpdate)->Arg(1)->Arg(4)->Arg(8)->Arg(16);
   benchmark::RegisterBenchmark("BM_ControllerUpdatePaperRule", BM_ControllerUpdatePaperRule)->Arg(8);
+  benchmark::RegisterBenchmark("BM_ControllerUpdateRich", BM_ControllerUpdateRich)->Arg(8);
   benchmark::RegisterBenchmark("BM_ControllerLaw", BM_ControllerLaw)->Arg(0)->Arg(1)->Arg(2);
   benchmark::RegisterBenchmark("BM_ControllerTank", BM_ControllerTank)->Arg(0)->Arg(1);
   benchmark::RegisterBenchmark("BM_ControllerSource", BM_ControllerSource)->Arg(0)->Arg(1);

@@ -726,3 +726,37 @@ TEST(SimOperator, ForceStatsByHand) {
   EXPECT_DOUBLE_EQ(s.quantiles[1], 0.0);
 }
 
+
+TEST(SimOperator, ProtocolSessionsCarryTheOperatorsOwnChangesAndTheMotionTheControllerSaw) {
+  // Two steps toward two candidates: coinciding, then opposite changing to coinciding after 2 s.
+  ControllerConfig config = test_config();
+  config.targets.candidates = {Vec3(0.7, 0.3, 0.4), Vec3(0.3, -0.3, 0.4)};
+  std::vector<ProtocolStepPlan> steps(2);
+  steps[0] = ProtocolStepPlan{Intention::Coinciding, 0, 3.0, std::nullopt, 0.0};
+  steps[1] = ProtocolStepPlan{Intention::Opposite, 1, 4.0, Intention::Coinciding, 2.0};
+  DatasetOptions o;
+  o.users = 2;
+  o.first_user = 40;
+  o.seed = 3;
+  const auto rows = generate_protocol_sessions(config, std::nullopt, steps, 0.1, o);
+  ASSERT_GT(rows.size(), 500u);
+  // Per user: coinciding, then opposite, then coinciding again: exactly the protocol's classes, in order.
+  for (const int user : {40, 41}) {
+    std::vector<Intention> runs;
+    for (const auto& r : rows)
+      if (r.user == user && (runs.empty() || runs.back() != r.label)) runs.push_back(r.label);
+    EXPECT_EQ(runs, (std::vector<Intention>{Intention::Coinciding, Intention::Opposite, Intention::Coinciding})) << user;
+  }
+  // The motion columns: the force acted on, the commanded velocity (at most the protocol's speed plus
+  // what the operator adds), and the path toward the step's target.
+  double pushing_along = 0.0;
+  for (const auto& r : rows) {
+    EXPECT_NEAR(r.force_base.norm(), r.features.force_norm, 1e-9);
+    EXPECT_LE(r.velocity_command.norm(), config.safety.max_velocity + 1e-9);
+    if (r.label == Intention::Coinciding) pushing_along += r.force_base.dot(r.path_direction.normalized());
+  }
+  EXPECT_GT(pushing_along, 0.0);
+  // A target that is not a candidate is refused.
+  steps[1].target = 2;
+  EXPECT_THROW((void)generate_protocol_sessions(config, std::nullopt, steps, 0.1, o), std::invalid_argument);
+}

@@ -420,33 +420,37 @@ void write_rows(std::ostream& out, const std::vector<sim::DatasetRow>& rows, boo
   }
 }
 
+// Guided recordings (--protocol): every user performs the protocol's steps.
+int run_protocol(const GenerateOptions& opt, const ControllerConfig& config, const sim::UserPopulation& population) {
+  const bool motion = opt.features == "rich";
+  std::vector<std::string> labels;
+  for (const auto& [name, behaviour] : config.intention.behaviours) labels.push_back(name);
+  const io::Protocol protocol =
+      io::read_protocol(io::load_yaml(opt.protocol), labels, config.targets.candidates.size());
+  const std::vector<sim::ProtocolStepPlan> plan = protocol_plan(protocol);
+  std::optional<MlpModel> model;
+  if (!opt.model.empty()) model = io::load_model(opt.model).model;
+  sim::DatasetOptions o = dataset_options(opt, population);
+  io::AtomicFile out(opt.out);
+  learn::ProgressBar bar("generate", static_cast<std::size_t>(o.users), !opt.quiet);
+  const auto rows = sim::generate_protocol_sessions(config, model, plan, protocol.max_velocity.value_or(0.0), o,
+                                                    [&](std::size_t done, std::size_t total) {
+                                                      bar.update(done, std::to_string(done) + "/" +
+                                                                           std::to_string(total) + " users");
+                                                    });
+  bar.finish();
+  write_rows(out.stream(), rows, motion);
+  out.commit();
+  std::cout << "wrote " << rows.size() << " rows of " << protocol.steps.size() << "-step sessions from users "
+            << o.first_user << ".." << o.first_user + o.users - 1 << " (seed " << o.seed
+            << (model ? ", classifier in the loop" : "") << ") to " << opt.out << "\n";
+  return 0;
+}
+
 int run_dataset(const GenerateOptions& opt, const ControllerConfig& config, const sim::UserPopulation& population) {
   check_dataset_options(opt);
+  if (!opt.protocol.empty()) return run_protocol(opt, config, population);
   const bool motion = opt.features == "rich";
-  if (!opt.protocol.empty()) {
-    std::vector<std::string> labels;
-    for (const auto& [name, behaviour] : config.intention.behaviours) labels.push_back(name);
-    const io::Protocol protocol =
-        io::read_protocol(io::load_yaml(opt.protocol), labels, config.targets.candidates.size());
-    const std::vector<sim::ProtocolStepPlan> plan = protocol_plan(protocol);
-    std::optional<MlpModel> model;
-    if (!opt.model.empty()) model = io::load_model(opt.model).model;
-    sim::DatasetOptions o = dataset_options(opt, population);
-    io::AtomicFile out(opt.out);
-    learn::ProgressBar bar("generate", static_cast<std::size_t>(o.users), !opt.quiet);
-    const auto rows = sim::generate_protocol_sessions(config, model, plan, protocol.max_velocity.value_or(0.0), o,
-                                                      [&](std::size_t done, std::size_t total) {
-                                                        bar.update(done, std::to_string(done) + "/" +
-                                                                             std::to_string(total) + " users");
-                                                      });
-    bar.finish();
-    write_rows(out.stream(), rows, motion);
-    out.commit();
-    std::cout << "wrote " << rows.size() << " rows of " << protocol.steps.size() << "-step sessions from users "
-              << o.first_user << ".." << o.first_user + o.users - 1 << " (seed " << o.seed
-              << (model ? ", classifier in the loop" : "") << ") to " << opt.out << "\n";
-    return 0;
-  }
   // Read the recording first so a bad file fails before the simulation runs.
   std::vector<sim::LabelledRow> reference;
   if (!opt.compare_features.empty()) reference = labelled_rows(learn::read_dataset(opt.compare_features));

@@ -173,6 +173,10 @@ stream of features the way the controller does (for a model that reads the direc
             so.intention = cfg.config.intention;
             so.default_dt = dt.is_none() ? 0.0 : dt.cast<double>();
             so.max_gap = cfg.config.safety.max_dt;
+            if (learn::input_layout(self.model) == InputLayout::Rich)
+              value_error("features: this model reads the rich inputs (" + feature_list(InputLayout::Rich) +
+                          "), which need each row's force, commanded velocity and path: stream a dataset or "
+                          "recording with them through sharc evaluate");
             if (self.reads_memory() && !d.has_time() && !(so.default_dt > 0.0))
               value_error("features: this model reads the direction memory, computed in time: give t= (per row, [s]) "
                           "or dt= (the row period [s])");

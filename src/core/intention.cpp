@@ -25,7 +25,7 @@ IntentionEstimator::IntentionEstimator(const IntentionConfig& config, std::optio
   if (!model) return;
   classifier_.emplace(std::move(*model), config_.simd_width);
   const auto& m = classifier_->model();
-  // The inputs by name: the paper's three, or those and the direction memory (sharc/features.hpp).
+  // The inputs by name: the paper's three, those and the direction memory, or the rich inputs (sharc/features.hpp).
   if (!known_input_layout(m.feature_names, layout_)) {
     std::string got;
     for (const auto& name : m.feature_names) got += (got.empty() ? "" : ", ") + name;

@@ -98,6 +98,21 @@ std::vector<std::string> class_list(std::size_t n, Label&& label, std::size_t& t
   return names;
 }
 
+// The motion columns' indices in `table` (all -1 without them); InputError when only some are there.
+std::array<int, kMotionColumns.size()> motion_columns(const io::CsvTable& table, const std::string& name) {
+  std::array<int, kMotionColumns.size()> c{};
+  std::string missing;
+  std::size_t found = 0;
+  for (std::size_t k = 0; k < kMotionColumns.size(); ++k) {
+    c[k] = table.column(kMotionColumns[k]);
+    found += c[k] >= 0 ? 1 : 0;
+    if (c[k] < 0) missing += (missing.empty() ? "" : ", ") + std::string(kMotionColumns[k]);
+  }
+  if (found > 0 && found < kMotionColumns.size())
+    throw io::InputError(name, 1, 1, "has some of the motion columns but not " + missing + " (all or none)");
+  return c;
+}
+
 }  // namespace
 
 std::vector<std::string> class_names_of(const std::vector<std::string>& labels) {
@@ -141,20 +156,9 @@ Dataset parse_dataset(const std::string& text, const std::string& name, const st
   d.line = table.line_of_row;
   if (c_user >= 0) d.user.resize(n);
   if (c_t >= 0) d.t.resize(n);
-  // The motion columns: all or none.
-  std::array<int, kMotionColumns.size()> c_motion{};
-  std::size_t motion_found = 0;
-  for (std::size_t k = 0; k < kMotionColumns.size(); ++k) {
-    c_motion[k] = table.column(kMotionColumns[k]);
-    motion_found += c_motion[k] >= 0 ? 1 : 0;
-  }
-  if (motion_found > 0 && motion_found < kMotionColumns.size()) {
-    std::string missing;
-    for (std::size_t k = 0; k < kMotionColumns.size(); ++k)
-      if (c_motion[k] < 0) missing += (missing.empty() ? "" : ", ") + std::string(kMotionColumns[k]);
-    throw io::InputError(name, 1, 1, "has some of the motion columns but not " + missing + " (all or none)");
-  }
-  if (motion_found > 0) d.motion.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(kMotionColumns.size()));
+  const std::array<int, kMotionColumns.size()> c_motion = motion_columns(table, name);
+  const bool motion_found = c_motion[0] >= 0;
+  if (motion_found) d.motion.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(kMotionColumns.size()));
 
   // Class list: given, or the labels seen, in canonical order first.
   if (classes == nullptr) {
@@ -187,7 +191,7 @@ Dataset parse_dataset(const std::string& text, const std::string& name, const st
       d.user[i] = static_cast<int>(u);
     }
     if (c_t >= 0) d.t[i] = row[static_cast<std::size_t>(c_t)];
-    if (motion_found > 0)
+    if (motion_found)
       for (std::size_t m = 0; m < kMotionColumns.size(); ++m)
         d.motion(ii, static_cast<Eigen::Index>(m)) = row[static_cast<std::size_t>(c_motion[m])];
   }

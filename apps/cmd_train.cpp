@@ -23,7 +23,8 @@ namespace {
 
 struct TrainCommand {
   std::vector<std::string> data;
-  std::string out, hidden, activation = "tanh", note, arch = "memory", features = "paper";
+  std::string out, hidden, activation = "tanh", note, arch = "memory", features = "paper", splice;
+  std::uint64_t splice_seed = 1;
   learn::TrainOptions train;
   double dt = 0.0, memory_impulse = 0.0, memory_hold = -1.0;
   bool quiet = false;
@@ -35,6 +36,7 @@ struct TrainCommand {
     for (const auto& d : data) c << " --data " << d;
     c << " --out " << out << " --arch " << arch;
     if (train.rich_inputs) c << " --features rich";
+    if (!splice.empty()) c << " --splice " << splice << " --splice-seed " << splice_seed;
     if (dt > 0.0) c << " --dt " << dt;
     if (arch == "memory") c << " --memory-impulse " << train.memory.impulse << " --memory-hold " << train.memory.hold_time;
     c << " --hidden " << hidden << " --activation " << activation
@@ -62,11 +64,16 @@ struct TrainCommand {
     if (arch != "paper") require_time_base(d, dt);
     if (train.rich_inputs) learn::require_inputs(d, InputLayout::Rich);
     train.stream.default_dt = dt;
+    // Trained on the spliced stream: the rows in chunks shuffled across classes, the inputs with history
+    // computed across the joins (to check what a recogniser makes of them).
+    const learn::Dataset spliced =
+        splice.empty() ? learn::Dataset{} : learn::splice(d, parse_splice(splice, splice_seed), train.stream);
+    const learn::Dataset& rows = splice.empty() ? d : spliced;
     if (d.class_names.size() < 2)
       throw io::InputError(d.file, 0, 0, "only one class ('" + d.class_names.front() + "'): nothing to learn");
 
     learn::ProgressBar bar("train", static_cast<std::size_t>(train.max_epochs), !quiet);
-    const auto result = learn::train_mlp(d, train, [&](const learn::EpochReport& r) {
+    const auto result = learn::train_mlp(rows, train, [&](const learn::EpochReport& r) {
       char status[96];
       std::snprintf(status, sizeof status, "epoch %d loss %.4f val acc %.2f%%", r.epoch, r.train_loss,
                     100.0 * r.validation_accuracy);
@@ -74,7 +81,7 @@ struct TrainCommand {
     });
     bar.finish();
 
-    nlohmann::json prov = learn::training_provenance(d, result, train.seed, arch, command_line());
+    nlohmann::json prov = learn::training_provenance(rows, result, train.seed, arch, command_line());
     prov["data"] = data;
     prov["data_fnv1a64"] = nlohmann::json::array();
     for (const auto& path : data) prov["data_fnv1a64"].push_back(learn::file_fingerprint(path));
@@ -106,6 +113,10 @@ void add_train(CLI::App& app, Run& run) {
                   "paper (default): the paper's three features (with the direction memory under --arch memory); rich: "
                   "and the force rate, commanded velocity along and across the path and push age (docs/LEARNING.md; "
                   "needs the motion columns of sharc generate --features rich, or a recording)");
+  cmd->add_option("--splice", opt->splice,
+                  "train on the rows cut into MIN-MAX s chunks within each class and shuffled (e.g. 1-3), the inputs with "
+                  "history computed across the joins");
+  cmd->add_option("--splice-seed", opt->splice_seed, "seed of the training splice (default 1)");
   cmd->add_option("--dt", opt->dt, "row period when the data has no t column [s] (the direction memory needs it; lab "
                                    "recordings: 0.01)")->check(in_range(1e-6, 10.0));
   cmd->add_option("--memory-impulse", opt->memory_impulse, "direction memory: impulse that renews it [N s] (default 2)")

@@ -14,8 +14,8 @@ FIGURES = [("accuracy", "per sample %", 100), ("streamed_accuracy", "streamed %"
 
 def main():
     out, seeds = sys.argv[1], sys.argv[2:]
-    for train in ["blocks", "sessions"]:
-        print(f"\n## trained on the {train} of users 0-19")
+    for train in ["blocks", "sessions", "spliced"]:
+        print(f"\n## trained on the {train if train != 'spliced' else 'sessions, spliced 1-3 s'} of users 0-19")
         table(out, seeds, train)
 
 

@@ -25,11 +25,14 @@ for s in $SEEDS; do
     --out "$d/test_sessions.csv"
   "$SHARC" generate --users 10 --first-user 1000 --seed "$s" --samples 10000 --features rich --quiet \
     --out "$d/test_blocks.csv"
-  for t in blocks sessions; do
-    "$SHARC" train --data "$d/train_$t.csv" --arch paper --seed "$s" --quiet --out "$d/$t.paper3.json" > /dev/null
-    "$SHARC" train --data "$d/train_$t.csv" --arch memory --features paper --seed "$s" --quiet \
+  for t in blocks sessions spliced; do
+    # spliced: the sessions cut into 1-3 s chunks and shuffled before training (joins in the training rows)
+    data="$d/train_$t.csv" extra=()
+    if [ "$t" = spliced ]; then data="$d/train_sessions.csv" extra=(--splice 1-3 --splice-seed "$s"); fi
+    "$SHARC" train --data "$data" "${extra[@]}" --arch paper --seed "$s" --quiet --out "$d/$t.paper3.json" > /dev/null
+    "$SHARC" train --data "$data" "${extra[@]}" --arch memory --features paper --seed "$s" --quiet \
       --out "$d/$t.memory.json" > /dev/null
-    "$SHARC" train --data "$d/train_$t.csv" --arch memory --features rich --seed "$s" --quiet \
+    "$SHARC" train --data "$data" "${extra[@]}" --arch memory --features rich --seed "$s" --quiet \
       --out "$d/$t.rich.json" > /dev/null
     for m in paper3 memory rich; do
       "$SHARC" evaluate --model "$d/$t.$m.json" --data "$d/test_sessions.csv" --json > "$d/$t.$m.sessions.json"

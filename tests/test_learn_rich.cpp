@@ -127,7 +127,7 @@ TEST(LearnRich, MotionColumnsAreAllOrNone) {
   try {
     (void)model_inputs(bare, InputLayout::Rich, DirectionMemoryConfig{}, StreamOptions{});
     FAIL() << "rich inputs without motion columns";
-  } catch (const std::invalid_argument& e) {
+  } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("bare.csv"), std::string::npos) << e.what();
   }
 }

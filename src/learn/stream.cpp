@@ -1,5 +1,6 @@
 #include "learn/stream.hpp"
 
+#include "io/error.hpp"
 #include "io/json_number.hpp"
 #include "sharc/random.hpp"
 
@@ -71,9 +72,9 @@ InputLayout input_layout(const MlpModel& model) noexcept {
 
 void require_inputs(const Dataset& data, InputLayout layout) {
   if (layout == InputLayout::Rich && !data.has_motion())
-    throw std::invalid_argument(data.file +
-                                " has no motion columns (force_base_*, velocity_command_*, path_direction_*): the rich "
-                                "inputs read them (sharc generate --features rich, or a recording)");
+    throw io::InputError(data.file, 0, 0,
+                         "has no motion columns (force_base_*, velocity_command_*, path_direction_*): the rich inputs "
+                         "read them (sharc generate --features rich, or a recording)");
 }
 
 namespace {

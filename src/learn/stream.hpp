@@ -38,12 +38,12 @@ struct StreamSteps {
                                            const StreamOptions& options);
 //! The same for any layout: n x num_inputs(layout). The rich inputs come from the rows' motion columns
 //! through the controller's own advance_force_history() and write_rich_inputs() (the history
-//! restarting with each stream); std::invalid_argument when the data has no motion columns.
+//! restarting with each stream); io::InputError when the data has no motion columns.
 [[nodiscard]] Eigen::MatrixXd model_inputs(const Dataset& data, InputLayout layout, const DirectionMemoryConfig& config,
                                            const StreamOptions& options);
 //! The layout of `model`'s inputs (model files are checked at load, so it is one of the three).
 [[nodiscard]] InputLayout input_layout(const MlpModel& model) noexcept;
-//! Throws std::invalid_argument naming `data`'s file when `layout` is Rich and `data` has no motion columns.
+//! Throws io::InputError naming `data`'s file when `layout` is Rich and `data` has no motion columns.
 void require_inputs(const Dataset& data, InputLayout layout);
 
 //! The spliced stream: each class's rows, in runs of one stream (no restart inside), are cut into

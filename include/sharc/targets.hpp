@@ -156,7 +156,7 @@ class CandidateSet {
   // Per-cycle scratch: all candidates are classified in one batched pass.
   std::array<Vec3, kMaxCandidates> positions_{};  //!< the candidates' positions, contiguous for the batch
   std::array<Features, kMaxCandidates> features_{};
-  std::array<double, kMaxModelInputs * kMaxCandidates> inputs_{};
+  std::array<double, kNumMemoryInputs * kMaxCandidates> inputs_{};
   std::array<double, kMaxClasses * kMaxCandidates> raw_{};  //!< kMaxClasses posteriors per candidate
   int most_believed_ = -1;
   detail::BeliefLanes belief_{};  //!< the belief's per-candidate state and scratch, one array per quantity
@@ -167,6 +167,9 @@ class CandidateSet {
   // operator's force alone (F / D), its displacement and its path length.
   Vec3 operator_displacement_{Vec3::Zero()};
   double operator_path_ = 0.0;
+  //! A rich model's input rows (kNumRichInputs per candidate), sized at construction; empty otherwise,
+  //! when inputs_ holds them. Last, so that it moves none of the members the cycle reads.
+  std::vector<double> rich_inputs_;
 };
 
 }  // namespace sharc

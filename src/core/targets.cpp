@@ -158,6 +158,7 @@ CandidateSet::CandidateSet(const TargetConfig& config, const IntentionEstimator&
       default: toward_[k] = 0.5; break;
     }
   }
+  if (intention.layout() == InputLayout::Rich) rich_inputs_.resize(kNumRichInputs * kMaxCandidates);
   (void)assign(config_->candidates, Vec3::Zero());
 }
 
@@ -226,9 +227,9 @@ void CandidateSet::classify(double dt, const Vec3& x_c, const Vec3& force_base, 
                          simd_width_);
   std::array<ClassificationState*, kMaxCandidates> states;
   for (std::size_t i = 0; i < n; ++i) states[i] = &candidates_[i].classification;
-  intention.prepare_inputs(dt, n, features_.data(), states.data(), inputs_.data(), rich, &decision_start_,
-                           positions_.data());
-  intention.raw_posteriors(n, inputs_.data(), raw_.data(), workspace_);
+  double* const inputs = rich_inputs_.empty() ? inputs_.data() : rich_inputs_.data();
+  intention.prepare_inputs(dt, n, features_.data(), states.data(), inputs, rich, &decision_start_, positions_.data());
+  intention.raw_posteriors(n, inputs, raw_.data(), workspace_);
   intention.update_states(dt, n, features_.data(), raw_.data(), states.data());
   // No evidence without a push: a hand that barely touches the handle says nothing of where it heads,
   // whatever a classifier reads into it.

@@ -130,9 +130,10 @@ class CandidateSet {
   //! One cycle: while no force is applied and nothing is selected, the decision start follows the robot
   //! (Fig. 4(a): there is nothing to infer yet); every virtual path is classified (one batched pass), and
   //! the belief updated from the classifications and from the motion the operator induced, while the
-  //! force is at least evidence_force (below it the belief is kept as it is).
+  //! force is at least evidence_force (below it the belief is kept as it is). `rich`: what a rich model
+  //! reads besides the features.
   void classify(double dt, const Vec3& x_c, const Vec3& force_base, const Vec3& operator_velocity, bool deciding,
-                const IntentionEstimator& intention) noexcept;
+                const IntentionEstimator& intention, const RichCycle& rich = {}) noexcept;
 
   [[nodiscard]] std::size_t size() const noexcept { return count_; }
   [[nodiscard]] bool empty() const noexcept { return count_ == 0; }
@@ -155,7 +156,7 @@ class CandidateSet {
   // Per-cycle scratch: all candidates are classified in one batched pass.
   std::array<Vec3, kMaxCandidates> positions_{};  //!< the candidates' positions, contiguous for the batch
   std::array<Features, kMaxCandidates> features_{};
-  std::array<double, kMaxModelInputs * kMaxCandidates> inputs_{};
+  std::array<double, kNumMemoryInputs * kMaxCandidates> inputs_{};
   std::array<double, kMaxClasses * kMaxCandidates> raw_{};  //!< kMaxClasses posteriors per candidate
   int most_believed_ = -1;
   detail::BeliefLanes belief_{};  //!< the belief's per-candidate state and scratch, one array per quantity
@@ -166,6 +167,9 @@ class CandidateSet {
   // operator's force alone (F / D), its displacement and its path length.
   Vec3 operator_displacement_{Vec3::Zero()};
   double operator_path_ = 0.0;
+  //! A rich model's input rows (kNumRichInputs per candidate), sized at construction; empty otherwise,
+  //! when inputs_ holds them. Last, so that it moves none of the members the cycle reads.
+  std::vector<double> rich_inputs_;
 };
 
 }  // namespace sharc

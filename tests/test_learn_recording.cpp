@@ -155,6 +155,14 @@ TEST(Recording, TrainingDataFromARecording) {
   } catch (const io::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("give the recording's directory"), std::string::npos) << e.what();
   }
+  // The model's provenance fingerprints the recording's completed files, not an empty read of the
+  // directory (FNV-1a's offset basis).
+  const std::string print = learn::file_fingerprint(dir);
+  EXPECT_NE(print, "cbf29ce484222325");
+  std::ofstream(dir / "step_002.csv.part") << "a step still being written";
+  EXPECT_EQ(learn::file_fingerprint(dir), print);
+  std::ofstream(dir / "step_001.csv", std::ios::app) << "\n";
+  EXPECT_NE(learn::file_fingerprint(dir), print);
   fs::remove_all(dir);
 }
 

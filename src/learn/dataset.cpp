@@ -348,15 +348,36 @@ void write_dataset_row(std::ostream& out, const Features& f, const std::string& 
 }
 
 std::string file_fingerprint(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
   std::uint64_t h = 0xcbf29ce484222325ULL;
-  char buf[1 << 16];
-  while (in) {
-    in.read(buf, sizeof buf);
-    for (std::streamsize i = 0; i < in.gcount(); ++i) {
-      h ^= static_cast<unsigned char>(buf[i]);
+  const auto fold = [&h](const char* bytes, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      h ^= static_cast<unsigned char>(bytes[i]);
       h *= 0x100000001b3ULL;
     }
+  };
+  const auto fold_file = [&fold](const std::filesystem::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    char buf[1 << 16];
+    while (in) {
+      in.read(buf, sizeof buf);
+      fold(buf, static_cast<std::size_t>(in.gcount()));
+    }
+  };
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    // A recording: its files in name order, each name then its bytes; a step still being written
+    // (.part) is no part of the data read.
+    std::vector<std::filesystem::path> files;
+    for (const auto& e : std::filesystem::directory_iterator(path, ec))
+      if (e.is_regular_file() && e.path().extension() != ".part") files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) {
+      const std::string name = f.filename().string();
+      fold(name.data(), name.size() + 1);  // with its terminator: names and bytes cannot run together
+      fold_file(f);
+    }
+  } else {
+    fold_file(path);
   }
   char out[17];
   std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));

@@ -71,7 +71,8 @@ inline constexpr const char* kDatasetHeader = "force_norm,angle,distance,label,u
 //! One row in that layout; `t` [s].
 void write_dataset_row(std::ostream& out, const Features& f, const std::string& label, int user, double t);
 
-//! FNV-1a 64-bit hash of a file's bytes as 16 hex digits (provenance of a model's training data).
+//! FNV-1a 64-bit hash of a file's bytes as 16 hex digits (provenance of a model's training data); of a
+//! recording's directory: its completed files in name order, each name and then its bytes.
 [[nodiscard]] std::string file_fingerprint(const std::filesystem::path& path);
 
 }  // namespace sharc::learn

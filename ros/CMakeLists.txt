@@ -111,6 +111,8 @@ foreach(f ${_ros_configs})
   file(CREATE_LINK ${f} ${SHARC_ROS_PACKAGE_DIR}/config/${name} SYMBOLIC)
 endforeach()
 file(CREATE_LINK ${PROJECT_SOURCE_DIR}/config/default.yaml ${SHARC_ROS_PACKAGE_DIR}/config/default.yaml SYMBOLIC)
+# The shipped intention model (models/default.json): what a guided recording runs on the node.
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/models ${SHARC_ROS_PACKAGE_DIR}/models SYMBOLIC)
 foreach(node sharc_node sharc_sim_node)
   add_custom_command(TARGET ${node} POST_BUILD
     COMMAND ${CMAKE_COMMAND} -E create_symlink $<TARGET_FILE:${node}> ${SHARC_ROS_PACKAGE_DIR}/bin/${node}

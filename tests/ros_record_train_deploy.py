@@ -4,8 +4,8 @@ ran it):
   1. each recording has every protocol step, the documented columns, and one row per control cycle:
      per step rows == the loop's cycles, none dropped, the cycle numbers consecutive within and across
      steps; the node's done message counts as many cycles as rows written;
-  2. the model trained on operator 1 reads operator 2's session (never seen), streamed at its recorded
-     rate (the t column), at least FLOOR (the figure is printed);
+  2. the model trained on operator 1 (the recording its provenance lists) reads operator 2's session
+     (never seen), streamed at its recorded rate (the t column), at least FLOOR (the figure is printed);
   3. a third session (the model on the node, operator 3): sharc_node killed (SIGKILL) in the middle of
      a step leaves the completed steps readable by `sharc evaluate` and the partial one absent.
 Prints the figures as one JSON line ("figures: {...}") and exits non-zero on a failure."""
@@ -24,6 +24,8 @@ import time
 import yaml
 
 FLOOR = 0.60  # well above chance (4 classes); the figure itself is printed and documented
+TRAINED = ["operator1"]  # the block's sessions, in order: recorded, then trained on
+UNSEEN = "operator2"  # recorded with the trained model on the node
 
 
 def fail(message):
@@ -158,15 +160,19 @@ def main():
     steps = len(yaml.safe_load(open(a.protocol))["protocol"]["steps"])
     figures = {}
     done = done_messages(a.block_log)
-    if len(done) != 2:
-        fail(f"{len(done)} done messages in the block's output, expected 2")
-    for i, name in enumerate(["operator1", "operator2"]):
+    names = TRAINED + [UNSEEN]
+    if [os.path.basename(d.get("dir", "")) for d in done] != names:
+        fail(f"the block's done messages name {[d.get('dir') for d in done]}, expected {names} in order")
+    for name, d in zip(names, done):
         rows, n = check_recording(os.path.join(a.session, name), steps, columns)
-        d = done[i]
         if not (d["rows_written"] == d["cycles_recorded"] == rows and d["rows_dropped"] == 0 and d["error"] == ""):
             fail(f"{name}: done says {d}; the files hold {rows} rows")
         figures[name] = {"steps": n, "rows": rows, "cycles": d["cycles_recorded"]}
-    ev = evaluate(a.sharc, os.path.join(a.session, "model.json"), os.path.join(a.session, "operator2"))
+    model = os.path.join(a.session, "model.json")
+    trained_on = [os.path.basename(p) for p in json.load(open(model))["provenance"]["data"]]
+    if trained_on != TRAINED:
+        fail(f"model.json was trained on {trained_on}, expected {TRAINED}")
+    ev = evaluate(a.sharc, model, os.path.join(a.session, UNSEEN))
     figures["operator2_streamed_accuracy"] = round(ev["streamed_accuracy"], 4)
     figures["operator2_accuracy"] = round(ev["accuracy"], 4)
     figures["operator2_recall"] = ev.get("streamed_recall", ev.get("recall"))

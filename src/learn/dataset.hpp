@@ -87,7 +87,8 @@ void write_dataset_row(std::ostream& out, const Features& f, const std::string& 
 void write_dataset_row(std::ostream& out, const Features& f, const std::string& label, int user, double t,
                        const Vec3& force_base, const Vec3& velocity_command, const Vec3& path_direction);
 
-//! FNV-1a 64-bit hash of a file's bytes as 16 hex digits (provenance of a model's training data).
+//! FNV-1a 64-bit hash of a file's bytes as 16 hex digits (provenance of a model's training data); of a
+//! recording's directory: its completed files in name order, each name and then its bytes.
 [[nodiscard]] std::string file_fingerprint(const std::filesystem::path& path);
 
 }  // namespace sharc::learn

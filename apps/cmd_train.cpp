@@ -92,8 +92,12 @@ struct TrainCommand {
     for (int h : train.hidden) std::printf("%d-", h);
     std::printf("%zu MLP on %zu rows (%zu train, %zu validation) of %s\n", d.class_names.size(), d.size(),
                 result.train_rows, result.validation_rows, d.file.c_str());
-    std::printf("epochs %d (best %d), train accuracy %.2f%%, validation accuracy %.2f%%\nwrote %s\n", result.epochs_run,
-                result.best_epoch, 100.0 * result.train_accuracy, 100.0 * result.validation_accuracy, out.c_str());
+    std::printf("epochs %d (best %d), train accuracy %.2f%%, ", result.epochs_run, result.best_epoch,
+                100.0 * result.train_accuracy);
+    if (result.validation_rows > 0)
+      std::printf("validation accuracy %.2f%%\nwrote %s\n", 100.0 * result.validation_accuracy, out.c_str());
+    else
+      std::printf("no validation rows (--val-fraction 0: the epoch of lowest training loss kept)\nwrote %s\n", out.c_str());
     return 0;
   }
 };

@@ -57,6 +57,14 @@ if(NOT w1 STREQUAL w2)
   message(FATAL_ERROR "training is not deterministic for a given seed")
 endif()
 
+# No validation rows: said in words, never a NaN percentage.
+run(0 train --data train.csv --out model_noval.json --epochs 5 --seed 2 --val-fraction 0 --quiet)
+expect_contains("${OUT}" "no validation rows")
+string(FIND "${OUT}" "nan" at)
+if(NOT at EQUAL -1)
+  message(FATAL_ERROR "sharc train --val-fraction 0 printed a NaN:\n${OUT}")
+endif()
+
 # Evaluate: tables and JSON.
 run(0 evaluate --model model.json --data test.csv)
 expect_contains("${OUT}" "per sample: accuracy")

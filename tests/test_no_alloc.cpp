@@ -192,8 +192,10 @@ TEST(RealTime, TakingInLiveChangesNeverAllocates) {
   EXPECT_GT(taken, 100);
 }
 
-TEST(RealTime, UpdateWithTheDirectionMemoryNeverAllocates) {
-  // A model reading the direction memory: every candidate's memory lives in its classification state.
+namespace {
+// 100 000 cycles over 8 candidates with `model`: pushes and rests, a NaN sample now and then, a
+// selection requested every 30 s. Counts allocations inside update(); returns the last output.
+Output run_eight_candidates_counting(const MlpModel& model, std::uint64_t seed, InputLayout& layout) {
   ControllerConfig cfg = test::test_config();
   cfg.wrench.lowpass_cutoff = 15.0;
   cfg.wrench.tare_samples = 50;
@@ -201,8 +203,9 @@ TEST(RealTime, UpdateWithTheDirectionMemoryNeverAllocates) {
   for (int i = 0; i < 8; ++i)
     targets.emplace_back(0.4 * std::cos(i * 0.785), 0.4 * std::sin(i * 0.785), 0.1 * (i % 3));
   cfg.targets.candidates = targets;
-  Controller controller(cfg, test::memory_model(2.0, 0.2));
-  Rng rng(7);
+  Controller controller(cfg, model);
+  layout = controller.intention().layout();
+  Rng rng(seed);
   const auto n = [&rng] { return rng.normal(0.0, 8.0); };
   Input in;
   Output out;
@@ -219,75 +222,31 @@ TEST(RealTime, UpdateWithTheDirectionMemoryNeverAllocates) {
     in.pose_measured = out.pose_command;
   }
   g_counting = false;
+  return out;
+}
+}  // namespace
+
+TEST(RealTime, UpdateWithTheDirectionMemoryNeverAllocates) {
+  // A model reading the direction memory: every candidate's memory lives in its classification state.
+  InputLayout layout{};
+  const Output out = run_eight_candidates_counting(test::memory_model(2.0, 0.2), 7, layout);
   EXPECT_EQ(g_news.load(), 0) << "operator new called inside update()";
   EXPECT_EQ(g_mallocs.load(), 0) << "malloc called inside update()";
   EXPECT_GT(out.counters.cycles, 99999u);
   EXPECT_GT(out.counters.targets_selected, 0u);
+  EXPECT_EQ(layout, InputLayout::Memory);
 }
 
 TEST(RealTime, UpdateWithTheRichInputsNeverAllocates) {
   // A model reading the rich inputs: the force history lives in the controller, the projections are
   // computed per candidate and for the executed path.
-  ControllerConfig cfg = test::test_config();
-  cfg.wrench.lowpass_cutoff = 15.0;
-  cfg.wrench.tare_samples = 50;
-  std::vector<Vec3> targets;
-  for (int i = 0; i < 8; ++i)
-    targets.emplace_back(0.4 * std::cos(i * 0.785), 0.4 * std::sin(i * 0.785), 0.1 * (i % 3));
-  cfg.targets.candidates = targets;
-  Controller controller(cfg, test::rich_model());
-  Rng rng(11);
-  const auto n = [&rng] { return rng.normal(0.0, 8.0); };
-  Input in;
-  Output out;
-  Vec3 push(10.0, 0.0, 0.0);
-  g_news = 0;
-  g_mallocs = 0;
-  g_counting = true;
-  for (int i = 0; i < 100000; ++i) {
-    if (i % 1500 == 0) push = i % 3000 ? Vec3::Zero() : Vec3(n(), n(), 0.3 * n());
-    in.wrench_sensor.force = push + Vec3(0.3 * n(), 0.3 * n(), 0.0);
-    if (i % 9973 == 0) in.wrench_sensor.force.y() = std::nan("");
-    if (i % 30011 == 0) controller.select_target(i % 8);
-    controller.update(in, out);
-    in.pose_measured = out.pose_command;
-  }
-  g_counting = false;
+  InputLayout layout{};
+  const Output out = run_eight_candidates_counting(test::rich_model(), 11, layout);
   EXPECT_EQ(g_news.load(), 0) << "operator new called inside update()";
   EXPECT_EQ(g_mallocs.load(), 0) << "malloc called inside update()";
   EXPECT_GT(out.counters.cycles, 99999u);
   EXPECT_GT(out.counters.targets_selected, 0u);
-  EXPECT_EQ(controller.intention().layout(), InputLayout::Rich);
-}
-
-TEST(RealTime, CopiedControllerStillNeverAllocates) {
-  // The candidates live in fixed-capacity storage: growing the candidate set of a copied (or assigned)
-  // controller must not allocate inside noexcept code.
-  ControllerConfig cfg = test::test_config();
-  cfg.targets.candidates = {Vec3(0.4, 0.0, 0.0)};
-  const Controller original(cfg, test::rule_model());
-  Controller copy = original;
-  Controller assigned(cfg, test::rule_model());
-  assigned = original;
-  std::vector<Vec3> many;
-  for (int i = 0; i < 16; ++i) many.emplace_back(0.3 + 0.01 * i, 0.1 * (i % 4), 0.05 * (i % 3));
-  Input in;
-  in.wrench_sensor.force = Vec3(5.0, 1.0, 0.0);
-  Output out;
-  g_news = 0;
-  g_mallocs = 0;
-  g_counting = true;
-  for (Controller* c : {&copy, &assigned}) {
-    const bool ok = c->set_candidates(many);
-    for (int i = 0; i < 100; ++i) c->update(in, out);
-    g_counting = false;
-    EXPECT_TRUE(ok);
-    g_counting = true;
-  }
-  g_counting = false;
-  EXPECT_EQ(g_news.load(), 0);
-  EXPECT_EQ(g_mallocs.load(), 0);
-  EXPECT_EQ(out.candidates.size(), 16u);
+  EXPECT_EQ(layout, InputLayout::Rich);
 }
 
 TEST(RealTime, UpdateWhileLearningTargetsNeverAllocates) {

@@ -67,6 +67,30 @@ Vec3 draw_waypoint(Rng& rng, const DatasetOptions& o, const Vec3& from) {
   return best;
 }
 
+// One simulated user of a dataset: their scenario stream, operator and sensor, and the plant standing at
+// a start drawn from the scenario stream in the waypoint box.
+struct SimulatedUser {
+  Rng rng;
+  Operator op;
+  IdealPlant plant;
+  Pose start;
+
+  SimulatedUser(const DatasetOptions& o, int user)
+      : rng(stream_seed(o.seed, user, kStreamScenario)),
+        op(o.population.draw(o.seed, static_cast<std::uint64_t>(user)), stream_seed(o.seed, user, kStreamOperator)),
+        plant(user_sensor(o, user)),
+        start{uniform_in_box(rng, o.waypoint_min, o.waypoint_max), Quat::Identity()} {
+    plant.reset(start);
+  }
+
+ private:
+  static SensorModel user_sensor(const DatasetOptions& o, int user) {
+    SensorModel sensor = o.sensor;
+    sensor.seed = static_cast<unsigned>(stream_seed(o.seed, user, kStreamSensor) & 0xffffffffu);
+    return sensor;
+  }
+};
+
 void check(bool ok, const char* message) {
   if (!ok) throw std::invalid_argument(message);
 }
@@ -190,14 +214,11 @@ std::vector<DatasetRow> generate_dataset(const ControllerConfig& config_in, cons
     std::array<std::size_t, kNumIntentions> quota{};
     for (std::size_t c = 0; c < kNumIntentions; ++c) quota[c] = user_rows / kNumIntentions + (c < user_rows % kNumIntentions ? 1 : 0);
 
-    Rng rng(stream_seed(o.seed, user, kStreamScenario));
-    const UserParams params = o.population.draw(o.seed, static_cast<std::uint64_t>(user));
-    Operator op(params, stream_seed(o.seed, user, kStreamOperator));
-    SensorModel sensor = o.sensor;
-    sensor.seed = static_cast<unsigned>(stream_seed(o.seed, user, kStreamSensor) & 0xffffffffu);
-    IdealPlant plant(sensor);
-    const Pose start{uniform_in_box(rng, o.waypoint_min, o.waypoint_max), Quat::Identity()};
-    plant.reset(start);
+    SimulatedUser su(o, user);
+    Rng& rng = su.rng;
+    Operator& op = su.op;
+    IdealPlant& plant = su.plant;
+    const Pose& start = su.start;
     ControllerConfig user_config = config;
     user_config.motion.max_velocity = rng.uniform(o.min_robot_speed, o.max_robot_speed);
     Controller controller(user_config, model);
@@ -256,14 +277,10 @@ std::vector<DatasetRow> generate_protocol_sessions(const ControllerConfig& confi
   std::vector<DatasetRow> rows;
   for (int u = 0; u < o.users; ++u) {
     const int user = o.first_user + u;
-    Rng rng(stream_seed(o.seed, user, kStreamScenario));
-    const UserParams params = o.population.draw(o.seed, static_cast<std::uint64_t>(user));
-    Operator op(params, stream_seed(o.seed, user, kStreamOperator));
-    SensorModel sensor = o.sensor;
-    sensor.seed = static_cast<unsigned>(stream_seed(o.seed, user, kStreamSensor) & 0xffffffffu);
-    IdealPlant plant(sensor);
-    const Pose start{uniform_in_box(rng, o.waypoint_min, o.waypoint_max), Quat::Identity()};
-    plant.reset(start);
+    SimulatedUser su(o, user);
+    Operator& op = su.op;
+    IdealPlant& plant = su.plant;
+    const Pose& start = su.start;
     Controller controller(config, model);
     controller.reset(start);
     controller.set_candidates(targets);

@@ -386,8 +386,9 @@ try {
   s = await state();
   check(s.candidates.length === 4, 'a double-click removes it', `${s.candidates.length} candidates`);
 
-  // 8. Learned targets: with targets.source both, two stops of the hand at a spot make it a candidate,
-  // shown as learned beside the given ones; back to given, only those remain.
+  // 8. Learned targets: with targets.source both, two stops of the hand at a spot, each left back toward
+  // home (a stop is a visit once it is left turning), make it a candidate, shown as learned beside the
+  // given ones; back to given, only those remain.
   await page.select('#target-source', 'both');
   await waitOk();
   s = await state();
@@ -397,13 +398,13 @@ try {
   const home = [s.handle[0], s.handle[1]];
   const spot = [home[0] + 0.15, home[1] + 0.1];
   const at = (p) => ({ origin: [0, 0], P: [0, 0, 0, 0], offset: p });
-  for (const to of [spot, home, spot]) await drag(at(to), 2.5);
+  for (const to of [spot, home, spot, home]) await drag(at(to), 2.5);
   s = await state();
   // The dwell begins as the spring's pull over D falls below dwell_speed: dwell_speed D / k short of
   // the spot (2.55 cm with the bundled values; tests/test_web_session.cpp works it out).
   const near = (p) => Math.hypot(p[0] - spot[0], p[1] - spot[1]) < 0.0355;
   const place = s.learned.find((p) => near(p.position));
-  check(place !== undefined && place.promoted && place.visits >= 2, 'two stops at a spot make it a learned place',
+  check(place !== undefined && place.promoted && place.visits >= 2, 'two stops at a spot, each left, make it a learned place',
         s.learned.map((p) => `(${fmt(p.position)}) ${p.visits} visits${p.promoted ? ', promoted' : ''}`).join('; '));
   check(s.candidates.slice(0, 4).every((c) => !c.learned) && s.candidates.slice(4).some((c) => c.learned && near(c.position)),
         '... and a candidate, marked learned after the given ones',

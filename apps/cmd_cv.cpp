@@ -14,6 +14,7 @@
 #include "learn/stream.hpp"
 #include "learn/trainer.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -47,8 +48,8 @@ struct CvCommand {
     if (!hidden.empty()) train.hidden = parse_hidden(hidden);
     if (memory_impulse > 0.0) train.memory.impulse = memory_impulse;
     if (memory_hold >= 0.0) train.memory.hold_time = memory_hold;
-    if (split != "class-blocks" && split != "blocks")
-      throw io::InputError("--split", 0, 0, "'" + split + "': expected class-blocks or blocks");
+    if (split != "class-blocks" && split != "blocks" && split != "users")
+      throw io::InputError("--split", 0, 0, "'" + split + "': expected class-blocks, blocks or users");
     const learn::SpliceOptions sp = parse_splice(splice, splice_seed);
     const auto doc = io::load_yaml(or_default(config, "config/default.yaml"));
     const ControllerConfig cfg = io::controller_config(doc);
@@ -64,12 +65,25 @@ struct CvCommand {
     train.stream = so;
     const auto k = static_cast<std::size_t>(folds);
     if (d.size() < 2 * k) throw io::InputError(data, 0, 0, "too few rows for " + std::to_string(k) + " folds");
-    const learn::Folds f = split == "blocks" ? learn::contiguous_folds(d.size(), k)
-                                             : learn::class_block_folds(d.y, d.class_names.size(), k);
+    if (split == "users") require_users(d, k);
+    const learn::Folds f = split == "blocks"  ? learn::contiguous_folds(d.size(), k)
+                           : split == "users" ? learn::user_folds(d.user, k)
+                                              : learn::class_block_folds(d.y, d.class_names.size(), k);
     const Pooled p = run_folds(d, f, so, sp);
     if (json) print_json(d, p, sp);
     else print_tables(d, f, p, sp);
     return 0;
+  }
+
+  // --split users holds out whole users: the file needs their column, and at least one user per fold.
+  void require_users(const learn::Dataset& d, std::size_t k) const {
+    if (!d.has_user()) throw io::InputError(data, 1, 0, "--split users: the data has no user column");
+    std::vector<int> seen;
+    for (int u : d.user)
+      if (std::find(seen.begin(), seen.end(), u) == seen.end()) seen.push_back(u);
+    if (seen.size() < k)
+      throw io::InputError(data, 0, 0, "--split users: " + std::to_string(seen.size()) + " users for " +
+                                           std::to_string(k) + " folds (--folds at most the number of users)");
   }
 
   // Fold j: train on the other folds with seed + j, stream the held-out fold in block order and in
@@ -136,7 +150,10 @@ struct CvCommand {
   void print_tables(const learn::Dataset& d, const learn::Folds& f, const Pooled& p,
                     const learn::SpliceOptions& sp) const {
     std::printf("%d-fold cross-validation by %s on %s (%zu rows), arch %s, seed %llu\n", folds,
-                split == "blocks" ? "contiguous blocks of the file" : "contiguous blocks of each class", data.c_str(),
+                split == "blocks"  ? "contiguous blocks of the file"
+                : split == "users" ? "users (each held-out user's rows streamed as recorded)"
+                                   : "contiguous blocks of each class",
+                data.c_str(),
                 d.size(), arch.c_str(), static_cast<unsigned long long>(train.seed));
     for (std::size_t j = 0; j < f.size(); ++j)
       std::printf("  fold %zu: %6zu test rows, per-sample accuracy %.2f%%, streamed %.2f%%, spliced %.2f%%\n", j + 1,
@@ -160,7 +177,8 @@ void add_cv(CLI::App& app, Run& run) {
       ->check(in_range(1e-6, 10.0));
   cmd->add_option("--folds", opt->folds, "number of folds (default 5)")->check(in_range(2, 100));
   cmd->add_option("--split", opt->split,
-                  "class-blocks (default): each class's rows cut into K contiguous chunks; blocks: the file cut into K");
+                  "class-blocks (default): each class's rows cut into K contiguous chunks; blocks: the file cut into K; "
+                  "users: the users cut into K groups, each held-out user's rows streamed as recorded (needs a user column)");
   cmd->add_option("--arch", opt->arch, "memory (default: the three features and the direction memory) or paper (3-25-C)");
   cmd->add_option("--features", opt->features,
                   "paper (default) or rich: and the force rate, commanded velocity and push age (with --arch memory; "

@@ -181,6 +181,11 @@ endif()
 run(0 cv --data train.csv --folds 2 --epochs 5 --arch paper --splice 0.5-2 --splice-repeats 1)
 expect_contains("${OUT}" "arch paper")
 expect_contains("${OUT}" "streamed spliced (chunks of 0.5-2 s")
+# Whole users held out, streamed as recorded: train.csv has users 0 and 1, so two folds and no more.
+run(0 cv --data train.csv --folds 2 --epochs 5 --split users --splice-repeats 1 --quiet)
+expect_contains("${OUT}" "cross-validation by users")
+run(2 cv --data train.csv --folds 3 --epochs 5 --split users --quiet)
+expect_contains("${ERR}" "2 users for 3 folds")
 
 # A dataset error is located (file:line:column), exits 2 and writes nothing.
 file(WRITE "${WORK}/bad.csv" "force_norm,angle,distance,label\n1,0.5,0.01,coinciding\n2,0.5,oops,opposite\n")

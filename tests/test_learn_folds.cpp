@@ -92,3 +92,29 @@ TEST(LearnFolds, FoldSplitAndTailSplit) {
   EXPECT_EQ(v.test, (std::vector<std::size_t>{8, 9, 13}));
   EXPECT_EQ(v.train.size(), 12u);
 }
+
+TEST(LearnFolds, UserFoldsHoldOutWholeUsersInFileOrder) {
+  // Users 7, 3, 9, 4 and 5 (first appearance order), 10 rows each, user 3's rows in two stretches.
+  std::vector<int> users;
+  users.insert(users.end(), 10, 7);
+  users.insert(users.end(), 5, 3);
+  users.insert(users.end(), 10, 9);
+  users.insert(users.end(), 5, 3);
+  users.insert(users.end(), 10, 4);
+  users.insert(users.end(), 10, 5);
+  const Folds f = user_folds(users, 2);
+  expect_partition(f, users.size());
+  // 5 users into 2 groups: ranks [0, 2) and [2, 5): users 7 and 3, then 9, 4 and 5.
+  std::vector<std::size_t> first;
+  for (std::size_t i = 0; i < 10; ++i) first.push_back(i);
+  for (std::size_t i = 10; i < 15; ++i) first.push_back(i);
+  for (std::size_t i = 25; i < 30; ++i) first.push_back(i);
+  EXPECT_EQ(f[0], first) << "every row of users 7 and 3, in file order";
+  for (auto i : f[1]) EXPECT_TRUE(users[i] == 9 || users[i] == 4 || users[i] == 5) << i;
+  // No user on both sides of any split.
+  for (std::size_t j = 0; j < f.size(); ++j) {
+    const Split s = fold_split(f, j);
+    for (auto a : s.test)
+      for (auto b : s.train) ASSERT_NE(users[a], users[b]);
+  }
+}

@@ -31,6 +31,20 @@ Folds class_block_folds(const std::vector<int>& labels, std::size_t num_classes,
   return folds;
 }
 
+Folds user_folds(const std::vector<int>& users, std::size_t k) {
+  std::vector<int> order;  // users by first appearance
+  for (int u : users)
+    if (std::find(order.begin(), order.end(), u) == order.end()) order.push_back(u);
+  Folds folds(k);
+  const std::size_t n = order.size();
+  for (std::size_t i = 0; i < users.size(); ++i) {
+    const auto rank = static_cast<std::size_t>(std::find(order.begin(), order.end(), users[i]) - order.begin());
+    for (std::size_t j = 0; j < k; ++j)
+      if (rank >= j * n / k && rank < (j + 1) * n / k) folds[j].push_back(i);
+  }
+  return folds;
+}
+
 Split fold_split(const Folds& folds, std::size_t j) {
   Split s;
   s.test = folds[j];

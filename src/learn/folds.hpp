@@ -25,6 +25,12 @@ struct Split {
 //! one block per class (the lab recordings) the chunks are contiguous in the file too.
 [[nodiscard]] Folds class_block_folds(const std::vector<int>& labels, std::size_t num_classes, std::size_t k);
 
+//! Folds by user: the users, in order of their first row, cut into `k` contiguous groups; fold j is every
+//! row of group j, in file order. A held-out fold is then whole sessions of operators the model never
+//! saw, streamed as they were recorded (their own changes of intention, no joins). Needs k <= the
+//! number of users.
+[[nodiscard]] Folds user_folds(const std::vector<int>& users, std::size_t k);
+
 //! Fold `j` as test set, the others as training set.
 [[nodiscard]] Split fold_split(const Folds& folds, std::size_t j);
 

@@ -249,6 +249,39 @@ TEST(RealTime, UpdateWithTheRichInputsNeverAllocates) {
   EXPECT_EQ(layout, InputLayout::Rich);
 }
 
+TEST(RealTime, CopiedControllerStillNeverAllocates) {
+  // The candidates live in fixed-capacity storage: growing the candidate set of a copied (or assigned)
+  // controller must not allocate inside noexcept code, with the paper's inputs or the rich ones (whose
+  // buffer is sized for every candidate when the controller is built, and copied with it).
+  for (const MlpModel& model : {test::rule_model(), test::rich_model()}) {
+    ControllerConfig cfg = test::test_config();
+    cfg.targets.candidates = {Vec3(0.4, 0.0, 0.0)};
+    const Controller original(cfg, model);
+    Controller copy = original;
+    Controller assigned(cfg, model);
+    assigned = original;
+    std::vector<Vec3> many;
+    for (int i = 0; i < 16; ++i) many.emplace_back(0.3 + 0.01 * i, 0.1 * (i % 4), 0.05 * (i % 3));
+    Input in;
+    in.wrench_sensor.force = Vec3(5.0, 1.0, 0.0);
+    Output out;
+    g_news = 0;
+    g_mallocs = 0;
+    g_counting = true;
+    for (Controller* c : {&copy, &assigned}) {
+      const bool ok = c->set_candidates(many);
+      for (int i = 0; i < 100; ++i) c->update(in, out);
+      g_counting = false;
+      EXPECT_TRUE(ok);
+      g_counting = true;
+    }
+    g_counting = false;
+    EXPECT_EQ(g_news.load(), 0) << model.feature_names.size() << " inputs";
+    EXPECT_EQ(g_mallocs.load(), 0) << model.feature_names.size() << " inputs";
+    EXPECT_EQ(out.candidates.size(), 16u);
+  }
+}
+
 TEST(RealTime, UpdateWhileLearningTargetsNeverAllocates) {
   // targets.source both: dwells detected, places recorded, merged, promoted, forgotten, the full store
   // replacing places, the candidates refreshed, teaching and forgetting on request, all inside the loop.

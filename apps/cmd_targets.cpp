@@ -54,6 +54,7 @@ struct Extraction {
   std::vector<Dwell> passes;
   LearnedTargetStore store;
   double seconds = 0.0;
+  bool stop_not_left = false;  //!< the stream ends standing in a stop: not judged, no visit
 };
 
 // The stream's force at row `i` through the core's wrench preprocessing; `ok` false while it tares (the
@@ -94,7 +95,7 @@ Extraction extract(const TargetsOptions& opt, const ControllerConfig& config, co
   const int cx = table.column("x"), cy = table.column("y"), cz = table.column("z");
   WrenchPreprocessor wrench(config.wrench);
   DwellDetector detector(config.target_learning);
-  Extraction e{{}, {}, LearnedTargetStore(config.target_learning), 0.0};
+  Extraction e{{}, {}, LearnedTargetStore(config.target_learning), 0.0, false};
   double left_start = 0.0;  // [s] the start of the stop not yet left
   const double t0 = ct >= 0 ? table.rows[0][static_cast<std::size_t>(ct)] : 0.0;
   double t = t0;
@@ -123,6 +124,7 @@ Extraction extract(const TargetsOptions& opt, const ControllerConfig& config, co
     if (ok && i > 0) e.store.advance(dt);
   }
   e.seconds = t - t0;
+  e.stop_not_left = detector.leaving();
   return e;
 }
 
@@ -148,6 +150,7 @@ void print_json(const TargetsOptions& opt, const Extraction& e, const std::vecto
   j["passes"] = nlohmann::json::array();
   for (const Dwell& d : e.passes)
     j["passes"].push_back({{"t", d.t}, {"position", {d.position.x(), d.position.y(), d.position.z()}}});
+  j["stop_not_left_at_end"] = e.stop_not_left;
   j["places"] = nlohmann::json::array();
   const auto places = e.store.places();
   for (std::size_t i = 0; i < places.size(); ++i) {
@@ -164,8 +167,9 @@ void print_json(const TargetsOptions& opt, const Extraction& e, const std::vecto
 
 void print_places(const TargetsOptions& opt, const Extraction& e, const std::vector<double>& spacing) {
   const auto places = e.store.places();
-  std::cout << e.dwells.size() << " dwells (" << e.passes.size() << " more pauses passed through), " << places.size() << " places (" << e.store.num_candidates()
-            << " candidates); wrote " << opt.out << "\n";
+  std::cout << e.dwells.size() << " dwells (" << e.passes.size() << " more pauses passed through"
+            << (e.stop_not_left ? "; the stream ends in a stop not yet left, not judged" : "") << "), " << places.size()
+            << " places (" << e.store.num_candidates() << " candidates); wrote " << opt.out << "\n";
   for (std::size_t i = 0; i < places.size(); ++i)
     std::cout << "  " << std::fixed << std::setprecision(3) << "[" << places[i].position.x() << ", "
               << places[i].position.y() << ", " << places[i].position.z() << "]  visits " << places[i].visits

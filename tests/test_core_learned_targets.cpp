@@ -441,3 +441,40 @@ TEST(LearnedTargets, AWrongLearnedCandidateCostsNoMoreThanTheSameWrongTypedOne) 
   EXPECT_LE(learned_total, typed_total * (1.0 + 1e-9));
   EXPECT_EQ(learned.candidates().size(), 4u) << "home and goal were learned beside the wrong two";
 }
+
+TEST(LearnedTargets, AResetKeepsTheStopTheRobotStandsInAndForgettingDropsIt) {
+  ControllerConfig cfg = test::test_config();
+  cfg.targets.source = TargetSource::Learned;
+  cfg.targets.prediction = PredictionRule::Paper;
+  const Vec3 home(0.0, 0.0, 0.0), place(0.3, 0.1, 0.0);
+  {
+    LearnedTargetStore store(cfg.target_learning);
+    Controller controller(cfg, test::rule_model());
+    controller.attach_target_store(&store);
+    test::Loop loop(controller, home);
+    loop.run(300, [](const Output&) { return Vec3::Zero(); });  // a stop at the start
+    reach(loop, place, 0.5);  // the start left (a visit), standing at the place
+    ASSERT_EQ(store.size(), 1u);
+    ASSERT_TRUE(store.pending_stop().valid);
+    // A restart of the controller where the robot stands: the stop is still to be judged.
+    controller.reset(loop.output.pose_command);
+    loop.run(10, [](const Output&) { return Vec3::Zero(); });
+    EXPECT_TRUE(store.pending_stop().valid);
+    reach(loop, home, 0.5);
+    EXPECT_EQ(store.size(), 2u) << "the place, left back the way it came, is a visit";
+  }
+  {
+    LearnedTargetStore store(cfg.target_learning);
+    Controller controller(cfg, test::rule_model());
+    controller.attach_target_store(&store);
+    test::Loop loop(controller, home);
+    loop.run(300, [](const Output&) { return Vec3::Zero(); });
+    reach(loop, place, 0.5);
+    ASSERT_TRUE(store.pending_stop().valid);
+    controller.forget_learned_targets();
+    loop.run(10, [](const Output&) { return Vec3::Zero(); });
+    EXPECT_FALSE(store.pending_stop().valid) << "forgotten with the places";
+    reach(loop, home, 0.5);
+    EXPECT_EQ(store.size(), 0u) << "leaving the forgotten stop is no visit (and home's stop is not left yet)";
+  }
+}

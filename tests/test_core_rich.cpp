@@ -93,6 +93,24 @@ TEST(RichInputs, NonFiniteForceOrStepLeavesTheHistory) {
   EXPECT_EQ(h.push_age, before.push_age);
 }
 
+TEST(RichInputs, AnyPositiveStepKeepsTheHistoryFinite) {
+  // A finite dt > 0 passes the controller's checks, however small: the force rate must stay finite and
+  // the low-pass must not jump. Over a step of 1e-300 s (or a denormal 1e-310 s) the low-pass barely
+  // moves, so a 10 N step in the force reads as (10 - F_lp) / T.
+  for (const double dt : {1e-300, 1e-310, 5e-324}) {
+    ForceHistory h;
+    for (int i = 0; i < 20; ++i) advance_force_history(0.001, Vec3(2.0, 0.0, 0.0), h);
+    const Vec3 lowpass = h.force_lowpass;
+    advance_force_history(dt, Vec3(12.0, 0.0, 0.0), h);
+    ASSERT_TRUE(h.force_lowpass.allFinite()) << dt;
+    ASSERT_TRUE(h.force_rate.allFinite()) << dt;
+    EXPECT_NEAR((h.force_lowpass - lowpass).norm(), 0.0, 1e-9) << dt;
+    EXPECT_NEAR(h.force_rate.x(), (12.0 - lowpass.x()) / kRichForceRateTime, 1e-6) << dt;
+    advance_force_history(0.001, Vec3(12.0, 0.0, 0.0), h);
+    EXPECT_TRUE(h.force_rate.allFinite()) << dt;
+  }
+}
+
 TEST(RichInputs, ProjectionsOnThePathByHand) {
   const RichCycle c{Vec3(3.0, 4.0, 0.0), Vec3(-0.1, 0.0, 0.2), 0.7};
   double out[5];

@@ -111,6 +111,7 @@ TEST(LearnFolds, UserFoldsHoldOutWholeUsersInFileOrder) {
   for (std::size_t i = 25; i < 30; ++i) first.push_back(i);
   EXPECT_EQ(f[0], first) << "every row of users 7 and 3, in file order";
   for (auto i : f[1]) EXPECT_TRUE(users[i] == 9 || users[i] == 4 || users[i] == 5) << i;
+  EXPECT_THROW((void)user_folds(users, 6), std::invalid_argument) << "5 users cannot fill 6 folds";
   // No user on both sides of any split.
   for (std::size_t j = 0; j < f.size(); ++j) {
     const Split s = fold_split(f, j);

@@ -185,6 +185,7 @@ void Controller::reset(const Pose& pose) noexcept {
   guard_.reset_counters();
   decision_.reset(pose.position);
   dwell_.reset();
+  dwell_.resume(store().pending_stop());  // the stop the robot stands in is still the operator's
   if (all_finite(pose) && pose.orientation.norm() > 0.5) {
     initialise(pose);
   } else {
@@ -221,6 +222,7 @@ bool Controller::teach_target() noexcept {
 
 void Controller::forget_learned_targets() noexcept {
   store().clear();
+  dwell_.reset(false);  // nor the stop in progress: the next place starts after the robot moves
   if (config_->targets.source != TargetSource::Given) refresh_candidates();
 }
 

@@ -167,13 +167,16 @@ void advance_force_history(double dt, const Vec3& force_base, ForceHistory& h) n
     h.started = true;
     return;
   }
-  // dF_lp/dt = (F - F_lp) / T solved exactly for F linear over the step (slope s):
-  // F_lp(dt) = F(dt) - s T + (F_lp(0) - F(0) + s T) exp(-dt / T). A ramp's rate is then its slope at any dt.
+  // dF_lp/dt = (F - F_lp) / T solved exactly for F linear over the step (slope s = dF / dt):
+  // F_lp(dt) = F_lp(0) + (F(0) - F_lp(0)) e + dF (1 - T e / dt), e = 1 - exp(-dt / T). A ramp's rate is
+  // then its slope at any dt. Written with expm1 and e / dt, it stays finite for any dt > 0 (a slope
+  // times T / dt would overflow for a denormal dt).
   constexpr double T = kRichForceRateTime;
-  const double decay = std::exp(-dt / T);
-  const Vec3 slope_t = (force_base - h.force_previous) * (T / dt);
-  h.force_lowpass = force_base - slope_t + (h.force_lowpass - h.force_previous + slope_t) * decay;
+  const double e = -std::expm1(-dt / T);
+  const Vec3 step = force_base - h.force_previous;
+  h.force_lowpass += (h.force_previous - h.force_lowpass) * e + step * (1.0 - T * (e / dt));
   h.force_previous = force_base;
+  if (!h.force_lowpass.allFinite()) h.force_lowpass = force_base;
   h.force_rate = (force_base - h.force_lowpass) / T;
   h.push_age = push ? 0.0 : std::min(kRichPushAgeCap, h.push_age + dt);
 }

@@ -234,6 +234,8 @@ void CandidateSet::classify(double dt, const Vec3& x_c, const Vec3& force_base, 
                          simd_width_);
   std::array<ClassificationState*, kMaxCandidates> states;
   for (std::size_t i = 0; i < n; ++i) states[i] = &candidates_[i].classification;
+  // The buffer was sized for the estimator the set was built with; another's wider inputs do not fit.
+  if (rich_inputs_.empty() && intention.num_inputs() > kNumMemoryInputs) return;
   double* const inputs = rich_inputs_.empty() ? inputs_.data() : rich_inputs_.data();
   intention.prepare_inputs(dt, n, features_.data(), states.data(), inputs, rich, &decision_start_, positions_.data());
   intention.raw_posteriors(n, inputs, raw_.data(), workspace_);

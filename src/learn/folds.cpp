@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace sharc::learn {
 
@@ -35,6 +37,9 @@ Folds user_folds(const std::vector<int>& users, std::size_t k) {
   std::vector<int> order;  // users by first appearance
   for (int u : users)
     if (std::find(order.begin(), order.end(), u) == order.end()) order.push_back(u);
+  if (k == 0 || k > order.size())
+    throw std::invalid_argument("user folds: " + std::to_string(k) + " folds for " + std::to_string(order.size()) +
+                                " users (at least one user per fold)");
   Folds folds(k);
   const std::size_t n = order.size();
   for (std::size_t i = 0; i < users.size(); ++i) {

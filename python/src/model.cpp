@@ -58,6 +58,11 @@ py::array_t<double> vector_to_numpy(const Eigen::VectorXd& x) {
 CArray model_inputs_arg(const PyModel& m, const py::handle& x) {
   const auto n_in = static_cast<py::ssize_t>(m.model.num_inputs());
   const Array a = Array::ensure(x);
+  if (a && a.ndim() == 2 && a.shape(1) == static_cast<py::ssize_t>(kNumFeatures) &&
+      learn::input_layout(m.model) == InputLayout::Rich)
+    value_error("X: this model reads the rich inputs (" + std::to_string(n_in) +
+                " per row), which need the motion the controller saw: evaluate it with `sharc evaluate` on a "
+                "recording or `sharc generate --features rich` rows, or pass all " + std::to_string(n_in) + " inputs per row");
   if (a && a.ndim() == 2 && a.shape(1) == static_cast<py::ssize_t>(kNumFeatures) && m.reads_memory())
     value_error("X: this model reads the direction memory (" + feature_list(true) +
                 "); compute those inputs from the features with model.features(X, dt=...) first");

@@ -21,8 +21,9 @@ using namespace sharc::learn;
 namespace {
 
 // Two classes, one linear layer reading every rich input with its own weight, so any input that
-// differs between online and offline changes the posteriors.
-MlpModel dense_rich_model() {
+// differs between online and offline changes the posteriors; without `read_memory` the direction
+// memory's two inputs are not read.
+MlpModel dense_rich_model(bool read_memory = true) {
   MlpModel m;
   DenseLayer l;
   l.weights = Eigen::MatrixXd::Zero(2, static_cast<Eigen::Index>(kNumRichInputs));
@@ -31,6 +32,7 @@ MlpModel dense_rich_model() {
     l.weights(0, static_cast<Eigen::Index>(k)) = w[k];
     l.weights(1, static_cast<Eigen::Index>(k)) = -w[k];
   }
+  if (!read_memory) l.weights.middleCols(static_cast<Eigen::Index>(kNumFeatures), 2).setZero();
   l.bias = Eigen::VectorXd::Zero(2);
   l.activation = Activation::Linear;
   m.layers = {l};
@@ -103,6 +105,77 @@ TEST(LearnRich, OfflineInputsAreWhatTheControllerFedItsModel) {
   EXPECT_GT(x.col(5).cwiseAbs().maxCoeff(), 10.0);     // force_rate_along [N/s]
   EXPECT_GT(x.col(7).maxCoeff(), 0.01);                // velocity_along [m/s]
   EXPECT_EQ(x.col(9).maxCoeff(), kRichPushAgeCap);     // push_age: before the push, and after the let-go
+}
+
+TEST(LearnRich, OfflineInputsFillTheZeroForceCyclesTheRowsDropped) {
+  // The same closed loop with two let-goes, and the rows of the zero-force cycles dropped after the
+  // stream's start, as a recording drops them (zero_force) and the generator writes only touching rows.
+  // Online the force history ran through those cycles with zero force; offline it must fill the missing
+  // time likewise, across a let-go longer than max_gap (0.3 s) as across a short one (30 ms). The
+  // direction memory restarts offline at a gap longer than max_gap, so the model here does not read it.
+  ControllerConfig cfg = test::test_config();
+  cfg.intention.posterior_time_constant = 0.0;
+  cfg.intention.no_contact_time = 0.0;
+  cfg.targets.candidates = {Vec3(0.6, 0.2, 0.0)};
+  cfg.targets.predict = false;
+  cfg.shared.restart_on_opposite = false;
+  const MlpModel model = dense_rich_model(false);
+  Controller c(cfg, model);
+  Input in;
+  Output out;
+  c.update(in, out);
+  in.pose_measured = out.pose_command;
+  c.select_target(0);
+  const Vec3 path_direction = cfg.targets.candidates[0] - out.pose_command.position;
+  std::ostringstream csv;
+  csv << dataset_header(true) << "\n";
+  std::vector<double> online;
+  int dropped = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const double t = i * 0.001;
+    const Vec3 push = t < 0.05   ? Vec3::Zero()
+                      : t < 0.8  ? Vec3(14.0, 4.0 * std::sin(5.0 * t), 1.0)
+                      : t < 1.1  ? Vec3::Zero()
+                      : t < 1.6  ? Vec3(10.0, -6.0, 0.5)
+                      : t < 1.63 ? Vec3::Zero()
+                      : t < 2.5  ? Vec3(14.0 - 30.0 * (t - 1.63), 6.0, 0.0)
+                                 : Vec3(1.0, 0.0, 0.0);
+    in.wrench_sensor.force = push;
+    const Vec3 velocity_before = out.twist_command.linear;
+    c.update(in, out);
+    in.pose_measured = out.pose_command;
+    ASSERT_EQ(out.status, Status::Ok);
+    ASSERT_EQ(out.selected_target, 0) << i;
+    if (t >= 0.05 && out.force_base.squaredNorm() == 0.0) {
+      ++dropped;
+      continue;
+    }
+    write_dataset_row(csv, out.features, "coinciding", 0, t, out.force_base, velocity_before, path_direction);
+    online.push_back(out.posteriors[1]);
+  }
+  // Both let-goes were dropped, nothing else (1 ms cycles; the wrench low-pass takes a few of them to
+  // fall into the deadband).
+  EXPECT_GT(dropped, 250);
+  EXPECT_LE(dropped, 330);
+  const Dataset d = parse_dataset(csv.str(), "loop.csv", &model.class_names);
+  const Eigen::MatrixXd x = model_inputs(d, InputLayout::Rich, model.memory, StreamOptions{});
+  ASSERT_EQ(static_cast<std::size_t>(x.rows()), online.size());
+  const MlpClassifier classifier(model);
+  MlpWorkspace ws = classifier.workspace();
+  double worst = 0.0;
+  double p[2];
+  for (Eigen::Index i = 0; i < x.rows(); ++i) {
+    const Eigen::VectorXd row = x.row(i).transpose();
+    classifier.classify(row.data(), p, ws);
+    worst = std::max(worst, std::abs(p[1] - online[static_cast<std::size_t>(i)]));
+  }
+  EXPECT_LT(worst, 1e-6);
+  // The re-grasp's first row reads the rise from zero force as a rate (a restarted history reads 0).
+  std::size_t regrasp = 0;
+  while (d.t[regrasp] < 1.0) ++regrasp;
+  EXPECT_GT(d.t[regrasp], 1.1 - 1e-9);
+  const auto r = static_cast<Eigen::Index>(regrasp);
+  EXPECT_GT(std::hypot(x(r, 5), x(r, 6)), 10.0) << x(r, 5) << " " << x(r, 6);
 }
 
 TEST(LearnRich, MotionColumnsAreAllOrNone) {

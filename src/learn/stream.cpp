@@ -78,13 +78,70 @@ void require_inputs(const Dataset& data, InputLayout layout) {
 }
 
 namespace {
-// The rich inputs' per-cycle values of row i, the history advanced by it (the controller does this once
-// per cycle, Controller::decide).
-RichCycle rich_cycle_of(const Dataset& data, std::size_t i, double dt, ForceHistory& history) {
-  const auto r = static_cast<Eigen::Index>(i);
-  advance_force_history(dt, Vec3(data.motion(r, 0), data.motion(r, 1), data.motion(r, 2)), history);
-  return RichCycle{history.force_rate, Vec3(data.motion(r, 3), data.motion(r, 4), data.motion(r, 5)), history.push_age};
-}
+// The rich inputs' force history over the rows of a dataset as the controller advanced it: every control
+// cycle, zero force included. Rows are kept only while the operator acts (a recording drops the zero-force
+// cycles of every class but accompany; the generator writes touching rows, decimated), so time missing
+// between two rows of one stream is time the force was zero. The history restarts only where the stream
+// does (first row, a new user, a step <= 0 or none), never at such a gap.
+class RowForceHistory {
+ public:
+  RowForceHistory(const Dataset& data, const StreamOptions& options, const StreamSteps& steps)
+      : data_(data), steps_(steps), period_(row_period(data, options, steps)) {}
+
+  // Row i's per-cycle values, the history advanced up to it (the controller does this once per cycle,
+  // Controller::decide).
+  RichCycle advance(std::size_t i) {
+    const auto r = static_cast<Eigen::Index>(i);
+    const Vec3 force(data_.motion(r, 0), data_.motion(r, 1), data_.motion(r, 2));
+    double dt = steps_.dt[i];
+    if (restarts(i)) {
+      history_ = ForceHistory{};
+    } else if (data_.has_time()) {
+      dt = data_.t[i] - data_.t[i - 1];
+      if (dt > kGapPeriods * period_) {
+        // The force fell to zero within a row period after the previous row and stayed zero (a constant
+        // force's low-pass composes exactly, so one step covers the rest), then rose to this row's.
+        const double missing = dt - period_;
+        const double fall = std::min(period_, missing);
+        advance_force_history(fall, Vec3::Zero(), history_);
+        if (missing - fall > 1e-9 * period_) advance_force_history(missing - fall, Vec3::Zero(), history_);
+        dt = period_;
+      }
+    }
+    advance_force_history(dt, force, history_);
+    return RichCycle{history_.force_rate, Vec3(data_.motion(r, 3), data_.motion(r, 4), data_.motion(r, 5)),
+                     history_.push_age};
+  }
+
+ private:
+  // A step longer than this many row periods has rows missing.
+  static constexpr double kGapPeriods = 1.5;
+
+  bool restarts(std::size_t i) const {
+    if (i == 0) return true;
+    if (data_.has_user() && data_.user[i] != data_.user[i - 1]) return true;
+    if (!data_.has_time()) return steps_.restart[i] != 0;
+    return !(data_.t[i] - data_.t[i - 1] > 0.0);
+  }
+  // The nominal row period: the median step of the data (the steps stream_steps() keeps), else the
+  // restart step.
+  static double row_period(const Dataset& data, const StreamOptions& options, const StreamSteps& steps) {
+    std::vector<double> d;
+    if (data.has_time())
+      for (std::size_t i = 1; i < data.size(); ++i) {
+        const double step = data.t[i] - data.t[i - 1];
+        if (step > 0.0 && step <= options.max_gap) d.push_back(step);
+      }
+    if (d.empty()) return steps.dt.empty() ? options.default_dt : steps.dt.front();
+    std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
+    return d[d.size() / 2];
+  }
+
+  const Dataset& data_;
+  const StreamSteps& steps_;
+  double period_;
+  ForceHistory history_{};
+};
 Vec3 path_direction_of(const Dataset& data, std::size_t i) {
   const auto r = static_cast<Eigen::Index>(i);
   return Vec3(data.motion(r, 6), data.motion(r, 7), data.motion(r, 8));
@@ -104,13 +161,12 @@ Eigen::MatrixXd model_inputs(const Dataset& data, InputLayout layout, const Dire
   Eigen::MatrixXd x(static_cast<Eigen::Index>(data.size()), static_cast<Eigen::Index>(n_in));
   const StreamSteps steps = stream_steps(data, options);
   ClassificationState state;
-  ForceHistory history;
+  RowForceHistory history(data, options, steps);
   for (std::size_t i = 0; i < data.size(); ++i) {
     const Features f = features_of(data, i);
-    if (steps.restart[i]) {
-      state = ClassificationState{};
-      history = ForceHistory{};
-    }
+    // The direction memory keeps the streams' steps and restarts (a gap longer than max_gap restarts it);
+    // only the force history fills the gaps (RowForceHistory).
+    if (steps.restart[i]) state = ClassificationState{};
     advance_direction_memory(config, steps.dt[i], f, state);
     state.primed = true;
     const auto r = static_cast<Eigen::Index>(i);
@@ -119,7 +175,7 @@ Eigen::MatrixXd model_inputs(const Dataset& data, InputLayout layout, const Dire
     in[kNumFeatures] = state.memory_cos;
     in[kNumFeatures + 1] = state.memory_sin;
     if (layout == InputLayout::Rich)
-      write_rich_inputs(rich_cycle_of(data, i, steps.dt[i], history), path_direction_of(data, i), in + kNumMemoryInputs);
+      write_rich_inputs(history.advance(i), path_direction_of(data, i), in + kNumMemoryInputs);
     for (std::size_t k = 0; k < n_in; ++k) x(r, static_cast<Eigen::Index>(k)) = in[k];
   }
   return x;
@@ -373,7 +429,7 @@ StreamReport evaluate_stream(const MlpModel& model, const Dataset& data, const S
   const StreamSteps steps = stream_steps(data, options);
   const InputLayout layout = input_layout(model);
   require_inputs(data, layout);
-  ForceHistory history;
+  RowForceHistory history(data, options, steps);
   StreamReport report(data.class_names);
   ClassificationState state{};
   double input[kMaxModelInputs];
@@ -382,16 +438,15 @@ StreamReport evaluate_stream(const MlpModel& model, const Dataset& data, const S
   ChangeLatency latency;
   ModeSwitches switches;
   for (std::size_t i = 0; i < data.size(); ++i) {
-    if (steps.restart[i]) {
-      state = ClassificationState{};
-      history = ForceHistory{};
-    }
+    // As model_inputs(): the filter and the memory restart with steps.restart, the force history only
+    // where the stream really restarts.
+    if (steps.restart[i]) state = ClassificationState{};
     const double dt = steps.dt[i];
     if (i > 0) t += dt;
     const Features f = features_of(data, i);
     // The controller's three steps for one path (TargetPredictor::update does them for all candidates).
     if (layout == InputLayout::Rich)
-      estimator.prepare_inputs(dt, f, state, input, rich_cycle_of(data, i, dt, history), path_direction_of(data, i));
+      estimator.prepare_inputs(dt, f, state, input, history.advance(i), path_direction_of(data, i));
     else
       estimator.prepare_inputs(dt, f, state, input);
     estimator.raw_posteriors(1, input, raw.data(), workspace);

@@ -37,8 +37,11 @@ struct StreamSteps {
 [[nodiscard]] Eigen::MatrixXd model_inputs(const Dataset& data, bool memory, const DirectionMemoryConfig& config,
                                            const StreamOptions& options);
 //! The same for any layout: n x num_inputs(layout). The rich inputs come from the rows' motion columns
-//! through the controller's own advance_force_history() and write_rich_inputs() (the history
-//! restarting with each stream); io::InputError when the data has no motion columns.
+//! through the controller's own advance_force_history() and write_rich_inputs(). The controller advances
+//! that history every cycle, zero force included, and the rows hold only the cycles with a force: a step
+//! longer than 1.5 row periods (the data's median step) is advanced as zero force for the missing time,
+//! then the row's force over one period; the history restarts only at the first row, a new user or a
+//! step <= 0 (the memory keeps the streams' restarts). io::InputError when the data has no motion columns.
 [[nodiscard]] Eigen::MatrixXd model_inputs(const Dataset& data, InputLayout layout, const DirectionMemoryConfig& config,
                                            const StreamOptions& options);
 //! The layout of `model`'s inputs (model files are checked at load, so it is one of the three).

@@ -11,7 +11,8 @@ in, at random, one fault at a time:
   frame       the wrench in another frame, for 0.1-1 s
   pose_stop   the pose frozen (re-sent with fresh stamps), for 0.5-3 s: a blocked arm
   services    a burst of ~set_shared toggles, ~candidates sets and ~select_target, ~tare calls
-              while nobody touches the handle, and live parameter changes (dynamic_reconfigure:
+              while nobody touches the handle (off for 0.5 s before, and no grab until the node has
+              taken its tare samples), and live parameter changes (dynamic_reconfigure:
               damping, refused damping <= 0, lowered speed and acceleration limits, shared), then the
               YAML's values back
 The simulated operator grabs the handle for 3-8 s, heading for a new goal each time (~operator_goal: a
@@ -23,11 +24,11 @@ measured pose the relay sent (clamped into the box) within 0.1 s of a status in 
 hold restarts the command on the robot and follows it while it decelerates). At the end the faults stop, the hand
 lets go and the node must come back to `ok`.
 
-Printed as one JSON line ("soak: {...}"): violations, holds entered and released (by status), RSS of
-sharc_node after the warm-up and at the end, command rate and p99 jitter (header stamps), the node's
-latency from a wrench's relay to the first command stamped after it (p50/p99/max; measured at this
-process, so it includes the transport both ways; a wrench superseded before any cycle took it is not
-counted), log lines per minute. The exit status gates on violations and
+Printed as one JSON line ("soak: {...}"): violations, holds entered and released (by status), tares
+accepted and grabs put off for them, RSS of sharc_node after the warm-up and at the end, command rate
+and p99 jitter (header stamps), the node's latency from a wrench's relay to the first command stamped
+after it (p50/p99/max; measured at this process, so it includes the transport both ways; a wrench
+superseded before any cycle took it is not counted), log lines per minute. The exit status gates on violations and
 unreleased holds only (--gate-figures also on RSS growth < 1 MiB, rate within 1 %, latency p99 < one
 period)."""
 
@@ -37,6 +38,7 @@ import json
 import math
 import os
 import random
+import re
 import threading
 import time
 
@@ -118,7 +120,13 @@ class Soak:
         self.last_used_wrench = None
         self.largest_excused_m = 0.0
         self.service_errors = 0
+        # The hand and the tare share hand_lock: a tare starts only with the hand off for 0.5 s, and the
+        # hand grabs again only once the node has finished taring (tares_in_progress: service bursts run in
+        # threads of their own and may overlap), see services().
+        self.hand_lock = threading.Lock()
         self.hand_on, self.hand_off_since = False, time.monotonic()
+        self.tares_in_progress = 0
+        self.tares, self.grabs_deferred = 0, 0  # accepted ~tare calls; grabs put off until a tare was done
         self.path_m, self.moving_s = 0.0, 0.0  # how far and how long the command moved (above 1 cm/s)
 
         self.pose_pub = rospy.Publisher("/iiwa/state/CartesianPose", PoseStamped, queue_size=50, tcp_nodelay=True)
@@ -318,11 +326,34 @@ class Soak:
                 shared(self.rng.random() < 0.5)
             shared(True)
             # Taring takes whatever the sensor reads as its zero: only with nobody touching the handle
-            # (docs/SAFETY.md). A hand resting on it below release_force would be accepted as the zero,
-            # and the hold after it could never release once the hand is off.
-            if time.monotonic() - self.hand_off_since > 0.5 and not self.hand_on:
-                for _ in range(self.rng.randint(1, 3)):
-                    tare()
+            # (docs/SAFETY.md), from before the call until the node has taken its last tare sample. A hand
+            # that grabs inside the tare window is averaged into the zero, and the hold after it can never
+            # release once the hand is off (the force then reads as the push's opposite, and a re-tare is
+            # refused). So the hand must have been off for 0.5 s (the relay's delays and the arm's
+            # settling), and the operator does not grab again until the node has left `taring`.
+            with self.hand_lock:
+                quiet = not self.hand_on and time.monotonic() - self.hand_off_since > 0.5
+                self.tares_in_progress += int(quiet)
+            if quiet:
+                try:
+                    window_s = 0.0
+                    for _ in range(self.rng.randint(1, 3)):
+                        r = tare()  # each accepted call starts the tare window again
+                        n = re.search(r"over the next (\d+) samples", r.message) if r.success else None
+                        if n:
+                            window_s = int(n.group(1)) / self.args.rate
+                            self.tares += 1
+                    # The window is tare_samples accepted wrench samples from the cycle that took the request
+                    # (the reply says how many), longer when the relay drops or refuses some (a stale or
+                    # invalid sample is not taken): three times its nominal length, and until the status
+                    # (a stale hold outranks it) no longer says `taring`.
+                    t_tared = time.monotonic()
+                    if window_s > 0.0:
+                        self.wait_for(lambda: time.monotonic() - t_tared >= 3.0 * window_s and
+                                      self.status != "taring", 10.0)
+                finally:
+                    with self.hand_lock:
+                        self.tares_in_progress -= 1
         except rospy.ServiceException:
             self.service_errors += 1
         self.live_burst()
@@ -433,13 +464,18 @@ class Soak:
         t_start = time.monotonic()
         t_end = t_start + a.duration
         t_fault = t_start + a.warmup * 0.5
-        hand_on, t_hand = False, t_start + 1.0
+        hand_on, t_hand, grab_waiting = False, t_start + 1.0, False
         rss_warm, warm_done = None, False
         self.measuring = True
         t_measure = time.monotonic()
         while time.monotonic() < t_end and not rospy.is_shutdown():
             now = time.monotonic()
-            if now >= t_hand:
+            if now >= t_hand and not hand_on and self.tares_in_progress:  # no grab while the node tares
+                if not grab_waiting:
+                    grab_waiting = True
+                    self.grabs_deferred += 1
+            elif now >= t_hand:
+                grab_waiting = False
                 hand_on = not hand_on
                 if hand_on:  # heads somewhere new: a candidate, or anywhere in the inner half of the box
                     g = (self.rng.choice(a.candidates) if self.rng.random() < 0.5 else
@@ -447,11 +483,20 @@ class Soak:
                           for lo, hi in zip(self.box_min, self.box_max)])
                     self.goal_pub.publish(Point(*g))
                     time.sleep(0.05)
-                self.operator(hand_on)
-                self.hand_on = hand_on
-                if not hand_on:
-                    self.hand_off_since = now
-                t_hand = now + (self.rng.uniform(3.0, 8.0) if hand_on else self.rng.uniform(1.0, 3.0))
+                with self.hand_lock:
+                    if hand_on and self.tares_in_progress:  # a tare began meanwhile: grab once it is done
+                        hand_on, grab_waiting = False, True
+                        self.grabs_deferred += 1
+                    else:
+                        # Marked on before the simulator is told, off only once it has been: a tare never
+                        # sees the hand off while it is on.
+                        if hand_on:
+                            self.hand_on = True
+                        self.operator(hand_on)
+                        if not hand_on:
+                            self.hand_on, self.hand_off_since = False, time.monotonic()
+                        t_hand = time.monotonic() + (self.rng.uniform(3.0, 8.0) if hand_on else
+                                                     self.rng.uniform(1.0, 3.0))
             if now >= t_fault:
                 self.next_fault()
                 t_fault = now + self.rng.uniform(1.0, 4.0)
@@ -494,6 +539,8 @@ class Soak:
             "all_released_at_end": bool(released and self.holds_entered == self.holds_released),
             "faults_injected": self.fault_count,
             "service_errors": self.service_errors,
+            "tares": self.tares,
+            "grabs_deferred_for_tare": self.grabs_deferred,
             "live_changes": self.live_changes,
             "live_refusals_asked": self.live_refusals,
             "rss_kib_after_warmup": rss_warm,

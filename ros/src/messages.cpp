@@ -354,14 +354,15 @@ visualization_msgs::Marker& MarkerBuilder::next(const char* ns, int id, int type
   return m;
 }
 
-namespace {
-geometry_msgs::Point point(const Vec3& v) {
+geometry_msgs::Point point_to_msg(const Vec3& v) noexcept {
   geometry_msgs::Point p;
   p.x = v.x();
   p.y = v.y();
   p.z = v.z();
   return p;
 }
+
+namespace {
 void colour(visualization_msgs::Marker& m, const Rgba& c, float alpha) {
   m.color.r = c.r;
   m.color.g = c.g;
@@ -388,8 +389,8 @@ const visualization_msgs::MarkerArray& MarkerBuilder::build(const CycleSnapshot&
     colour(sphere, rgba, alpha);
 
     Marker& path = next("virtual_paths", id, Marker::ARROW, stamp);
-    path.points.push_back(point(c.path_start_base));
-    path.points.push_back(point(c.position_base));
+    path.points.push_back(point_to_msg(c.path_start_base));
+    path.points.push_back(point_to_msg(c.position_base));
     path.scale.x = c.selected ? 0.012 : 0.006;  // shaft diameter [m]
     path.scale.y = 0.02;                        // head diameter
     path.scale.z = 0.03;                        // head length
@@ -441,8 +442,8 @@ const visualization_msgs::MarkerArray& MarkerBuilder::build(const CycleSnapshot&
   colour(target, Rgba{1.0F, 1.0F, 1.0F, 1.0F}, snap.commanding ? 0.9F : 0.0F);
 
   Marker& force = next("force", 0, Marker::ARROW, stamp);
-  force.points.push_back(point(snap.pose_command.position));
-  force.points.push_back(point(snap.pose_command.position + kForceScale * snap.force_measured_base));
+  force.points.push_back(point_to_msg(snap.pose_command.position));
+  force.points.push_back(point_to_msg(snap.pose_command.position + kForceScale * snap.force_measured_base));
   force.scale.x = 0.01;
   force.scale.y = 0.02;
   force.scale.z = 0.02;

@@ -24,6 +24,8 @@ namespace sharc::ros1 {
 //! unchanged so the core rejects it visibly (Status::InvalidInput) instead of the adapter hiding it.
 [[nodiscard]] Pose pose_from_msg(const geometry_msgs::Pose& msg) noexcept;
 void pose_to_msg(const Pose& pose, geometry_msgs::Pose& msg) noexcept;
+//! A position as a geometry_msgs point (markers' vertices and positions).
+[[nodiscard]] geometry_msgs::Point point_to_msg(const Vec3& v) noexcept;
 //! Non-finite values pass through (the core holds on them); a NaN is never zeroed silently.
 [[nodiscard]] Wrench wrench_from_msg(const geometry_msgs::Wrench& msg) noexcept;
 void wrench_to_msg(const Wrench& wrench, geometry_msgs::Wrench& msg) noexcept;

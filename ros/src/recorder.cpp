@@ -1,5 +1,7 @@
 #include "recorder.hpp"
 
+#include "messages.hpp"
+
 #include "io/config_yaml.hpp"
 #include "io/error.hpp"
 
@@ -18,14 +20,6 @@ constexpr double kStatusPeriod = 0.5;   //!< ~record/status at least this often 
 constexpr double kMarkerPeriod = 1.0;   //!< ~record/markers [s]
 
 nlohmann::json vec3(const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
-
-geometry_msgs::Point point(const Vec3& v) {
-  geometry_msgs::Point p;
-  p.x = v.x();
-  p.y = v.y();
-  p.z = v.z();
-  return p;
-}
 }  // namespace
 
 std::unique_ptr<Recorder> Recorder::make(ros::NodeHandle& pnh, const ControllerConfig& config, double rate_hz,
@@ -282,13 +276,13 @@ void Recorder::publish_markers() {
   visualization_msgs::Marker path = base(0, visualization_msgs::Marker::LINE_STRIP);
   path.scale.x = 0.01;
   path.color.g = 1.0;
-  path.points = {point(path_start_), point(goal)};
+  path.points = {point_to_msg(path_start_), point_to_msg(goal)};
   visualization_msgs::Marker target = base(1, visualization_msgs::Marker::SPHERE);
-  target.pose.position = point(goal);
+  target.pose.position = point_to_msg(goal);
   target.scale.x = target.scale.y = target.scale.z = 0.05;
   target.color.g = 1.0;
   visualization_msgs::Marker text = base(2, visualization_msgs::Marker::TEXT_VIEW_FACING);
-  text.pose.position = point(goal + Vec3(0.0, 0.0, 0.1));
+  text.pose.position = point_to_msg(goal + Vec3(0.0, 0.0, 0.1));
   text.scale.z = 0.04;
   text.color.r = text.color.g = text.color.b = 1.0;
   text.text = prompt_;

@@ -87,6 +87,17 @@ struct Rig {
     const int n = static_cast<int>(std::lround(seconds / config.period));
     for (int i = 0; i < n; ++i) step(force_N);
   }
+  // One cycle checked against the limits the controller has in force (a live change lowers them
+  // gradually); returns the acceleration limit in force.
+  double step_with_live_limits(const Vec3& force_sensor_N) {
+    input.wrench_sensor.force = force_sensor_N;
+    controller.update(input, output);
+    const LiveParameters in_force = controller.live();
+    monitor.set_limits_in_force(in_force.max_velocity, in_force.max_acceleration);
+    monitor.check(input, output, steps++);
+    input.pose_measured = output.pose_command;
+    return in_force.max_acceleration;
+  }
   [[nodiscard]] const Vec3& v() const { return output.twist_command.linear; }
   [[nodiscard]] const Vec3& p() const { return output.pose_command.position; }
 };
@@ -852,21 +863,13 @@ TEST(CoreSafetyLimits, AnAccelerationLimitLoweredNearAWallComesInAsTheMotionBrak
   ControllerConfig c = base_config();
   Rig rig(c);
   rig.settle();
-  const auto step_in_force = [&](const Vec3& force_N) {
-    rig.input.wrench_sensor.force = force_N;
-    rig.controller.update(rig.input, rig.output);
-    const LiveParameters in_force = rig.controller.live();
-    rig.monitor.set_limits_in_force(in_force.max_velocity, in_force.max_acceleration);
-    rig.monitor.check(rig.input, rig.output, rig.steps++);
-    rig.input.pose_measured = rig.output.pose_command;
-    return in_force.max_acceleration;
-  };
-  for (int i = 0; i < 10000 && rig.p().x() < c.safety.workspace_max.x() - 0.01; ++i) step_in_force(Vec3(120.0, 0.0, 0.0));
+  for (int i = 0; i < 10000 && rig.p().x() < c.safety.workspace_max.x() - 0.01; ++i)
+    rig.step_with_live_limits(Vec3(120.0, 0.0, 0.0));
   ASSERT_GT(rig.v().x(), 0.1);
   ASSERT_EQ(rig.controller.set_live("safety.max_acceleration", 0.05), "");
   double a_prev = c.safety.max_acceleration;
   for (int i = 0; i < 3000; ++i) {
-    const double a = step_in_force(Vec3(120.0, 0.0, 0.0));
+    const double a = rig.step_with_live_limits(Vec3(120.0, 0.0, 0.0));
     EXPECT_LE(a, a_prev) << "cycle " << i;  // the limit in force only comes down
     a_prev = a;
   }
@@ -877,7 +880,7 @@ TEST(CoreSafetyLimits, AnAccelerationLimitLoweredNearAWallComesInAsTheMotionBrak
   expect_no_violations(rig.monitor);
   // Away from walls, a lowered limit is in force at once.
   ASSERT_EQ(rig.controller.set_live("safety.max_acceleration", 0.02), "");
-  EXPECT_DOUBLE_EQ(step_in_force(Vec3::Zero()), 0.02);
+  EXPECT_DOUBLE_EQ(rig.step_with_live_limits(Vec3::Zero()), 0.02);
 }
 
 // A speed limit lowered below the speed while the push turns: the speed's cut and the turn share one
@@ -886,18 +889,10 @@ TEST(CoreSafetyLimits, ASpeedLimitLoweredBelowTheSpeedWhileThePushTurnsKeepsTheA
   ControllerConfig c = base_config();
   Rig rig(c);
   rig.settle();
-  const auto step_in_force = [&](const Vec3& force_N) {
-    rig.input.wrench_sensor.force = force_N;
-    rig.controller.update(rig.input, rig.output);
-    const LiveParameters in_force = rig.controller.live();
-    rig.monitor.set_limits_in_force(in_force.max_velocity, in_force.max_acceleration);
-    rig.monitor.check(rig.input, rig.output, rig.steps++);
-    rig.input.pose_measured = rig.output.pose_command;
-  };
-  for (int i = 0; i < 1000; ++i) step_in_force(Vec3(40.0, 0.0, 0.0));
+  for (int i = 0; i < 1000; ++i) rig.step_with_live_limits(Vec3(40.0, 0.0, 0.0));
   ASSERT_GT(rig.v().norm(), 0.12);
   ASSERT_EQ(rig.controller.set_live("safety.max_velocity", 0.05), "");
-  for (int i = 0; i < 1000; ++i) step_in_force(Vec3(0.0, 140.0 * (i % 2), -100.0));
+  for (int i = 0; i < 1000; ++i) rig.step_with_live_limits(Vec3(0.0, 140.0 * (i % 2), -100.0));
   EXPECT_LE(rig.v().norm(), 0.05 * (1 + kRelTol));
   EXPECT_DOUBLE_EQ(rig.controller.live().max_velocity, 0.05);
   expect_no_violations(rig.monitor);

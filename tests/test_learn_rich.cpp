@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <sstream>
 #include <string>
 
@@ -46,18 +47,24 @@ MlpModel dense_rich_model(bool read_memory = true) {
 
 }  // namespace
 
-TEST(LearnRich, OfflineInputsAreWhatTheControllerFedItsModel) {
-  // A closed loop with a rich model and one selected target; every cycle is written as a dataset row
-  // (features, the force acted on, the command the controller had, the path), then the offline inputs
-  // of those rows go through the same classifier. With no posterior filter the controller's posteriors
-  // are the raw ones, and must match the offline ones row for row.
+namespace {
+// A closed loop with `model` and one selected target: 3 s at 1 kHz under push(t). Every cycle is
+// written as a dataset row (features, the force acted on, the command the controller had, the path),
+// except, with `drop_zero_force`, the zero-force cycles after the first 50 ms (as a recording drops
+// them); `online` gets the controller's posterior of the second class for each row written.
+struct RecordedLoop {
+  std::string csv;
+  std::vector<double> online;
+  int dropped = 0;
+};
+void record_rich_loop(const MlpModel& model, const std::function<Vec3(double)>& push, bool drop_zero_force,
+                      RecordedLoop& r) {
   ControllerConfig cfg = test::test_config();
-  cfg.intention.posterior_time_constant = 0.0;
+  cfg.intention.posterior_time_constant = 0.0;  // the posteriors are the raw ones
   cfg.intention.no_contact_time = 0.0;
   cfg.targets.candidates = {Vec3(0.6, 0.2, 0.0)};
   cfg.targets.predict = false;
   cfg.shared.restart_on_opposite = false;
-  const MlpModel model = dense_rich_model();
   Controller c(cfg, model);
   Input in;
   Output out;
@@ -67,29 +74,26 @@ TEST(LearnRich, OfflineInputsAreWhatTheControllerFedItsModel) {
   const Vec3 path_direction = cfg.targets.candidates[0] - out.pose_command.position;
   std::ostringstream csv;
   csv << dataset_header(true) << "\n";
-  std::vector<double> online;
   for (int i = 0; i < 3000; ++i) {
     const double t = i * 0.001;
-    // At rest for the first 50 ms (the online history started a cycle earlier, at rest too), then a push
-    // along the path, one turning against it, and a let-go.
-    const Vec3 push = t < 0.05 ? Vec3::Zero()
-                      : t < 1.0 ? Vec3(14.0, 4.0 * std::sin(5.0 * t), 1.0)
-                      : t < 2.0 ? Vec3(14.0 - 30.0 * (t - 1.0), 6.0, 0.0)
-                                : Vec3(0.2, 0.0, 0.0);
-    in.wrench_sensor.force = push;
+    in.wrench_sensor.force = push(t);
     const Vec3 velocity_before = out.twist_command.linear;
     c.update(in, out);
     in.pose_measured = out.pose_command;
     ASSERT_EQ(out.status, Status::Ok);
     ASSERT_EQ(out.selected_target, 0) << i;
+    if (drop_zero_force && t >= 0.05 && out.force_base.squaredNorm() == 0.0) {
+      ++r.dropped;
+      continue;
+    }
     write_dataset_row(csv, out.features, "coinciding", 0, t, out.force_base, velocity_before, path_direction);
-    online.push_back(out.posteriors[1]);
+    r.online.push_back(out.posteriors[1]);
   }
-  const Dataset d = parse_dataset(csv.str(), "loop.csv", &model.class_names);
-  ASSERT_TRUE(d.has_motion());
-  StreamOptions so;
-  const Eigen::MatrixXd x = model_inputs(d, InputLayout::Rich, model.memory, so);
-  ASSERT_EQ(x.cols(), static_cast<Eigen::Index>(kNumRichInputs));
+  r.csv = csv.str();
+}
+
+// The largest difference between the posteriors of the offline inputs `x` and the controller's.
+double worst_offline_difference(const MlpModel& model, const Eigen::MatrixXd& x, const std::vector<double>& online) {
   const MlpClassifier classifier(model);
   MlpWorkspace ws = classifier.workspace();
   double worst = 0.0;
@@ -99,8 +103,30 @@ TEST(LearnRich, OfflineInputsAreWhatTheControllerFedItsModel) {
     classifier.classify(row.data(), p, ws);
     worst = std::max(worst, std::abs(p[1] - online[static_cast<std::size_t>(i)]));
   }
+  return worst;
+}
+}  // namespace
+
+TEST(LearnRich, OfflineInputsAreWhatTheControllerFedItsModel) {
+  // Every cycle of a closed loop as a row: the offline inputs of those rows through the same classifier
+  // must give the controller's posteriors row for row.
+  const MlpModel model = dense_rich_model();
+  // At rest for the first 50 ms (the online history started a cycle earlier, at rest too), then a push
+  // along the path, one turning against it, and a let-go.
+  const auto push = [](double t) {
+    return t < 0.05 ? Vec3::Zero()
+         : t < 1.0  ? Vec3(14.0, 4.0 * std::sin(5.0 * t), 1.0)
+         : t < 2.0  ? Vec3(14.0 - 30.0 * (t - 1.0), 6.0, 0.0)
+                    : Vec3(0.2, 0.0, 0.0);
+  };
+  RecordedLoop loop;
+  ASSERT_NO_FATAL_FAILURE(record_rich_loop(model, push, false, loop));
+  const Dataset d = parse_dataset(loop.csv, "loop.csv", &model.class_names);
+  ASSERT_TRUE(d.has_motion());
+  const Eigen::MatrixXd x = model_inputs(d, InputLayout::Rich, model.memory, StreamOptions{});
+  ASSERT_EQ(x.cols(), static_cast<Eigen::Index>(kNumRichInputs));
   // The rows carry 9 significant digits: the posteriors agree to about that.
-  EXPECT_LT(worst, 1e-6);
+  EXPECT_LT(worst_offline_difference(model, x, loop.online), 1e-6);
   // The inputs moved: the test saw the force rate and the velocity, not constants.
   EXPECT_GT(x.col(5).cwiseAbs().maxCoeff(), 10.0);     // force_rate_along [N/s]
   EXPECT_GT(x.col(7).maxCoeff(), 0.01);                // velocity_along [m/s]
@@ -113,63 +139,26 @@ TEST(LearnRich, OfflineInputsFillTheZeroForceCyclesTheRowsDropped) {
   // Online the force history ran through those cycles with zero force; offline it must fill the missing
   // time likewise, across a let-go longer than max_gap (0.3 s) as across a short one (30 ms). The
   // direction memory restarts offline at a gap longer than max_gap, so the model here does not read it.
-  ControllerConfig cfg = test::test_config();
-  cfg.intention.posterior_time_constant = 0.0;
-  cfg.intention.no_contact_time = 0.0;
-  cfg.targets.candidates = {Vec3(0.6, 0.2, 0.0)};
-  cfg.targets.predict = false;
-  cfg.shared.restart_on_opposite = false;
   const MlpModel model = dense_rich_model(false);
-  Controller c(cfg, model);
-  Input in;
-  Output out;
-  c.update(in, out);
-  in.pose_measured = out.pose_command;
-  c.select_target(0);
-  const Vec3 path_direction = cfg.targets.candidates[0] - out.pose_command.position;
-  std::ostringstream csv;
-  csv << dataset_header(true) << "\n";
-  std::vector<double> online;
-  int dropped = 0;
-  for (int i = 0; i < 3000; ++i) {
-    const double t = i * 0.001;
-    const Vec3 push = t < 0.05   ? Vec3::Zero()
-                      : t < 0.8  ? Vec3(14.0, 4.0 * std::sin(5.0 * t), 1.0)
-                      : t < 1.1  ? Vec3::Zero()
-                      : t < 1.6  ? Vec3(10.0, -6.0, 0.5)
-                      : t < 1.63 ? Vec3::Zero()
-                      : t < 2.5  ? Vec3(14.0 - 30.0 * (t - 1.63), 6.0, 0.0)
-                                 : Vec3(1.0, 0.0, 0.0);
-    in.wrench_sensor.force = push;
-    const Vec3 velocity_before = out.twist_command.linear;
-    c.update(in, out);
-    in.pose_measured = out.pose_command;
-    ASSERT_EQ(out.status, Status::Ok);
-    ASSERT_EQ(out.selected_target, 0) << i;
-    if (t >= 0.05 && out.force_base.squaredNorm() == 0.0) {
-      ++dropped;
-      continue;
-    }
-    write_dataset_row(csv, out.features, "coinciding", 0, t, out.force_base, velocity_before, path_direction);
-    online.push_back(out.posteriors[1]);
-  }
+  const auto push = [](double t) {
+    return t < 0.05   ? Vec3::Zero()
+         : t < 0.8  ? Vec3(14.0, 4.0 * std::sin(5.0 * t), 1.0)
+         : t < 1.1  ? Vec3::Zero()
+         : t < 1.6  ? Vec3(10.0, -6.0, 0.5)
+         : t < 1.63 ? Vec3::Zero()
+         : t < 2.5  ? Vec3(14.0 - 30.0 * (t - 1.63), 6.0, 0.0)
+                    : Vec3(1.0, 0.0, 0.0);
+  };
+  RecordedLoop loop;
+  ASSERT_NO_FATAL_FAILURE(record_rich_loop(model, push, true, loop));
   // Both let-goes were dropped, nothing else (1 ms cycles; the wrench low-pass takes a few of them to
   // fall into the deadband).
-  EXPECT_GT(dropped, 250);
-  EXPECT_LE(dropped, 330);
-  const Dataset d = parse_dataset(csv.str(), "loop.csv", &model.class_names);
+  EXPECT_GT(loop.dropped, 250);
+  EXPECT_LE(loop.dropped, 330);
+  const Dataset d = parse_dataset(loop.csv, "loop.csv", &model.class_names);
   const Eigen::MatrixXd x = model_inputs(d, InputLayout::Rich, model.memory, StreamOptions{});
-  ASSERT_EQ(static_cast<std::size_t>(x.rows()), online.size());
-  const MlpClassifier classifier(model);
-  MlpWorkspace ws = classifier.workspace();
-  double worst = 0.0;
-  double p[2];
-  for (Eigen::Index i = 0; i < x.rows(); ++i) {
-    const Eigen::VectorXd row = x.row(i).transpose();
-    classifier.classify(row.data(), p, ws);
-    worst = std::max(worst, std::abs(p[1] - online[static_cast<std::size_t>(i)]));
-  }
-  EXPECT_LT(worst, 1e-6);
+  ASSERT_EQ(static_cast<std::size_t>(x.rows()), loop.online.size());
+  EXPECT_LT(worst_offline_difference(model, x, loop.online), 1e-6);
   // The re-grasp's first row reads the rise from zero force as a rate (a restarted history reads 0).
   std::size_t regrasp = 0;
   while (d.t[regrasp] < 1.0) ++regrasp;
